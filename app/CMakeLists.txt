@@ -1,0 +1,1 @@
+# granbend-gui: the headless command line now; the Qt6 GUI joins it later.

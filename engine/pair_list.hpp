@@ -1,0 +1,39 @@
+#pragma once
+// Verlet neighbour list of particle pairs with a skin, carrying the contacts'
+// tangential history. Rebuilt by the broad phase only when some particle has
+// moved (non-affinely) more than half the skin, or the cell has deformed by as
+// much; the history moves from the old list to the new one.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace granbend {
+
+// Nobbies can touch at up to three points; the slots leave room for the rare
+// degenerate configurations with more.
+inline constexpr int kMaxContactsPerPair = 6;
+
+struct ContactSlot {
+  std::int16_t group_i = -1, group_j = -1;  // history groups (shape.hpp)
+  double tangential_spring = 0.0;           // ft along t = e3 x n, the spring part
+};
+
+struct NeighborPair {
+  std::uint32_t i = 0, j = 0;   // i < j
+  std::int8_t shift_x = 0, shift_y = 0;  // j is seen through the image j + shift * L
+  std::uint8_t slot_count = 0;
+  std::array<ContactSlot, kMaxContactsPerPair> slots{};
+};
+
+struct PairList {
+  std::vector<NeighborPair> pairs;   // sorted by (i, j)
+  // Reference configuration of the last build, for the rebuild criterion.
+  std::vector<double> x_built, y_built;
+  double lx_built = 0.0, ly_built = 0.0;
+  double skin = 0.0;
+  double range = 0.0;   // largest centre distance that can touch + skin
+  std::uint64_t builds = 0;
+  bool valid = false;
+};
+
+}  // namespace granbend

@@ -1,0 +1,311 @@
+#include "world.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace granbend {
+
+NumericalBlowup::NumericalBlowup(std::uint64_t step_, std::int64_t particle_, const std::string& what)
+    : std::runtime_error("numerical blow-up at step " + std::to_string(step_) +
+                         (particle_ >= 0 ? ", particle " + std::to_string(particle_) : std::string()) + ": " +
+                         what),
+      step(step_),
+      particle(particle_) {}
+
+namespace {
+void require(bool ok, const char* name, double value, const char* expected) {
+  if (ok) return;
+  std::ostringstream msg;
+  msg << "invalid parameter " << name << " = " << value << ": expected " << expected;
+  throw std::invalid_argument(msg.str());
+}
+bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
+bool finite_nonnegative(double v) { return std::isfinite(v) && v >= 0.0; }
+}  // namespace
+
+void check_params(const WorldParams& p) {
+  require(finite_positive(p.law.kn), "kn", p.law.kn, "a finite value > 0");
+  require(finite_nonnegative(p.law.kt), "kt", p.law.kt, "a finite value >= 0");
+  require(finite_nonnegative(p.law.mu), "mu", p.law.mu, "a finite value >= 0");
+  require(finite_nonnegative(p.law.normal_damping_ratio) && p.law.normal_damping_ratio < 1.0,
+          "normal_damping_ratio", p.law.normal_damping_ratio, "a value in [0, 1)");
+  require(finite_nonnegative(p.law.tangential_damping_ratio) && p.law.tangential_damping_ratio < 1.0,
+          "tangential_damping_ratio", p.law.tangential_damping_ratio, "a value in [0, 1)");
+  require(finite_positive(p.density), "density", p.density, "a finite value > 0");
+  require(finite_positive(p.time_step_factor), "time_step_factor", p.time_step_factor, "a finite value > 0");
+  require(finite_nonnegative(p.damping_coefficient), "damping_coefficient", p.damping_coefficient,
+          "a finite value >= 0");
+  if (p.damping == DampingStyle::CundallLocal)
+    require(p.damping_coefficient < 1.0, "damping_coefficient", p.damping_coefficient,
+            "alpha < 1 for local damping");
+  require(finite_positive(p.skin), "skin", p.skin, "a finite value > 0");
+  require(finite_positive(p.overlap_limit), "overlap_limit", p.overlap_limit, "a finite value > 0");
+}
+
+int add_shape(World& world, ShapeTemplate shape) {
+  if (world.shapes.size() >= 255) throw std::length_error("at most 255 shape templates per world");
+  world.shapes.push_back(std::move(shape));
+  return static_cast<int>(world.shapes.size() - 1);
+}
+
+std::uint32_t add_particle(World& world, int shape_index, double size, Vec2 position, double angle) {
+  if (shape_index < 0 || shape_index >= static_cast<int>(world.shapes.size()))
+    throw std::out_of_range("add_particle: no shape template " + std::to_string(shape_index));
+  if (!(std::isfinite(size) && size > 0.0)) throw std::invalid_argument("add_particle: size must be finite and > 0");
+  if (!position.allFinite() || !std::isfinite(angle))
+    throw std::invalid_argument("add_particle: position and angle must be finite");
+  const ShapeTemplate& shape = world.shapes[static_cast<std::size_t>(shape_index)];
+  Particles& p = world.particles;
+  Circles& c = world.circles;
+  Arcs& a = world.arcs;
+  const auto index = static_cast<std::uint32_t>(p.count());
+  const double rho = world.params.density;
+  const double mass = rho * shape.area * size * size;                       // m = rho A s^2
+  const double inertia = rho * shape.polar_moment * size * size * size * size;  // I = rho J s^4
+  p.shape.push_back(static_cast<std::uint8_t>(shape_index));
+  p.size.push_back(size);
+  p.mass.push_back(mass);
+  p.inertia.push_back(inertia);
+  p.inv_mass.push_back(1.0 / mass);
+  p.inv_inertia.push_back(1.0 / inertia);
+  p.bound_radius.push_back(shape.bounding_radius * size);
+  p.circle_begin.push_back(static_cast<std::uint32_t>(c.count()));
+  p.circle_count.push_back(static_cast<std::uint32_t>(shape.circles.size()));
+  p.x.push_back(position.x());
+  p.y.push_back(position.y());
+  p.theta.push_back(angle);
+  for (auto* v : {&p.vx, &p.vy, &p.w, &p.fx, &p.fy, &p.tz, &p.fx_ext, &p.fy_ext, &p.tz_ext}) v->push_back(0.0);
+  p.dof.push_back(kDofFree);
+  p.cos_theta.push_back(std::cos(angle));
+  p.sin_theta.push_back(std::sin(angle));
+  for (std::size_t k = 0; k < shape.circles.size(); ++k) {
+    const OutlineCircle& oc = shape.circles[k];
+    c.owner.push_back(index);
+    c.bx.push_back(oc.center.x() * size);
+    c.by.push_back(oc.center.y() * size);
+    c.radius.push_back(oc.radius * size);
+    c.group.push_back(oc.history_group);
+    c.arc_begin.push_back(static_cast<std::uint32_t>(a.count()));
+    std::uint32_t arcs_of_circle = 0;
+    for (const OutlineArc& arc : shape.arcs) {
+      if (arc.circle != static_cast<int>(k)) continue;
+      const double mid = arc.start + 0.5 * arc.span;
+      a.mid_x.push_back(std::cos(mid));
+      a.mid_y.push_back(std::sin(mid));
+      a.cos_half.push_back(arc.span >= 2.0 * kPi - 1e-12 ? -2.0 : std::cos(0.5 * arc.span));
+      ++arcs_of_circle;
+    }
+    c.arc_count.push_back(arcs_of_circle);
+    const Vec2 wc = position + rotate(oc.center * size, angle);
+    c.wx.push_back(wc.x());
+    c.wy.push_back(wc.y());
+  }
+  world.pair_list.valid = false;
+  return index;
+}
+
+std::vector<std::int64_t> remove_particles(World& world, const std::vector<bool>& keep) {
+  Particles& p = world.particles;
+  const std::size_t n = p.count();
+  if (keep.size() != n) throw std::invalid_argument("remove_particles: keep has the wrong size");
+  std::vector<std::int64_t> map(n, -1);
+  Particles q;
+  Circles c;
+  Arcs a;
+  const Circles& oc = world.circles;
+  const Arcs& oa = world.arcs;
+  std::int64_t next = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!keep[i]) continue;
+    map[i] = next++;
+    q.shape.push_back(p.shape[i]);
+    q.size.push_back(p.size[i]);
+    q.mass.push_back(p.mass[i]);
+    q.inertia.push_back(p.inertia[i]);
+    q.inv_mass.push_back(p.inv_mass[i]);
+    q.inv_inertia.push_back(p.inv_inertia[i]);
+    q.bound_radius.push_back(p.bound_radius[i]);
+    q.circle_begin.push_back(static_cast<std::uint32_t>(c.count()));
+    q.circle_count.push_back(p.circle_count[i]);
+    q.x.push_back(p.x[i]);
+    q.y.push_back(p.y[i]);
+    q.theta.push_back(p.theta[i]);
+    q.vx.push_back(p.vx[i]);
+    q.vy.push_back(p.vy[i]);
+    q.w.push_back(p.w[i]);
+    q.fx.push_back(p.fx[i]);
+    q.fy.push_back(p.fy[i]);
+    q.tz.push_back(p.tz[i]);
+    q.fx_ext.push_back(p.fx_ext[i]);
+    q.fy_ext.push_back(p.fy_ext[i]);
+    q.tz_ext.push_back(p.tz_ext[i]);
+    q.dof.push_back(p.dof[i]);
+    q.cos_theta.push_back(p.cos_theta[i]);
+    q.sin_theta.push_back(p.sin_theta[i]);
+    for (std::uint32_t k = p.circle_begin[i]; k < p.circle_begin[i] + p.circle_count[i]; ++k) {
+      c.owner.push_back(static_cast<std::uint32_t>(map[i]));
+      c.bx.push_back(oc.bx[k]);
+      c.by.push_back(oc.by[k]);
+      c.radius.push_back(oc.radius[k]);
+      c.group.push_back(oc.group[k]);
+      c.arc_begin.push_back(static_cast<std::uint32_t>(a.count()));
+      c.arc_count.push_back(oc.arc_count[k]);
+      c.wx.push_back(oc.wx[k]);
+      c.wy.push_back(oc.wy[k]);
+      for (std::uint32_t m = oc.arc_begin[k]; m < oc.arc_begin[k] + oc.arc_count[k]; ++m) {
+        a.mid_x.push_back(oa.mid_x[m]);
+        a.mid_y.push_back(oa.mid_y[m]);
+        a.cos_half.push_back(oa.cos_half[m]);
+      }
+    }
+  }
+  world.particles = std::move(q);
+  world.circles = std::move(c);
+  world.arcs = std::move(a);
+  // The map is monotonic, so the surviving pairs stay sorted; the next step
+  // rebuilds the list and carries their history over.
+  std::vector<NeighborPair> kept;
+  for (NeighborPair pair : world.pair_list.pairs) {
+    if (map[pair.i] < 0 || map[pair.j] < 0) continue;
+    pair.i = static_cast<std::uint32_t>(map[pair.i]);
+    pair.j = static_cast<std::uint32_t>(map[pair.j]);
+    kept.push_back(pair);
+  }
+  world.pair_list.pairs = std::move(kept);
+  world.pair_list.valid = false;
+  world.contacts.clear();
+  return map;
+}
+
+void update_time_step(World& world) {
+  const Particles& p = world.particles;
+  double m_min = std::numeric_limits<double>::infinity();
+  for (double m : p.mass) m_min = std::min(m_min, m);
+  if (!std::isfinite(m_min)) throw std::logic_error("update_time_step: the world has no particles");
+  const double k = std::max(world.params.law.kn, world.params.law.kt);
+  world.dt = world.params.time_step_factor * std::sqrt(m_min / k);
+}
+
+namespace {
+using Clock = std::chrono::steady_clock;
+struct StageTimer {
+  bool on;
+  double& slot;
+  Clock::time_point t0;
+  StageTimer(bool enabled, double& s) : on(enabled), slot(s), t0(enabled ? Clock::now() : Clock::time_point{}) {}
+  ~StageTimer() {
+    if (on) slot += std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+};
+}  // namespace
+
+void step(World& world) {
+  Profile& prof = world.profile;
+  const bool on = world.profile_enabled;
+  { StageTimer t(on, prof.update_geometry); update_geometry(world); }
+  { StageTimer t(on, prof.update_pairs); update_pairs(world); }
+  { StageTimer t(on, prof.collide); collide(world); }
+  { StageTimer t(on, prof.integrate); integrate(world); }
+  ++world.step_count;
+  world.time += world.dt;
+  { StageTimer t(on, prof.checks); check_state(world); }
+  ++prof.steps;
+}
+
+void run(World& world, std::uint64_t steps) {
+  for (std::uint64_t s = 0; s < steps; ++s) step(world);
+}
+
+void update_geometry(World& world) {
+  Particles& p = world.particles;
+  Circles& c = world.circles;
+  const std::size_t n = p.count();
+  for (std::size_t i = 0; i < n; ++i) {
+    // Circles have one circle at their centre: no rotation-dependent geometry.
+    if (p.circle_count[i] == 1 && c.bx[p.circle_begin[i]] == 0.0 && c.by[p.circle_begin[i]] == 0.0) {
+      c.wx[p.circle_begin[i]] = p.x[i];
+      c.wy[p.circle_begin[i]] = p.y[i];
+      continue;
+    }
+    const double cs = std::cos(p.theta[i]), sn = std::sin(p.theta[i]);
+    p.cos_theta[i] = cs;
+    p.sin_theta[i] = sn;
+    const std::uint32_t end = p.circle_begin[i] + p.circle_count[i];
+    for (std::uint32_t k = p.circle_begin[i]; k < end; ++k) {
+      c.wx[k] = p.x[i] + cs * c.bx[k] - sn * c.by[k];
+      c.wy[k] = p.y[i] + sn * c.bx[k] + cs * c.by[k];
+    }
+  }
+}
+
+void integrate(World& world) {
+  Particles& p = world.particles;
+  Cell& cell = world.cell;
+  const double dt = world.dt;
+  const std::size_t n = p.count();
+  const DampingStyle style = world.params.damping;
+  const double alpha = world.params.damping_coefficient;
+  // The cell maps centres affinely: x <- x * L(t+dt)/L(t).
+  const double sx = cell.periodic ? (cell.lx + cell.lx_rate * dt) / cell.lx : 1.0;
+  const double sy = cell.periodic ? (cell.ly + cell.ly_rate * dt) / cell.ly : 1.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    double fx = p.fx[i] + p.fx_ext[i];
+    double fy = p.fy[i] + p.fy_ext[i];
+    double tz = p.tz[i] + p.tz_ext[i];
+    if (style == DampingStyle::CundallLocal) {
+      // F <- F - alpha |F| sign(v), per degree of freedom (Cundall 1987).
+      fx -= alpha * std::abs(fx) * ((p.vx[i] > 0.0) - (p.vx[i] < 0.0));
+      fy -= alpha * std::abs(fy) * ((p.vy[i] > 0.0) - (p.vy[i] < 0.0));
+      tz -= alpha * std::abs(tz) * ((p.w[i] > 0.0) - (p.w[i] < 0.0));
+    } else if (style == DampingStyle::GlobalViscous) {
+      fx -= alpha * p.mass[i] * p.vx[i];
+      fy -= alpha * p.mass[i] * p.vy[i];
+      tz -= alpha * p.inertia[i] * p.w[i];
+    }
+    const std::uint8_t dof = p.dof[i];
+    // Leapfrog: v(t+dt/2) = v(t-dt/2) + a(t) dt, x(t+dt) = x(t) + v(t+dt/2) dt.
+    if (!(dof & kPrescribedX)) p.vx[i] += fx * p.inv_mass[i] * dt;
+    if (!(dof & kPrescribedY)) p.vy[i] += fy * p.inv_mass[i] * dt;
+    if (!(dof & kPrescribedRotation)) p.w[i] += tz * p.inv_inertia[i] * dt;
+    p.x[i] = p.x[i] * sx + p.vx[i] * dt;
+    p.y[i] = p.y[i] * sy + p.vy[i] * dt;
+    p.theta[i] += p.w[i] * dt;
+  }
+  if (cell.periodic) {
+    cell.lx *= sx;
+    cell.ly *= sy;
+  }
+}
+
+void check_state(const World& world) {
+  const Particles& p = world.particles;
+  const std::size_t n = p.count();
+  // One branch-free pass; the rare failing case finds its particle afterwards.
+  double acc = 0.0;
+  for (std::size_t i = 0; i < n; ++i) acc += p.x[i] + p.y[i] + p.theta[i] + p.vx[i] + p.vy[i] + p.w[i];
+  if (std::isfinite(acc) && std::isfinite(world.cell.lx) && std::isfinite(world.cell.ly) && world.cell.lx > 0.0 &&
+      world.cell.ly > 0.0)
+    return;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v[] = {p.x[i], p.y[i], p.theta[i], p.vx[i], p.vy[i], p.w[i]};
+    for (double value : v)
+      if (!std::isfinite(value))
+        throw NumericalBlowup(world.step_count, static_cast<std::int64_t>(i), "non-finite position or velocity");
+  }
+  if (!std::isfinite(acc))  // finite values summing to overflow: velocities have run away
+    throw NumericalBlowup(world.step_count, -1, "positions or velocities overflow");
+  throw NumericalBlowup(world.step_count, -1, "the periodic cell collapsed or became non-finite");
+}
+
+void clear_boundary_conditions(World& world) {
+  Particles& p = world.particles;
+  std::fill(p.dof.begin(), p.dof.end(), kDofFree);
+  std::fill(p.fx_ext.begin(), p.fx_ext.end(), 0.0);
+  std::fill(p.fy_ext.begin(), p.fy_ext.end(), 0.0);
+  std::fill(p.tz_ext.begin(), p.tz_ext.end(), 0.0);
+}
+
+}  // namespace granbend

@@ -1,0 +1,104 @@
+#pragma once
+// The DEM world: parameters (WorldParams, fixed during a run) apart from the
+// state (particles, cell, pairs, contacts). `step` reads as its stages:
+// check, update geometry, update pairs, collide, integrate, check; each is a
+// plain function over the SoA columns and is timed in the profile.
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "cell.hpp"
+#include "contact.hpp"
+#include "contact_law.hpp"
+#include "pair_list.hpp"
+#include "particles.hpp"
+#include "shape.hpp"
+
+namespace granbend {
+
+// Quasi-static relaxation styles (physics.md, "Units and scales").
+enum class DampingStyle {
+  None,           // plain Newtonian dynamics
+  CundallLocal,   // F <- F - alpha |F| sign(v) per degree of freedom (PFC's local damping)
+  GlobalViscous,  // F <- F - c m v (and T <- T - c I w), c in 1/time
+};
+
+struct WorldParams {
+  ContactLaw law;
+  double density = 1.0;              // mass per unit area
+  // dt = time_step_factor * sqrt(m_min / max(kn, kt)); a single spring is
+  // stable below 2 sqrt(m/k), the disk's rotation mode is sqrt(2) stiffer and a
+  // particle has several contacts, hence a small factor.
+  double time_step_factor = 0.1;
+  DampingStyle damping = DampingStyle::CundallLocal;
+  double damping_coefficient = 0.7;  // alpha (local) or c (global viscous)
+  double skin = 0.15;                // Verlet skin [length]
+  // A contact overlap beyond this fraction of the smaller circle radius is a
+  // numerical blow-up (the time step or the loading is too large).
+  double overlap_limit = 0.25;
+};
+
+// Thrown when the state stops being physical; names the step and particle.
+class NumericalBlowup : public std::runtime_error {
+ public:
+  NumericalBlowup(std::uint64_t step, std::int64_t particle, const std::string& what);
+  std::uint64_t step;
+  std::int64_t particle;  // -1 when no single particle is to blame
+};
+
+// Wall time spent per stage, accumulated over steps [seconds].
+struct Profile {
+  double update_geometry = 0, update_pairs = 0, collide = 0, integrate = 0, checks = 0;
+  std::uint64_t steps = 0;
+  double total() const { return update_geometry + update_pairs + collide + integrate + checks; }
+};
+
+struct World {
+  WorldParams params;
+  Cell cell;
+  std::vector<ShapeTemplate> shapes;
+  Particles particles;
+  Circles circles;
+  Arcs arcs;
+  PairList pair_list;
+  std::vector<Contact> contacts;  // contacts of the last force evaluation
+  double dt = 0.0;                // set by update_time_step (or by hand)
+  double time = 0.0;
+  std::uint64_t step_count = 0;
+  bool profile_enabled = true;
+  Profile profile;
+};
+
+// Validates parameters; throws std::invalid_argument naming the bad one.
+void check_params(const WorldParams& params);
+
+// Registers a shape template; returns its index.
+int add_shape(World& world, ShapeTemplate shape);
+// Adds a particle of template `shape` with equivalent diameter `size`.
+std::uint32_t add_particle(World& world, int shape, double size, Vec2 position, double angle);
+// Removes all particles for which keep[p] is false (contacts between the
+// remaining ones keep their history). Returns the old -> new index map (-1 =
+// removed).
+std::vector<std::int64_t> remove_particles(World& world, const std::vector<bool>& keep);
+
+// dt from the smallest particle mass and the stiffer spring (see WorldParams).
+void update_time_step(World& world);
+
+// Advances the world by one time step.
+void step(World& world);
+void run(World& world, std::uint64_t steps);
+
+// Stages (exposed for tests and benchmarks).
+void update_geometry(World& world);
+bool pairs_need_rebuild(const World& world);
+void rebuild_pairs(World& world);
+void update_pairs(World& world);
+void collide(World& world);
+void integrate(World& world);
+void check_state(const World& world);
+
+// Frees particles to move (clears prescribed DOFs and external loads).
+void clear_boundary_conditions(World& world);
+
+}  // namespace granbend

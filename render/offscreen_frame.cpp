@@ -1,0 +1,326 @@
+#include "render/offscreen_frame.hpp"
+
+#include <GL/osmesa.h>
+#include <dlfcn.h>
+
+#include <vtkCallbackCommand.h>
+#include <vtkCommand.h>
+#include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkImageData.h>
+#include <vtkNew.h>
+#include <vtkPNGReader.h>
+#include <vtkPNGWriter.h>
+#include <vtkPointData.h>
+#include <vtkRenderer.h>
+#include <vtkRendererCollection.h>
+#include <vtkSmartPointer.h>
+#include <vtkUnsignedCharArray.h>
+
+#include <algorithm>
+#include <cstring>
+#include <string_view>
+#include <utility>
+
+namespace granbend::render {
+
+namespace {
+
+using GlFinishFn = void (*)();
+using GlGetStringFn = const GLubyte* (*)(GLenum);
+
+std::string gl_string(GlGetStringFn get, GLenum name) {
+  const GLubyte* s = get != nullptr ? get(name) : nullptr;
+  return s != nullptr ? std::string(reinterpret_cast<const char*>(s)) : std::string();
+}
+
+// The shared object that defines `symbol` in the process's global lookup scope ("" if none).
+std::string defining_object(const char* symbol) {
+  void* address = dlsym(RTLD_DEFAULT, symbol);
+  Dl_info info{};
+  if (address == nullptr || dladdr(address, &info) == 0 || info.dli_fname == nullptr) return {};
+  return info.dli_fname;
+}
+
+// The two process-wide conditions without which VTK renders nothing (black frames, or "GLEW could
+// not be initialized"); both are set up by granbend_enable_osmesa() in CMake.
+void check_process_setup() {
+  if (dlsym(RTLD_DEFAULT, "granbend_osmesa_glue_version") == nullptr) {
+    throw HeadlessContextError(
+        "headless rendering: this executable lacks the OSMesa glue (glXGetProcAddressARB/glewInit "
+        "overrides); build it with granbend_enable_osmesa(<target>) in CMake (ENABLE_EXPORTS)");
+  }
+  const std::string gl_owner = defining_object("glGetString");
+  if (gl_owner.find("OSMesa") == std::string::npos) {
+    throw HeadlessContextError(
+        "headless rendering: glGetString resolves to '" + gl_owner +
+        "' instead of libOSMesa, so VTK's direct GL calls would miss the OSMesa context; "
+        "libOSMesa must come before libOpenGL/libGL among the executable's libraries "
+        "(call granbend_enable_osmesa(<target>) before target_link_libraries)");
+  }
+}
+
+}  // namespace
+
+RgbaImage::Pixel RgbaImage::at(int x, int y) const {
+  if (x < 0 || y < 0 || x >= width || y >= height) {
+    throw std::out_of_range("RgbaImage::at(" + std::to_string(x) + ", " + std::to_string(y) +
+                            ") outside " + std::to_string(width) + "x" + std::to_string(height));
+  }
+  const auto i = (static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
+                  static_cast<std::size_t>(x)) * 4;
+  return {pixels[i], pixels[i + 1], pixels[i + 2], pixels[i + 3]};
+}
+
+struct OffscreenFrame::Impl {
+  int width;
+  int height;
+  GlProfile profile;
+
+  OSMesaContext context = nullptr;
+  std::vector<std::uint8_t> buffer;  // OSMesa colour buffer: RGBA8, bottom row first
+  int buffer_width = 0;
+  int buffer_height = 0;
+  GlFinishFn gl_finish = nullptr;
+  std::string version;
+  std::string renderer_name;
+
+  vtkSmartPointer<vtkGenericOpenGLRenderWindow> window;
+  vtkSmartPointer<vtkCallbackCommand> make_current_cb;
+  vtkSmartPointer<vtkCallbackCommand> is_current_cb;
+
+  Impl(int w, int h, GlProfile p) : width(w), height(h), profile(p) {}
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
+
+  ~Impl() {
+    if (context == nullptr) return;
+    if (window != nullptr) {
+      // VTK frees its GL objects (shaders, buffers, textures) with the context current.
+      make_current();
+      window->RemoveAllObservers();
+      window->Finalize();
+      if (vtkRendererCollection* renderers = window->GetRenderers()) {
+        renderers->InitTraversal();
+        while (vtkRenderer* r = renderers->GetNextItem()) r->SetRenderWindow(nullptr);
+        renderers->RemoveAllItems();
+      }
+      window = nullptr;
+    }
+    if (OSMesaGetCurrentContext() == context) OSMesaMakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0);
+    OSMesaDestroyContext(context);
+  }
+
+  // Binds the context to a buffer of the current size (reallocated after a resize).
+  void make_current() {
+    if (buffer_width != width || buffer_height != height) {
+      buffer.assign(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 4, 0);
+      buffer_width = width;
+      buffer_height = height;
+    }
+    if (OSMesaMakeCurrent(context, buffer.data(), GL_UNSIGNED_BYTE, width, height) == GL_FALSE) {
+      throw HeadlessContextError("headless rendering: OSMesaMakeCurrent failed for a " +
+                                 std::to_string(width) + "x" + std::to_string(height) + " buffer");
+    }
+  }
+
+  void create_context() {
+    check_process_setup();
+    const bool core = profile == GlProfile::Core32;
+    const int attributes[] = {
+        OSMESA_FORMAT, OSMESA_RGBA,
+        OSMESA_DEPTH_BITS, 24,
+        OSMESA_STENCIL_BITS, 8,
+        OSMESA_ACCUM_BITS, 0,
+        OSMESA_PROFILE, core ? OSMESA_CORE_PROFILE : OSMESA_COMPAT_PROFILE,
+        OSMESA_CONTEXT_MAJOR_VERSION, core ? 3 : 2,
+        OSMESA_CONTEXT_MINOR_VERSION, core ? 2 : 1,
+        0};
+    context = OSMesaCreateContextAttribs(attributes, nullptr);
+    if (context == nullptr) {
+      throw HeadlessContextError(std::string("headless rendering: OSMesaCreateContextAttribs failed (") +
+                                 (core ? "core profile 3.2" : "compatibility profile") +
+                                 ", RGBA, depth 24, stencil 8)");
+    }
+    make_current();
+    gl_finish = reinterpret_cast<GlFinishFn>(OSMesaGetProcAddress("glFinish"));
+    auto get_string = reinterpret_cast<GlGetStringFn>(OSMesaGetProcAddress("glGetString"));
+    version = gl_string(get_string, GL_VERSION);
+    renderer_name = gl_string(get_string, GL_RENDERER);
+    if (gl_finish == nullptr || version.empty()) {
+      throw HeadlessContextError("headless rendering: the OSMesa context answers no GL_VERSION");
+    }
+
+    window = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
+    window->SetSize(width, height);
+    window->SetMultiSamples(0);
+    window->SetFrameBlitModeToBlitToHardware();
+    window->SetIsCurrent(true);
+    window->SetReadyForRendering(true);
+    window->SetMapped(1);
+
+    // VTK asks the generic window to make its context current and whether it is; answer with ours.
+    make_current_cb = vtkSmartPointer<vtkCallbackCommand>::New();
+    make_current_cb->SetClientData(this);
+    make_current_cb->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
+      static_cast<Impl*>(self)->make_current();
+    });
+    is_current_cb = vtkSmartPointer<vtkCallbackCommand>::New();
+    is_current_cb->SetClientData(this);
+    is_current_cb->SetCallback([](vtkObject*, unsigned long, void* self, void* call_data) {
+      *static_cast<bool*>(call_data) = OSMesaGetCurrentContext() == static_cast<Impl*>(self)->context;
+    });
+    window->AddObserver(vtkCommand::WindowMakeCurrentEvent, make_current_cb);
+    window->AddObserver(vtkCommand::WindowIsCurrentEvent, is_current_cb);
+
+    if (!window->InitializeFromCurrentContext()) {
+      std::string message = "headless rendering: VTK could not initialise on the OSMesa context (" +
+                            version + ")";
+      const std::string support = window->GetOpenGLSupportMessage();
+      if (!support.empty()) message += ": " + support;
+      window = nullptr;
+      throw HeadlessContextError(message);
+    }
+  }
+
+  void ensure_context() {
+    if (context != nullptr) return;
+    try {
+      create_context();
+    } catch (...) {
+      window = nullptr;
+      if (context != nullptr) {
+        OSMesaMakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0);
+        OSMesaDestroyContext(context);
+        context = nullptr;
+      }
+      buffer_width = buffer_height = 0;
+      throw;
+    }
+  }
+
+  RgbaImage render(vtkRenderer& renderer) {
+    ensure_context();
+    make_current();
+    if (window->GetSize()[0] != width || window->GetSize()[1] != height) window->SetSize(width, height);
+
+    vtkRendererCollection* renderers = window->GetRenderers();
+    if (renderers->GetNumberOfItems() != 1 || !renderers->IsItemPresent(&renderer)) {
+      std::vector<vtkRenderer*> old;
+      renderers->InitTraversal();
+      while (vtkRenderer* r = renderers->GetNextItem()) old.push_back(r);
+      for (vtkRenderer* r : old) window->RemoveRenderer(r);
+      window->AddRenderer(&renderer);
+    }
+
+    window->Render();
+    gl_finish();
+
+    RgbaImage image;
+    image.width = width;
+    image.height = height;
+    image.pixels.resize(buffer.size());
+    const std::size_t row = static_cast<std::size_t>(width) * 4;
+    for (int y = 0; y < height; ++y) {  // OSMesa's rows are bottom first
+      const std::size_t src = static_cast<std::size_t>(height - 1 - y) * row;
+      std::memcpy(image.pixels.data() + static_cast<std::size_t>(y) * row, buffer.data() + src, row);
+    }
+    return image;
+  }
+};
+
+namespace {
+void check_size(int width, int height) {
+  if (width < 1 || height < 1) {
+    throw std::invalid_argument("OffscreenFrame: size must be at least 1x1, got " +
+                                std::to_string(width) + "x" + std::to_string(height));
+  }
+}
+}  // namespace
+
+OffscreenFrame::OffscreenFrame(int width, int height, GlProfile profile) {
+  check_size(width, height);
+  impl_ = std::make_unique<Impl>(width, height, profile);
+}
+
+OffscreenFrame::~OffscreenFrame() = default;
+OffscreenFrame::OffscreenFrame(OffscreenFrame&&) noexcept = default;
+OffscreenFrame& OffscreenFrame::operator=(OffscreenFrame&&) noexcept = default;
+
+void OffscreenFrame::resize(int width, int height) {
+  check_size(width, height);
+  impl_->width = width;
+  impl_->height = height;
+}
+
+int OffscreenFrame::width() const noexcept { return impl_->width; }
+int OffscreenFrame::height() const noexcept { return impl_->height; }
+bool OffscreenFrame::has_context() const noexcept { return impl_->context != nullptr; }
+RgbaImage OffscreenFrame::render(vtkRenderer& renderer) { return impl_->render(renderer); }
+const std::string& OffscreenFrame::gl_version() const noexcept { return impl_->version; }
+const std::string& OffscreenFrame::gl_renderer() const noexcept { return impl_->renderer_name; }
+
+void write_png(const RgbaImage& image, const std::filesystem::path& path) {
+  if (image.empty() || image.pixels.size() != static_cast<std::size_t>(image.width) *
+                                                  static_cast<std::size_t>(image.height) * 4) {
+    throw std::invalid_argument("write_png: empty or inconsistent image");
+  }
+  vtkNew<vtkImageData> data;
+  data->SetDimensions(image.width, image.height, 1);
+  data->AllocateScalars(VTK_UNSIGNED_CHAR, 4);
+  auto* out = static_cast<std::uint8_t*>(data->GetScalarPointer());
+  const std::size_t row = static_cast<std::size_t>(image.width) * 4;
+  for (int y = 0; y < image.height; ++y) {  // vtkImageData rows are bottom first
+    std::memcpy(out + static_cast<std::size_t>(image.height - 1 - y) * row,
+                image.pixels.data() + static_cast<std::size_t>(y) * row, row);
+  }
+  vtkNew<vtkPNGWriter> writer;
+  writer->SetInputData(data);
+  const std::string name = path.string();
+  writer->SetFileName(name.c_str());
+  writer->Write();
+  if (writer->GetErrorCode() != 0 || !std::filesystem::exists(path)) {
+    throw std::runtime_error("write_png: could not write " + name);
+  }
+}
+
+RgbaImage read_png(const std::filesystem::path& path) {
+  const std::string name = path.string();
+  vtkNew<vtkPNGReader> reader;
+  if (!std::filesystem::exists(path) || reader->CanReadFile(name.c_str()) == 0) {
+    throw std::runtime_error("read_png: not a readable PNG: " + name);
+  }
+  reader->SetFileName(name.c_str());
+  reader->Update();
+  vtkImageData* data = reader->GetOutput();
+  const int* dims = data->GetDimensions();
+  vtkDataArray* scalars = data->GetPointData()->GetScalars();
+  auto* chars = vtkUnsignedCharArray::SafeDownCast(scalars);
+  if (reader->GetErrorCode() != 0 || chars == nullptr || dims[0] < 1 || dims[1] < 1) {
+    throw std::runtime_error("read_png: could not read 8-bit PNG " + name);
+  }
+  const int components = chars->GetNumberOfComponents();
+  RgbaImage image;
+  image.width = dims[0];
+  image.height = dims[1];
+  image.pixels.resize(static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height) * 4);
+  const std::uint8_t* in = chars->GetPointer(0);
+  for (int y = 0; y < image.height; ++y) {
+    const std::uint8_t* src_row =
+        in + static_cast<std::size_t>(image.height - 1 - y) * static_cast<std::size_t>(image.width) *
+                 static_cast<std::size_t>(components);
+    std::uint8_t* dst_row = image.pixels.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(image.width) * 4;
+    for (int x = 0; x < image.width; ++x) {
+      const std::uint8_t* s = src_row + static_cast<std::size_t>(x) * static_cast<std::size_t>(components);
+      std::uint8_t* d = dst_row + static_cast<std::size_t>(x) * 4;
+      switch (components) {
+        case 1: d[0] = d[1] = d[2] = s[0]; d[3] = 255; break;
+        case 2: d[0] = d[1] = d[2] = s[0]; d[3] = s[1]; break;
+        case 3: d[0] = s[0]; d[1] = s[1]; d[2] = s[2]; d[3] = 255; break;
+        default: d[0] = s[0]; d[1] = s[1]; d[2] = s[2]; d[3] = s[3]; break;
+      }
+    }
+  }
+  return image;
+}
+
+}  // namespace granbend::render
