@@ -45,10 +45,26 @@ void check_params(const WorldParams& p) {
   require(finite_positive(p.overlap_limit), "overlap_limit", p.overlap_limit, "a finite value > 0");
 }
 
-int add_shape(World& world, ShapeTemplate shape) {
+int add_shape(World& world, const ShapeSpec& spec) {
   if (world.shapes.size() >= 255) throw std::length_error("at most 255 shape templates per world");
-  world.shapes.push_back(std::move(shape));
+  world.shapes.push_back(make_shape(spec));
+  world.shape_specs.push_back(spec);
   return static_cast<int>(world.shapes.size() - 1);
+}
+
+int find_or_add_shape(World& world, const ShapeSpec& spec) {
+  for (std::size_t k = 0; k < world.shape_specs.size(); ++k) {
+    const ShapeSpec& s = world.shape_specs[k];
+    const bool same = s.kind == spec.kind &&
+                      (s.kind != ShapeKind::Oval || (s.oval.aspect_ratio == spec.oval.aspect_ratio &&
+                                                     s.oval.end_radius_factor == spec.oval.end_radius_factor)) &&
+                      (s.kind != ShapeKind::Nobby ||
+                       (s.nobby.satellites == spec.nobby.satellites &&
+                        s.nobby.satellite_radius_ratio == spec.nobby.satellite_radius_ratio &&
+                        s.nobby.satellite_distance_ratio == spec.nobby.satellite_distance_ratio));
+    if (same) return static_cast<int>(k);
+  }
+  return add_shape(world, spec);
 }
 
 std::uint32_t add_particle(World& world, int shape_index, double size, Vec2 position, double angle) {
@@ -90,7 +106,19 @@ std::uint32_t add_particle(World& world, int shape_index, double size, Vec2 posi
     c.group.push_back(oc.history_group);
     c.arc_begin.push_back(static_cast<std::uint32_t>(a.count()));
     std::uint32_t arcs_of_circle = 0;
+    if (shape.kind == ShapeKind::Nobby) {
+      // A nobby's circles collide as whole circles (a clump): near a concave
+      // corner a neighbour touches both circles, and a contact never vanishes
+      // with a finite overlap, so the contact potential stays continuous and
+      // an elastic assembly conserves energy. Spans matter only for ovals,
+      // whose arcs are pieces of much larger circles.
+      a.mid_x.push_back(1.0);
+      a.mid_y.push_back(0.0);
+      a.cos_half.push_back(-2.0);
+      ++arcs_of_circle;
+    }
     for (const OutlineArc& arc : shape.arcs) {
+      if (shape.kind == ShapeKind::Nobby) break;
       if (arc.circle != static_cast<int>(k)) continue;
       const double mid = arc.start + 0.5 * arc.span;
       a.mid_x.push_back(std::cos(mid));
@@ -205,8 +233,10 @@ struct StageTimer {
 void step(World& world) {
   Profile& prof = world.profile;
   const bool on = world.profile_enabled;
-  { StageTimer t(on, prof.update_geometry); update_geometry(world); }
+  // Pairs first: a rebuild wraps centres into the cell, and the outline
+  // circles must follow them.
   { StageTimer t(on, prof.update_pairs); update_pairs(world); }
+  { StageTimer t(on, prof.update_geometry); update_geometry(world); }
   { StageTimer t(on, prof.collide); collide(world); }
   { StageTimer t(on, prof.integrate); integrate(world); }
   ++world.step_count;

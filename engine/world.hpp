@@ -1,7 +1,7 @@
 #pragma once
 // The DEM world: parameters (WorldParams, fixed during a run) apart from the
 // state (particles, cell, pairs, contacts). `step` reads as its stages:
-// check, update geometry, update pairs, collide, integrate, check; each is a
+// update pairs, update geometry, collide, integrate, check; each is a
 // plain function over the SoA columns and is timed in the profile.
 #include <cstdint>
 #include <stdexcept>
@@ -14,6 +14,7 @@
 #include "pair_list.hpp"
 #include "particles.hpp"
 #include "shape.hpp"
+#include "shape_spec.hpp"
 
 namespace granbend {
 
@@ -57,6 +58,7 @@ struct Profile {
 struct World {
   WorldParams params;
   Cell cell;
+  std::vector<ShapeSpec> shape_specs;   // what each template was made from
   std::vector<ShapeTemplate> shapes;
   Particles particles;
   Circles circles;
@@ -73,8 +75,10 @@ struct World {
 // Validates parameters; throws std::invalid_argument naming the bad one.
 void check_params(const WorldParams& params);
 
-// Registers a shape template; returns its index.
-int add_shape(World& world, ShapeTemplate shape);
+// Registers a shape template built from `spec`; returns its index.
+int add_shape(World& world, const ShapeSpec& spec);
+// Index of the template made from an equal spec, registering it if new.
+int find_or_add_shape(World& world, const ShapeSpec& spec);
 // Adds a particle of template `shape` with equivalent diameter `size`.
 std::uint32_t add_particle(World& world, int shape, double size, Vec2 position, double angle);
 // Removes all particles for which keep[p] is false (contacts between the

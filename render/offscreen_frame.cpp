@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <cstdlib>
 #include <string_view>
 #include <utility>
 
@@ -27,6 +28,7 @@ namespace {
 
 using GlFinishFn = void (*)();
 using GlGetStringFn = const GLubyte* (*)(GLenum);
+using GlGetIntegervFn = void (*)(GLenum, GLint*);
 
 std::string gl_string(GlGetStringFn get, GLenum name) {
   const GLubyte* s = get != nullptr ? get(name) : nullptr;
@@ -81,10 +83,12 @@ struct OffscreenFrame::Impl {
   int buffer_width = 0;
   int buffer_height = 0;
   GlFinishFn gl_finish = nullptr;
+  int max_size = 0;  // largest width or height the context can render (VTK's framebuffers)
   std::string version;
   std::string renderer_name;
 
   vtkSmartPointer<vtkGenericOpenGLRenderWindow> window;
+  vtkNew<vtkUnsignedCharArray> readback;
   vtkSmartPointer<vtkCallbackCommand> make_current_cb;
   vtkSmartPointer<vtkCallbackCommand> is_current_cb;
 
@@ -112,6 +116,11 @@ struct OffscreenFrame::Impl {
 
   // Binds the context to a buffer of the current size (reallocated after a resize).
   void make_current() {
+    if (max_size > 0 && (width > max_size || height > max_size)) {
+      throw HeadlessContextError("headless rendering: a " + std::to_string(width) + "x" +
+                                 std::to_string(height) + " frame exceeds this context's limit of " +
+                                 std::to_string(max_size) + " pixels a side");
+    }
     if (buffer_width != width || buffer_height != height) {
       buffer.assign(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 4, 0);
       buffer_width = width;
@@ -141,7 +150,11 @@ struct OffscreenFrame::Impl {
                                  (core ? "core profile 3.2" : "compatibility profile") +
                                  ", RGBA, depth 24, stencil 8)");
     }
-    make_current();
+    // First bound to a 1x1 buffer, to learn the size limits before allocating the frame's buffer.
+    std::uint32_t probe_pixel = 0;
+    if (OSMesaMakeCurrent(context, &probe_pixel, GL_UNSIGNED_BYTE, 1, 1) == GL_FALSE) {
+      throw HeadlessContextError("headless rendering: OSMesaMakeCurrent failed on a new context");
+    }
     gl_finish = reinterpret_cast<GlFinishFn>(OSMesaGetProcAddress("glFinish"));
     auto get_string = reinterpret_cast<GlGetStringFn>(OSMesaGetProcAddress("glGetString"));
     version = gl_string(get_string, GL_VERSION);
@@ -149,10 +162,22 @@ struct OffscreenFrame::Impl {
     if (gl_finish == nullptr || version.empty()) {
       throw HeadlessContextError("headless rendering: the OSMesa context answers no GL_VERSION");
     }
+    // VTK draws into its own framebuffer objects, then blits into the OSMesa buffer: both limit.
+    auto get_integers = reinterpret_cast<GlGetIntegervFn>(OSMesaGetProcAddress("glGetIntegerv"));
+    GLint renderbuffer = 0, viewport[2] = {0, 0}, osmesa_w = 0, osmesa_h = 0;
+    if (get_integers != nullptr) {
+      get_integers(GL_MAX_RENDERBUFFER_SIZE, &renderbuffer);
+      get_integers(GL_MAX_VIEWPORT_DIMS, viewport);
+    }
+    OSMesaGetIntegerv(OSMESA_MAX_WIDTH, &osmesa_w);
+    OSMesaGetIntegerv(OSMESA_MAX_HEIGHT, &osmesa_h);
+    max_size = std::min({renderbuffer, viewport[0], viewport[1], osmesa_w, osmesa_h});
+    make_current();  // the frame's own buffer; throws if the size is over the limit
 
     window = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
     window->SetSize(width, height);
     window->SetMultiSamples(0);
+    if (std::getenv("GB_NOBLIT")) window->SetFrameBlitModeToNoBlit(); else
     window->SetFrameBlitModeToBlitToHardware();
     window->SetIsCurrent(true);
     window->SetReadyForRendering(true);
@@ -162,7 +187,10 @@ struct OffscreenFrame::Impl {
     make_current_cb = vtkSmartPointer<vtkCallbackCommand>::New();
     make_current_cb->SetClientData(this);
     make_current_cb->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
-      static_cast<Impl*>(self)->make_current();
+      try {  // no exception through VTK; if this fails, IsCurrent() says so and VTK skips the frame
+        static_cast<Impl*>(self)->make_current();
+      } catch (...) {
+      }
     });
     is_current_cb = vtkSmartPointer<vtkCallbackCommand>::New();
     is_current_cb->SetClientData(this);
@@ -213,6 +241,10 @@ struct OffscreenFrame::Impl {
     }
 
     window->Render();
+    if (std::getenv("GB_NOBLIT")) {
+      window->GetRGBACharPixelData(0, 0, width - 1, height - 1, 1, readback, 0);
+      std::memcpy(buffer.data(), readback->GetPointer(0), buffer.size());
+    } else
     gl_finish();
 
     RgbaImage image;
@@ -224,6 +256,8 @@ struct OffscreenFrame::Impl {
       const std::size_t src = static_cast<std::size_t>(height - 1 - y) * row;
       std::memcpy(image.pixels.data() + static_cast<std::size_t>(y) * row, buffer.data() + src, row);
     }
+    // An opaque frame whatever the renderer's background alpha (VTK's default is 0).
+    for (std::size_t i = 3; i < image.pixels.size(); i += 4) image.pixels[i] = 255;
     return image;
   }
 };

@@ -63,4 +63,11 @@ __attribute__((visibility("default"))) GLenum GLEWAPIENTRY glewInit() {
   return result;
 }
 
+// LeakSanitizer (sanitize preset): Mesa's OSMesa keeps per-process framebuffer bookkeeping that
+// it never frees (a few KB, allocated in OSMesaMakeCurrent), even after OSMesaDestroyContext.
+// Only read when the executable is built with -fsanitize=address; unused otherwise.
+__attribute__((visibility("default"), used)) const char* __lsan_default_suppressions() {
+  return "leak:libOSMesa.so\n";
+}
+
 }  // extern "C"

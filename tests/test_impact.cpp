@@ -26,7 +26,7 @@ Impact make_impact(double vn, double vt, ContactLaw law) {
   s.world.params.damping = DampingStyle::None;
   s.world.params.time_step_factor = 0.002;
   s.world.cell.periodic = false;
-  const int disk = add_shape(s.world, make_circle());
+  const int disk = add_shape(s.world, ShapeSpec{});
   add_particle(s.world, disk, 1.0, {0.0, 0.0}, 0.0);
   add_particle(s.world, disk, 1.0, {1.0 + 1e-6, 0.0}, 0.0);
   s.world.particles.vx[1] = -vn;

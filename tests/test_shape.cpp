@@ -473,5 +473,15 @@ TEST(OutlinePolygonTest, CounterClockwiseAndOnBoundary) {
   EXPECT_EQ(outline_polygon(make_circle(), 0.0).size(), 3u);
 }
 
+TEST(OutlinePolygonTest, ChainsArcsStoredOutOfOrder) {
+  ShapeTemplate s = make_nobby();
+  std::reverse(s.arcs.begin(), s.arcs.end());
+  const std::vector<Vec2> poly = outline_polygon(s, 64.0);
+  EXPECT_NEAR(polygon_area(poly), kUnitArea, 1e-4);
+  double longest = 0.0;
+  for (std::size_t i = 0; i < poly.size(); ++i) longest = std::max(longest, (poly[(i + 1) % poly.size()] - poly[i]).norm());
+  EXPECT_LT(longest, 0.5 / 64.0 + 1e-12);  // consecutive vertices are neighbours on one arc
+}
+
 }  // namespace
 }  // namespace granbend

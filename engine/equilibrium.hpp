@@ -1,0 +1,30 @@
+#pragma once
+// How close the assembly is to static equilibrium. Stages relax until
+// force_ratio (and moment_ratio) fall below a tolerance:
+//   force_ratio  = mean |net force| over free translational DOFs / mean contact normal force
+//   moment_ratio = mean |net moment| over free rotations / (mean normal force * mean radius)
+// (the "unbalanced force ratio" of PFC-style codes).
+#include "world.hpp"
+
+namespace granbend {
+
+struct EquilibriumMeasure {
+  double force_ratio = 0.0;
+  double moment_ratio = 0.0;
+  double mean_normal_force = 0.0;
+  double kinetic_energy = 0.0;  // of the non-affine motion
+  std::size_t contacts = 0;
+};
+
+EquilibriumMeasure measure_equilibrium(const World& world);
+
+struct EnergyMeasure {
+  double kinetic = 0.0;   // sum 1/2 m v^2 + 1/2 I w^2 (non-affine velocities)
+  double elastic = 0.0;   // sum 1/2 kn delta^2 + 1/2 ft^2 / kt over the contacts
+};
+EnergyMeasure measure_energy(const World& world);
+
+// Mean number of contacts per particle, 2 C / N (every particle counted).
+double coordination_number(const World& world);
+
+}  // namespace granbend

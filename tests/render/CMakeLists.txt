@@ -1,0 +1,19 @@
+# Headless rendering tests (OSMesa, no X display). Needs granbend::render (render/) and GTest.
+include(GoogleTest)
+
+add_executable(granbend_render_tests test_offscreen.cpp)
+granbend_enable_osmesa(granbend_render_tests)  # before target_link_libraries: libOSMesa first
+target_link_libraries(granbend_render_tests PRIVATE granbend::render GTest::gtest GTest::gtest_main)
+target_compile_options(granbend_render_tests PRIVATE ${GRANBEND_WARNINGS})
+target_compile_definitions(granbend_render_tests PRIVATE
+  GRANBEND_RENDER_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+gtest_discover_tests(granbend_render_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 300 ENVIRONMENT_MODIFICATION "DISPLAY=unset:" LABELS render)
+
+# The same library in an executable built without granbend_enable_osmesa(): frames must fail
+# with a clear HeadlessContextError instead of coming out black.
+add_executable(granbend_render_noglue_tests test_offscreen_noglue.cpp)
+target_link_libraries(granbend_render_noglue_tests PRIVATE granbend::render GTest::gtest GTest::gtest_main)
+target_compile_options(granbend_render_noglue_tests PRIVATE ${GRANBEND_WARNINGS})
+gtest_discover_tests(granbend_render_noglue_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 120 ENVIRONMENT_MODIFICATION "DISPLAY=unset:" LABELS render)
