@@ -18,7 +18,6 @@
 
 #include <algorithm>
 #include <cstring>
-#include <cstdlib>
 #include <string_view>
 #include <utility>
 
@@ -26,7 +25,6 @@ namespace granbend::render {
 
 namespace {
 
-using GlFinishFn = void (*)();
 using GlGetStringFn = const GLubyte* (*)(GLenum);
 using GlGetIntegervFn = void (*)(GLenum, GLint*);
 
@@ -79,16 +77,17 @@ struct OffscreenFrame::Impl {
   GlProfile profile;
 
   OSMesaContext context = nullptr;
-  std::vector<std::uint8_t> buffer;  // OSMesa colour buffer: RGBA8, bottom row first
+  // The context's default framebuffer (RGBA8, the frame's size). VTK draws into its own
+  // framebuffer objects and the frame is read from those, so this stays blank with NoBlit.
+  std::vector<std::uint8_t> buffer;
   int buffer_width = 0;
   int buffer_height = 0;
-  GlFinishFn gl_finish = nullptr;
   int max_size = 0;  // largest width or height the context can render (VTK's framebuffers)
   std::string version;
   std::string renderer_name;
 
   vtkSmartPointer<vtkGenericOpenGLRenderWindow> window;
-  vtkNew<vtkUnsignedCharArray> readback;
+  vtkNew<vtkUnsignedCharArray> readback;  // reused between frames
   vtkSmartPointer<vtkCallbackCommand> make_current_cb;
   vtkSmartPointer<vtkCallbackCommand> is_current_cb;
 
@@ -155,14 +154,13 @@ struct OffscreenFrame::Impl {
     if (OSMesaMakeCurrent(context, &probe_pixel, GL_UNSIGNED_BYTE, 1, 1) == GL_FALSE) {
       throw HeadlessContextError("headless rendering: OSMesaMakeCurrent failed on a new context");
     }
-    gl_finish = reinterpret_cast<GlFinishFn>(OSMesaGetProcAddress("glFinish"));
     auto get_string = reinterpret_cast<GlGetStringFn>(OSMesaGetProcAddress("glGetString"));
     version = gl_string(get_string, GL_VERSION);
     renderer_name = gl_string(get_string, GL_RENDERER);
-    if (gl_finish == nullptr || version.empty()) {
+    if (version.empty()) {
       throw HeadlessContextError("headless rendering: the OSMesa context answers no GL_VERSION");
     }
-    // VTK draws into its own framebuffer objects, then blits into the OSMesa buffer: both limit.
+    // VTK's framebuffer objects and the OSMesa buffer both limit the frame size.
     auto get_integers = reinterpret_cast<GlGetIntegervFn>(OSMesaGetProcAddress("glGetIntegerv"));
     GLint renderbuffer = 0, viewport[2] = {0, 0}, osmesa_w = 0, osmesa_h = 0;
     if (get_integers != nullptr) {
@@ -177,8 +175,10 @@ struct OffscreenFrame::Impl {
     window = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
     window->SetSize(width, height);
     window->SetMultiSamples(0);
-    if (std::getenv("GB_NOBLIT")) window->SetFrameBlitModeToNoBlit(); else
-    window->SetFrameBlitModeToBlitToHardware();
+    // VTK renders into its own framebuffer objects; the frame is read back from its display
+    // framebuffer (glReadPixels). Blitting it into the OSMesa buffer as well (BlitToHardware +
+    // glFinish) gives the same pixels but costs about 9 ms more per 1024x1024 frame on llvmpipe.
+    window->SetFrameBlitModeToNoBlit();
     window->SetIsCurrent(true);
     window->SetReadyForRendering(true);
     window->SetMapped(1);
@@ -226,7 +226,7 @@ struct OffscreenFrame::Impl {
     }
   }
 
-  RgbaImage render(vtkRenderer& renderer) {
+  void render(vtkRenderer& renderer, RgbaImage& out) {
     ensure_context();
     make_current();
     if (window->GetSize()[0] != width || window->GetSize()[1] != height) window->SetSize(width, height);
@@ -241,24 +241,22 @@ struct OffscreenFrame::Impl {
     }
 
     window->Render();
-    if (std::getenv("GB_NOBLIT")) {
-      window->GetRGBACharPixelData(0, 0, width - 1, height - 1, 1, readback, 0);
-      std::memcpy(buffer.data(), readback->GetPointer(0), buffer.size());
-    } else
-    gl_finish();
+    if (window->GetRGBACharPixelData(0, 0, width - 1, height - 1, /*front=*/1, readback, 0) != 1 ||
+        readback->GetNumberOfValues() != static_cast<vtkIdType>(buffer.size())) {
+      throw HeadlessContextError("headless rendering: reading the frame back failed");
+    }
 
-    RgbaImage image;
-    image.width = width;
-    image.height = height;
-    image.pixels.resize(buffer.size());
+    out.width = width;
+    out.height = height;
+    out.pixels.resize(buffer.size());
+    const std::uint8_t* in = readback->GetPointer(0);
     const std::size_t row = static_cast<std::size_t>(width) * 4;
-    for (int y = 0; y < height; ++y) {  // OSMesa's rows are bottom first
-      const std::size_t src = static_cast<std::size_t>(height - 1 - y) * row;
-      std::memcpy(image.pixels.data() + static_cast<std::size_t>(y) * row, buffer.data() + src, row);
+    for (int y = 0; y < height; ++y) {  // GL's rows are bottom first
+      std::memcpy(out.pixels.data() + static_cast<std::size_t>(y) * row,
+                  in + static_cast<std::size_t>(height - 1 - y) * row, row);
     }
     // An opaque frame whatever the renderer's background alpha (VTK's default is 0).
-    for (std::size_t i = 3; i < image.pixels.size(); i += 4) image.pixels[i] = 255;
-    return image;
+    for (std::size_t i = 3; i < out.pixels.size(); i += 4) out.pixels[i] = 255;
   }
 };
 
@@ -289,7 +287,12 @@ void OffscreenFrame::resize(int width, int height) {
 int OffscreenFrame::width() const noexcept { return impl_->width; }
 int OffscreenFrame::height() const noexcept { return impl_->height; }
 bool OffscreenFrame::has_context() const noexcept { return impl_->context != nullptr; }
-RgbaImage OffscreenFrame::render(vtkRenderer& renderer) { return impl_->render(renderer); }
+RgbaImage OffscreenFrame::render(vtkRenderer& renderer) {
+  RgbaImage image;
+  impl_->render(renderer, image);
+  return image;
+}
+void OffscreenFrame::render(vtkRenderer& renderer, RgbaImage& out) { impl_->render(renderer, out); }
 const std::string& OffscreenFrame::gl_version() const noexcept { return impl_->version; }
 const std::string& OffscreenFrame::gl_renderer() const noexcept { return impl_->renderer_name; }
 

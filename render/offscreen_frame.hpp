@@ -63,6 +63,8 @@ class OffscreenFrame {
   /// The renderer may be reused for later frames (of this or, after this one is gone, of another
   /// OffscreenFrame). Throws HeadlessContextError if the context cannot be made.
   RgbaImage render(vtkRenderer& renderer);
+  /// The same into `out`, reusing its storage (no allocation when the size is unchanged).
+  void render(vtkRenderer& renderer, RgbaImage& out);
 
   /// GL_VERSION and GL_RENDERER of the context ("" before the first frame).
   const std::string& gl_version() const noexcept;

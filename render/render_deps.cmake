@@ -47,7 +47,7 @@ endif()
 #   - ENABLE_EXPORTS so that libGLEW and VTK resolve those symbols to the executable,
 #   - puts libOSMesa first among the executable's shared libraries (before glvnd's
 #     libOpenGL/libGL), otherwise direct gl* calls go to glvnd and frames come out black,
-#   - vtk_module_autoinit for the VTK modules render/ uses.
+#   - links the VTK modules render/ uses and runs vtk_module_autoinit for them.
 #   Call it before any other target_link_libraries() on the executable, and link granbend::render.
 #   OffscreenFrame checks all of this at run time and throws if the glue or the order is missing.
 function(granbend_enable_osmesa target)
@@ -61,7 +61,8 @@ function(granbend_enable_osmesa target)
                         "so that libOSMesa is the first shared library (found: ${_linked})")
   endif()
   set_target_properties(${target} PROPERTIES ENABLE_EXPORTS ON)
-  target_link_libraries(${target} PRIVATE granbend::osmesa granbend_osmesa_glue)
   list(TRANSFORM GRANBEND_VTK_MODULES PREPEND "VTK::" OUTPUT_VARIABLE _mods)
+  # The VTK modules too: autoinit below references their object factories.
+  target_link_libraries(${target} PRIVATE granbend::osmesa granbend_osmesa_glue ${_mods})
   vtk_module_autoinit(TARGETS ${target} MODULES ${_mods})
 endfunction()

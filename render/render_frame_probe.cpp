@@ -2,7 +2,7 @@
 // -DGRANBEND_BUILD_RENDER_PROBE=ON). Each timed frame moves the camera a little so that VTK
 // really redraws, and includes the read-back into RGBA8.
 //
-//   render_frame_probe [--size 1024] [--disks 4096] [--lines 5000] [--line-width 3]
+//   render_frame_probe [--size 1024] [--disks 4096] [--sides 32] [--lines 5000] [--line-width 3]
 //                      [--frames 20] [--compat] [--stress] [--png out.png]
 //
 // Default scene: a packing-like picture, disks covering about 80% of the frame once (radius
@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
     if (a == "--size") size = std::stoi(next());
     else if (a == "--disks") options.disks = std::stoi(next());
     else if (a == "--lines") options.segments = std::stoi(next());
+    else if (a == "--sides") options.disk_sides = std::stoi(next());
     else if (a == "--line-width") options.line_width = std::stof(next());
     else if (a == "--frames") frames = std::max(1, std::stoi(next()));
     else if (a == "--compat") profile = gr::GlProfile::Compatibility;
@@ -60,7 +61,7 @@ int main(int argc, char** argv) {
     }
     else if (a == "--png") png = next();
     else {
-      std::fprintf(stderr, "usage: %s [--size N] [--disks N] [--lines N] [--line-width W] "
+      std::fprintf(stderr, "usage: %s [--size N] [--disks N] [--lines N] [--sides N] [--line-width W] "
                            "[--frames N] [--compat] [--stress] [--png FILE]\n", argv[0]);
       return 2;
     }
@@ -87,7 +88,7 @@ int main(int argc, char** argv) {
       camera->SetPosition(p[0] + dx, p[1], p[2]);
       camera->SetFocalPoint(q[0] + dx, q[1], q[2]);
       const auto a = clock::now();
-      image = frame.render(*renderer);
+      frame.render(*renderer, image);
       times.push_back(ms(clock::now() - a));
     }
     std::vector<double> sorted = times;
@@ -99,8 +100,8 @@ int main(int argc, char** argv) {
     getrusage(RUSAGE_SELF, &usage);
 
     std::printf("gl: %s | %s\n", frame.gl_version().c_str(), frame.gl_renderer().c_str());
-    std::printf("scene: %dx%d, %d disks (32-gons, radius %.1f-%.1f px), %d lines (width %.1f px, "
-                "extent up to %.0f px), marker disk, text\n", size, size, options.disks,
+    std::printf("scene: %dx%d, %d disks (%d-gons, radius %.1f-%.1f px), %d lines (width %.1f px, "
+                "extent up to %.0f px), marker disk, text\n", size, size, options.disks, options.disk_sides,
                 options.disk_radius_min * size, options.disk_radius_max * size, options.segments,
                 static_cast<double>(options.line_width), options.segment_extent * size);
     std::printf("build scene: %.1f ms; first frame (context + shaders): %.1f ms\n", ms(t1 - t0), ms(t2 - t1));

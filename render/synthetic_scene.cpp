@@ -167,7 +167,7 @@ vtkSmartPointer<vtkRenderer> make_synthetic_scene(const SyntheticSceneOptions& o
 
   auto renderer = vtkSmartPointer<vtkRenderer>::New();
   renderer->SetBackground(o.background.r / 255.0, o.background.g / 255.0, o.background.b / 255.0);
-  if (!disks.empty()) renderer->AddActor(make_disks_actor(disks, 32, 0.0));
+  if (!disks.empty()) renderer->AddActor(make_disks_actor(disks, o.disk_sides, 0.0));
   if (!segments.empty()) renderer->AddActor(make_segments_actor(segments, o.line_width, 0.5));
   if (o.marker_disk) {
     const Disk marker{0.5 * w, 0.5 * w, w / 8.0, Rgb8{255, 0, 0}};

@@ -49,6 +49,7 @@ struct SyntheticSceneOptions {
   double world_size = 100;  ///< the scene is the world square [0, world_size]^2
   double disk_radius_min = 0.005;  ///< disk radii, uniform in [min, max] * world_size
   double disk_radius_max = 0.03;
+  int disk_sides = 32;             ///< polygon sides per disk
   double segment_extent = 0.1;     ///< segment end - start, uniform in [-e, e] * world_size per axis
   bool marker_disk = true;  ///< a red disk (255, 0, 0), radius world_size/8, at the centre, on top
   std::string text = "granbend";  ///< yellow text at the bottom left ("" for none)

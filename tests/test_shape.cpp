@@ -104,36 +104,40 @@ double polygon_area(const std::vector<Vec2>& poly) {
   return 0.5 * a;
 }
 
-// Even-odd crossing test, and the distance from p to the polygon's edges.
-bool inside_polygon(const std::vector<Vec2>& poly, const Vec2& p, double& distance) {
+// Even-odd crossing test of p against a polygon given as coordinate arrays, and the distance
+// from p to its edges (plain doubles: this loop dominates the suite under sanitizers).
+bool inside_polygon(const std::vector<double>& xs, const std::vector<double>& ys, double px, double py,
+                    double& distance) {
   bool inside = false;
-  distance = 1e300;
-  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
-    const Vec2& a = poly[j];
-    const Vec2& b = poly[i];
-    if ((a.y() > p.y()) != (b.y() > p.y()) &&
-        p.x() < a.x() + (p.y() - a.y()) * (b.x() - a.x()) / (b.y() - a.y())) {
-      inside = !inside;
-    }
-    const Vec2 ab = b - a;
-    const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-    distance = std::min(distance, (p - (a + t * ab)).norm());
+  double best = 1e300;
+  for (std::size_t i = 0, j = xs.size() - 1; i < xs.size(); j = i++) {
+    const double ax = xs[j], ay = ys[j], bx = xs[i], by = ys[i];
+    if ((ay > py) != (by > py) && px < ax + (py - ay) * (bx - ax) / (by - ay)) inside = !inside;
+    const double ex = bx - ax, ey = by - ay;
+    const double t = std::clamp(((px - ax) * ex + (py - ay) * ey) / (ex * ex + ey * ey), 0.0, 1.0);
+    const double dx = px - ax - t * ex, dy = py - ay - t * ey;
+    best = std::min(best, dx * dx + dy * dy);
   }
+  distance = std::sqrt(best);
   return inside;
 }
 
 // contains() agrees with the arcs' outline on a grid, away from the boundary.
 void expect_contains_matches_outline(const ShapeTemplate& shape) {
-  const std::vector<Vec2> poly = outline_polygon(shape, 300.0);
-  const int n = 61;
+  std::vector<double> xs, ys;
+  for (const Vec2& v : outline_polygon(shape, 100.0)) {
+    xs.push_back(v.x());
+    ys.push_back(v.y());
+  }
+  const int n = 51;
   const double half = 1.05 * shape.bounding_radius;
   int checked = 0;
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < n; ++j) {
       const Vec2 p(-half + 2.0 * half * (i + 0.5) / n, -half + 2.0 * half * (j + 0.5) / n);
       double distance = 0.0;
-      const bool in_poly = inside_polygon(poly, p, distance);
-      if (distance < 1e-5) continue;  // chord sagitta at 300 points per radian is < 3e-6
+      const bool in_poly = inside_polygon(xs, ys, p.x(), p.y(), distance);
+      if (distance < 1e-4) continue;  // chord sagitta at 100 points per radian is < 3e-5
       ++checked;
       EXPECT_EQ(contains(shape, p), in_poly) << "p = (" << p.x() << ", " << p.y() << ")";
     }
@@ -178,6 +182,9 @@ double expected_nobby_scale(const NobbyParams& p) {
 
 const std::vector<OvalParams> kOvalCases = {{1.3, 1.0}, {1.3, 0.6}, {1.8, 1.0}, {2.5, 2.0}};
 const std::vector<NobbyParams> kNobbyCases = {{5, 0.5, 1.0}, {3, 0.6, 0.9}, {6, 0.3, 1.1}, {2, 0.5, 0.8}};
+// The brute-force comparisons run on the defaults and two other sets (they dominate run time).
+const std::vector<OvalParams> kOvalGridCases = {{1.3, 1.0}, {1.3, 0.6}, {2.5, 2.0}};
+const std::vector<NobbyParams> kNobbyGridCases = {{5, 0.5, 1.0}, {3, 0.6, 0.9}, {2, 0.5, 0.8}};
 
 TEST(ShapeKindTest, NamesRoundTrip) {
   for (ShapeKind kind : {ShapeKind::Circle, ShapeKind::Oval, ShapeKind::Nobby}) {
@@ -259,7 +266,7 @@ TEST(OvalTest, UnitAreaCentred) {
 }
 
 TEST(OvalTest, MomentsMatchGridIntegration) {
-  for (const OvalParams& p : kOvalCases) {
+  for (const OvalParams& p : kOvalGridCases) {
     SCOPED_TRACE(p.aspect_ratio);
     expect_matches_grid(make_oval(p));
   }
@@ -284,7 +291,7 @@ TEST(OvalTest, ExtentsMatchClosedForm) {
 }
 
 TEST(OvalTest, ContainsMatchesOutline) {
-  for (const OvalParams& p : kOvalCases) {
+  for (const OvalParams& p : kOvalGridCases) {
     SCOPED_TRACE(p.aspect_ratio);
     expect_contains_matches_outline(make_oval(p));
   }
@@ -357,14 +364,14 @@ TEST(NobbyTest, UnitAreaCentred) {
 }
 
 TEST(NobbyTest, MomentsMatchGridIntegration) {
-  for (const NobbyParams& p : kNobbyCases) {
+  for (const NobbyParams& p : kNobbyGridCases) {
     SCOPED_TRACE(p.satellites);
     expect_matches_grid(make_nobby(p));
   }
 }
 
 TEST(NobbyTest, ContainsMatchesOutline) {
-  for (const NobbyParams& p : kNobbyCases) {
+  for (const NobbyParams& p : kNobbyGridCases) {
     SCOPED_TRACE(p.satellites);
     expect_contains_matches_outline(make_nobby(p));
   }

@@ -1,0 +1,134 @@
+#include "preset.hpp"
+
+#include <filesystem>
+#include <limits>
+
+#include "engine/text_file.hpp"
+#include "json_reader.hpp"
+
+namespace granbend {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+ShapeKind shape_kind(const std::string& s) {
+  ShapeKind k = ShapeKind::Circle;
+  parse_shape_kind(s, k);
+  return k;
+}
+
+void read_shapes(JsonObject& shapes, ShapeLibrary& lib) {
+  JsonObject oval = shapes.object("oval");
+  lib.oval.oval.aspect_ratio = oval.number("aspect_ratio", 1.3, 1.0, 10.0, false);
+  lib.oval.oval.end_radius_factor = oval.number("end_radius_factor", 1.0, 0.0, 1e3, false);
+  oval.finish();
+  JsonObject nobby = shapes.object("nobby");
+  lib.nobby.nobby.satellites = static_cast<int>(nobby.integer("satellites", 5, 3, 12));
+  lib.nobby.nobby.satellite_radius_ratio = nobby.number("satellite_radius_ratio", 0.5, 0.0, 1.0, false);
+  lib.nobby.nobby.satellite_distance_ratio = nobby.number("satellite_distance_ratio", 1.0, 0.0, 2.0, false);
+  nobby.finish();
+  shapes.finish();
+  // Fail here, at the preset, rather than deep in the generator.
+  for (const ShapeSpec* s : {&lib.oval, &lib.nobby}) {
+    try {
+      make_shape(*s);
+    } catch (const std::invalid_argument& e) {
+      shapes.fail(s->kind == ShapeKind::Oval ? "oval" : "nobby", std::string("valid shape parameters (") + e.what() + ")");
+    }
+  }
+}
+}  // namespace
+
+Preset parse_preset(const std::string& text, const std::string& source) {
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(source + ": not valid JSON: " + e.what());
+  }
+  Preset p;
+  p.source = source;
+  JsonObject root(doc, source, "");
+  p.name = root.string("name", std::filesystem::path(source).stem().string());
+  const std::int64_t seed = root.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max());
+  const std::int64_t members = root.integer("ensemble", 1, 1, 100000);
+  p.seeds.clear();
+  for (std::int64_t k = 0; k < members; ++k) p.seeds.push_back(static_cast<std::uint64_t>(seed + k));
+
+  JsonObject shapes = root.object("shapes");
+  read_shapes(shapes, p.shapes);
+
+  JsonObject a = root.object("assembly");
+  const std::string shape = a.choice("shape", "circle", {"circle", "oval", "nobby"});
+  p.packing.shape = shape == "oval" ? p.shapes.oval : shape == "nobby" ? p.shapes.nobby : p.shapes.circle;
+  p.packing.shape.kind = shape_kind(shape);
+  p.packing.count = static_cast<std::size_t>(a.integer("count", 256, 2, 10'000'000));
+  JsonObject sizes = a.object("sizes");
+  p.packing.sizes.min = sizes.number("min", 0.56, 0.0, 1.0, false);
+  p.packing.sizes.max = sizes.number("max", 1.7, 1.0, 100.0, false);
+  sizes.finish();
+  p.packing.pressure = a.number("pressure", 1e-3, 0.0, 1.0, false);
+  p.packing.initial_fraction = a.number("initial_fraction", 0.3, 0.0, 0.55, false);
+  p.packing.compression_rate = a.number("compression_rate", 2e-3, 0.0, 1.0, false);
+  p.packing.servo_max_rate = a.number("servo_max_rate", 2e-4, 0.0, 1.0, false);
+  p.import_csv = a.string("import_csv", "");
+  if (!p.import_csv.empty() && std::filesystem::path(p.import_csv).is_relative())
+    p.import_csv = (std::filesystem::path(source).parent_path() / p.import_csv).string();
+  a.finish();
+
+  JsonObject c = root.object("contact");
+  p.world.law.kn = c.number("kn", 1.0, 0.0, kInf, false);
+  p.world.law.kt = c.number("kt", p.world.law.kn, 0.0, kInf);
+  p.world.law.mu = c.number("mu", 0.5, 0.0, 1e6);
+  p.world.law.normal_damping_ratio = c.number("normal_damping_ratio", 0.0, 0.0, 0.999);
+  p.world.law.tangential_damping_ratio = c.number("tangential_damping_ratio", 0.0, 0.0, 0.999);
+  c.finish();
+
+  JsonObject in = root.object("integration");
+  p.world.density = in.number("density", 1.0, 0.0, kInf, false);
+  p.world.time_step_factor = in.number("time_step_factor", 0.1, 0.0, 2.0, false);
+  const std::string damping = in.choice("damping", "local", {"none", "local", "viscous"});
+  p.world.damping = damping == "none"      ? DampingStyle::None
+                    : damping == "viscous" ? DampingStyle::GlobalViscous
+                                           : DampingStyle::CundallLocal;
+  p.world.damping_coefficient = in.number("damping_coefficient", 0.7, 0.0, damping == "local" ? 0.999 : 1e6);
+  p.world.skin = in.number("skin", 0.15, 0.0, 10.0, false);
+  p.world.overlap_limit = in.number("overlap_limit", 0.25, 0.0, 1.0, false);
+  in.finish();
+
+  JsonObject r = root.object("relax");
+  p.packing.relax.force_ratio = r.number("force_ratio", 1e-4, 0.0, 1.0, false);
+  p.packing.relax.moment_ratio = r.number("moment_ratio", 1e-4, 0.0, 1.0, false);
+  p.packing.relax.stress_error = r.number("stress_error", 1e-3, 0.0, 1.0, false);
+  p.packing.relax.max_steps = static_cast<std::uint64_t>(r.integer("max_steps", 2'000'000, 1, 1'000'000'000'000));
+  p.packing.relax.check_interval = static_cast<std::uint64_t>(r.integer("check_interval", 50, 1, 1'000'000));
+  r.finish();
+
+  JsonObject b = root.object("biaxial");
+  p.biaxial_enabled = b.boolean("enabled", true);
+  p.biaxial.pressure = b.number("pressure", p.packing.pressure, 0.0, 1.0, false);
+  p.biaxial.strain_rate = b.number("strain_rate", 1e-5, 0.0, 1.0, false);
+  p.biaxial.save_strains = b.numbers("save_strains", {0.0, 0.01, 0.02, 0.15}, 0.0, 0.9);
+  for (std::size_t k = 1; k < p.biaxial.save_strains.size(); ++k)
+    if (p.biaxial.save_strains[k] <= p.biaxial.save_strains[k - 1]) b.fail("save_strains", "strictly ascending strains");
+  p.biaxial.servo_max_rate = b.number("servo_max_rate", 1e-4, 0.0, 1.0, false);
+  p.biaxial.servo_gain = b.number("servo_gain", 1.0, 0.0, 100.0, false);
+  p.biaxial.record_interval = static_cast<std::uint64_t>(b.integer("record_interval", 500, 1, 100'000'000));
+  b.finish();
+
+  JsonObject d = root.object("dynamics");
+  p.dynamics_steps = static_cast<std::uint64_t>(d.integer("steps", 0, 0, 1'000'000'000'000));
+  d.finish();
+
+  JsonObject o = root.object("output");
+  p.export_csv = o.boolean("export_csv", true);
+  p.save_states = o.boolean("save_states", true);
+  o.finish();
+
+  root.finish();
+  return p;
+}
+
+Preset load_preset(const std::string& path) { return parse_preset(read_file(path), path); }
+
+}  // namespace granbend

@@ -1,0 +1,36 @@
+#pragma once
+// Experiment presets (JSON, documented in docs/presets.md): what to build,
+// how to load it and what to write. Parsing validates everything; errors
+// name the file, the JSON path and what was expected.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "engine/assembly_csv.hpp"
+#include "engine/biaxial_loading.hpp"
+#include "engine/packing.hpp"
+
+namespace granbend {
+
+struct Preset {
+  std::string source;       // file it came from
+  std::string name;
+  std::vector<std::uint64_t> seeds{1};  // one assembly per seed
+  // Assembly: generated (packing) or imported (import_csv, relative to the preset).
+  PackingParams packing;
+  std::string import_csv;
+  ShapeLibrary shapes;      // shape parameters by name
+  WorldParams world;
+  // Stages, in this order; a stage is skipped when not enabled.
+  bool biaxial_enabled = true;
+  BiaxialLoadingParams biaxial;
+  std::uint64_t dynamics_steps = 0;  // plain dynamics after everything else
+  // Output.
+  bool export_csv = true;   // final assembly and contacts as CSV
+  bool save_states = true;  // the biaxial stage's saved states
+};
+
+Preset parse_preset(const std::string& json_text, const std::string& source);
+Preset load_preset(const std::string& path);  // throws InputError
+
+}  // namespace granbend
