@@ -23,7 +23,8 @@ inline Vec2 rotate(const Vec2& v, double angle) {
 // Angle wrapped into [0, 2 pi).
 inline double wrap_angle(double a) {
   a = std::fmod(a, 2.0 * kPi);
-  return a < 0.0 ? a + 2.0 * kPi : a;
+  if (a < 0.0) a += 2.0 * kPi;
+  return a >= 2.0 * kPi ? 0.0 : a;  // a tiny negative a rounds up to 2 pi
 }
 
 }  // namespace granbend

@@ -41,10 +41,14 @@ std::string defining_object(const char* symbol) {
   return info.dli_fname;
 }
 
+using GlueActivateFn = void (*)(int);
+
 // The two process-wide conditions without which VTK renders nothing (black frames, or "GLEW could
-// not be initialized"); both are set up by granbend_enable_osmesa() in CMake.
-void check_process_setup() {
-  if (dlsym(RTLD_DEFAULT, "granbend_osmesa_glue_version") == nullptr) {
+// not be initialized"); both are set up by granbend_enable_osmesa() in CMake. Returns the glue's
+// switch (render/osmesa_glue.cpp).
+GlueActivateFn check_process_setup() {
+  auto activate = reinterpret_cast<GlueActivateFn>(dlsym(RTLD_DEFAULT, "granbend_osmesa_glue_activate"));
+  if (activate == nullptr) {
     throw HeadlessContextError(
         "headless rendering: this executable lacks the OSMesa glue (glXGetProcAddressARB/glewInit "
         "overrides); build it with granbend_enable_osmesa(<target>) in CMake (ENABLE_EXPORTS)");
@@ -57,7 +61,24 @@ void check_process_setup() {
         "libOSMesa must come before libOpenGL/libGL among the executable's libraries "
         "(call granbend_enable_osmesa(<target>) before target_link_libraries)");
   }
+  return activate;
 }
+
+// While alive, the glue answers GLEW's lookups with OSMesa's functions (on this thread).
+class GlueScope {
+ public:
+  explicit GlueScope(GlueActivateFn activate) : activate_(activate) {
+    if (activate_ != nullptr) activate_(1);
+  }
+  ~GlueScope() {
+    if (activate_ != nullptr) activate_(0);
+  }
+  GlueScope(const GlueScope&) = delete;
+  GlueScope& operator=(const GlueScope&) = delete;
+
+ private:
+  GlueActivateFn activate_;
+};
 
 }  // namespace
 
@@ -82,6 +103,7 @@ struct OffscreenFrame::Impl {
   std::vector<std::uint8_t> buffer;
   int buffer_width = 0;
   int buffer_height = 0;
+  GlueActivateFn glue = nullptr;
   int max_size = 0;  // largest width or height the context can render (VTK's framebuffers)
   std::string version;
   std::string renderer_name;
@@ -97,6 +119,7 @@ struct OffscreenFrame::Impl {
 
   ~Impl() {
     if (context == nullptr) return;
+    const GlueScope scope(glue);
     if (window != nullptr) {
       // VTK frees its GL objects (shaders, buffers, textures) with the context current.
       make_current();
@@ -132,7 +155,8 @@ struct OffscreenFrame::Impl {
   }
 
   void create_context() {
-    check_process_setup();
+    glue = check_process_setup();
+    const GlueScope scope(glue);
     const bool core = profile == GlProfile::Core32;
     const int attributes[] = {
         OSMESA_FORMAT, OSMESA_RGBA,
@@ -228,6 +252,7 @@ struct OffscreenFrame::Impl {
 
   void render(vtkRenderer& renderer, RgbaImage& out) {
     ensure_context();
+    const GlueScope scope(glue);
     make_current();
     if (window->GetSize()[0] != width || window->GetSize()[1] != height) window->SetSize(width, height);
 

@@ -5,9 +5,15 @@
 // Debian's VTK uses the system GLEW 2.2, built for GLX: GLEW looks GL functions up through
 // glXGetProcAddressARB (glvnd), whose answers do nothing under an OSMesa context, and glewInit
 // ends in glxewInit, which returns GLEW_ERROR_NO_GLX_DISPLAY without an X display; VTK accepts
-// only GLEW_OK. So, while an OSMesa context is current, the lookup answers with
-// OSMesaGetProcAddress and glewInit's GLX-display error counts as success. With no OSMesa context
-// current (e.g. Qt's GLX context in the GUI) both forward to the real functions unchanged.
+// only GLEW_OK. So, while granbend::render works on its OSMesa context (it brackets that work
+// with granbend_osmesa_glue_activate), the lookup answers with OSMesaGetProcAddress and glewInit's
+// GLX-display error counts as success. Otherwise (e.g. VTK's or Qt's GLX context in the GUI) both
+// forward to the real functions unchanged.
+//
+// Why a flag and not OSMesaGetCurrentContext() alone: libOSMesa and Mesa's GLX driver share
+// libglapi's "current context", so while a Mesa GLX context is current OSMesaGetCurrentContext()
+// is not NULL either, and GLX initialisation would be sent to OSMesa (seen: "GLEW could not be
+// initialized: GLX 1.2 and up are not supported", grey frames under Xvfb).
 #include <GL/glew.h>  // glewInit, GLEW_OK, GLEW_ERROR_NO_GLX_DISPLAY
 
 #include <dlfcn.h>
@@ -21,11 +27,13 @@ void* OSMesaGetCurrentContext();
 
 namespace {
 
+thread_local int active_depth = 0;  // > 0 while granbend::render works on an OSMesa context
+
 using GlxProc = void (*)();
 using GlxGetProcAddressFn = GlxProc (*)(const GLubyte*);
 using GlewInitFn = GLenum (*)();
 
-bool osmesa_current() { return OSMesaGetCurrentContext() != nullptr; }
+bool osmesa_current() { return active_depth > 0 && OSMesaGetCurrentContext() != nullptr; }
 
 template <class Fn>
 Fn next_symbol(const char* name) {
@@ -44,8 +52,11 @@ GlxProc lookup(const GLubyte* name, const char* real_name) {
 
 extern "C" {
 
-// Looked up by granbend::render (dlsym(RTLD_DEFAULT, ...)) to check that the glue is present.
-__attribute__((visibility("default"), used)) int granbend_osmesa_glue_version = 1;
+// Looked up by granbend::render with dlsym(RTLD_DEFAULT, ...); its absence means "no glue".
+// on != 0 enters, on == 0 leaves a stretch of work on an OSMesa context (nestable, per thread).
+__attribute__((visibility("default"), used)) void granbend_osmesa_glue_activate(int on) {
+  active_depth += on != 0 ? 1 : -1;
+}
 
 __attribute__((visibility("default"))) GlxProc glXGetProcAddressARB(const GLubyte* name) {
   return lookup(name, "glXGetProcAddressARB");
