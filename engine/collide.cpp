@@ -18,13 +18,61 @@ struct Touch {
   double px, py;     // contact point (midway between the two surfaces)
 };
 
+// What every contact of one force evaluation shares: raw column pointers
+// (no aliasing between columns, so the compiler keeps them in registers) and
+// the contact output buffer, grown by hand.
+struct CollideContext {
+  const double* __restrict x;
+  const double* __restrict y;
+  const double* __restrict vx;
+  const double* __restrict vy;
+  const double* __restrict w;
+  const double* __restrict mass;
+  double* __restrict fx;
+  double* __restrict fy;
+  double* __restrict tz;
+  std::vector<Contact>& out;
+  std::size_t count;
+  const ContactLaw& law;
+  double dt, erx, ery;
+  bool damped;
+};
+
 // Is the world direction (nx, ny) on one of the circle's arcs? Arcs hold their
 // mid-direction in the body frame; rotate the direction into it.
 inline bool on_arc(const Arcs& arcs, std::uint32_t begin, std::uint32_t count, double cs, double sn, double nx,
                    double ny) {
   const double bx = cs * nx + sn * ny, by = -sn * nx + cs * ny;
+  // A little slack: at a junction of two arcs, round-off must not let a
+  // direction fall between them (a duplicate is harmless: arcs of one convex
+  // piece share a history group and the deeper touch is kept).
+  constexpr double kSlack = 1e-9;
   for (std::uint32_t a = begin; a < begin + count; ++a)
-    if (bx * arcs.mid_x[a] + by * arcs.mid_y[a] >= arcs.cos_half[a]) return true;
+    if (bx * arcs.mid_x[a] + by * arcs.mid_y[a] >= arcs.cos_half[a] - kSlack) return true;
+  return false;
+}
+
+// Can outline circle k (of a body with orientation cs, sn) touch a body whose
+// bounding circle has centre (bx, by) and radius rb? Its circumference must
+// pass within rb of that centre, and one of its arcs must face the bounding
+// circle (the arc's half-angle widened by the angle the circle subtends).
+inline bool circle_can_reach(const Circles& c, const Arcs& arcs, std::uint32_t k, double cs, double sn, double bx,
+                             double by, double rb) {
+  const double vx = bx - c.wx[k], vy = by - c.wy[k];
+  const double d2 = vx * vx + vy * vy;
+  const double r = c.radius[k];
+  if (d2 >= (r + rb) * (r + rb)) return false;
+  if (r > rb && d2 <= (r - rb) * (r - rb)) return false;  // the bounding circle lies inside: no outline nearby
+  const double d = std::sqrt(d2);
+  if (d <= rb) return true;
+  const double sa = rb / d, ca = std::sqrt(1.0 - sa * sa);
+  const double ux = (cs * vx + sn * vy) / d, uy = (-sn * vx + cs * vy) / d;
+  for (std::uint32_t a = c.arc_begin[k]; a < c.arc_begin[k] + c.arc_count[k]; ++a) {
+    if (arcs.cos_half[a] < -1.0) return true;  // full circle
+    // cos(h + alpha) = cos h cos alpha - sin h sin alpha; past pi everything faces.
+    const double limit = arcs.cos_half[a] * ca - arcs.sin_half[a] * sa;
+    if (ux * arcs.mid_x[a] + uy * arcs.mid_y[a] >= limit) return true;
+  }
   return false;
 }
 
@@ -35,6 +83,63 @@ inline bool on_arc(const Arcs& arcs, std::uint32_t begin, std::uint32_t count, d
   throw NumericalBlowup(world.step_count, i, msg.str());
 }
 
+// The linear-frictional law for one contact: forces and torques on both
+// particles, the updated tangential spring, and the contact record.
+[[gnu::always_inline]] inline void apply_contact(CollideContext& ctx, const NeighborPair& pair, const Touch& t, double dx, double dy,
+                          double ox, double oy, double& spring) {
+  const ContactLaw& law = ctx.law;
+  const std::uint32_t i = pair.i, j = pair.j;
+  // Lever arms from the centres to the contact point.
+  const double rix = t.px - ctx.x[i], riy = t.py - ctx.y[i];
+  const double rjx = t.px - (ctx.x[j] + ox), rjy = t.py - (ctx.y[j] + oy);
+  // Velocity of j's surface relative to i's at the contact, with the affine
+  // velocity difference of the deforming cell.
+  const double vrx = (ctx.vx[j] - ctx.w[j] * rjy) - (ctx.vx[i] - ctx.w[i] * riy) + ctx.erx * dx;
+  const double vry = (ctx.vy[j] + ctx.w[j] * rjx) - (ctx.vy[i] + ctx.w[i] * rix) + ctx.ery * dy;
+  const double tx = -t.ny, ty = t.nx;
+  const double vn = vrx * t.nx + vry * t.ny;
+  const double vt = vrx * tx + vry * ty;
+  double fn = law.kn * t.overlap;  // f_n = kn * overlap
+  double ft_damp = 0.0;
+  if (ctx.damped) {
+    const double m_eff = ctx.mass[i] * ctx.mass[j] / (ctx.mass[i] + ctx.mass[j]);
+    fn -= 2.0 * law.normal_damping_ratio * std::sqrt(m_eff * law.kn) * vn;  // dashpot c = 2 zeta sqrt(m* k)
+    ft_damp = -2.0 * law.tangential_damping_ratio * std::sqrt(m_eff * law.kt) * vt;
+  }
+  fn = std::max(fn, 0.0);      // contacts carry no tension
+  spring -= law.kt * vt * ctx.dt;  // incremental tangential spring
+  double ft = spring + ft_damp;
+  const double limit = law.mu * fn;  // Coulomb: |ft| <= mu fn
+  bool sliding = false;
+  if (std::abs(ft) > limit) {
+    ft = std::copysign(limit, ft);
+    spring = ft;
+    sliding = true;
+  }
+  const double fx = fn * t.nx + ft * tx, fy = fn * t.ny + ft * ty;  // on j by i
+  ctx.fx[j] += fx;
+  ctx.fy[j] += fy;
+  ctx.tz[j] += rjx * fy - rjy * fx;
+  ctx.fx[i] -= fx;
+  ctx.fy[i] -= fy;
+  ctx.tz[i] -= rix * fy - riy * fx;
+  if (ctx.count == ctx.out.size()) ctx.out.resize(std::max<std::size_t>(64, 2 * ctx.out.size()));
+  Contact& c = ctx.out[ctx.count++];
+  c.i = i;
+  c.j = j;
+  c.shift_x = pair.shift_x;
+  c.shift_y = pair.shift_y;
+  c.group_i = t.gi;
+  c.group_j = t.gj;
+  c.point = {t.px, t.py};
+  c.normal = {t.nx, t.ny};
+  c.branch = {dx, dy};
+  c.overlap = t.overlap;
+  c.fn = fn;
+  c.ft = ft;
+  c.sliding = sliding;
+}
+
 }  // namespace
 
 void collide(World& world) {
@@ -42,38 +147,83 @@ void collide(World& world) {
   const Circles& c = world.circles;
   const Arcs& arcs = world.arcs;
   const Cell& cell = world.cell;
-  const ContactLaw& law = world.params.law;
-  const double dt = world.dt;
   const double overlap_limit = world.params.overlap_limit;
-  const bool damped = law.normal_damping_ratio > 0.0 || law.tangential_damping_ratio > 0.0;
-  const double erx = cell.periodic ? cell.strain_rate_x() : 0.0;
-  const double ery = cell.periodic ? cell.strain_rate_y() : 0.0;
-
+  const ContactLaw& law = world.params.law;
   std::fill(p.fx.begin(), p.fx.end(), 0.0);
   std::fill(p.fy.begin(), p.fy.end(), 0.0);
   std::fill(p.tz.begin(), p.tz.end(), 0.0);
-  world.contacts.clear();
+  // The buffer keeps its size between steps; only `count` entries are valid.
+  world.contacts.resize(world.contacts.capacity());
+  CollideContext ctx{p.x.data(),
+                     p.y.data(),
+                     p.vx.data(),
+                     p.vy.data(),
+                     p.w.data(),
+                     p.mass.data(),
+                     p.fx.data(),
+                     p.fy.data(),
+                     p.tz.data(),
+                     world.contacts,
+                     0,
+                     law,
+                     world.dt,
+                     cell.periodic ? cell.strain_rate_x() : 0.0,
+                     cell.periodic ? cell.strain_rate_y() : 0.0,
+                     law.normal_damping_ratio > 0.0 || law.tangential_damping_ratio > 0.0};
 
+  const double* __restrict px = p.x.data();
+  const double* __restrict py = p.y.data();
+  const double* __restrict bound = p.bound_radius.data();
+  const double lx = cell.lx, ly = cell.ly;
   for (NeighborPair& pair : world.pair_list.pairs) {
     const std::uint32_t i = pair.i, j = pair.j;
-    const double ox = pair.shift_x * cell.lx, oy = pair.shift_y * cell.ly;
-    const double dx = p.x[j] + ox - p.x[i], dy = p.y[j] + oy - p.y[i];
-    const double reach = p.bound_radius[i] + p.bound_radius[j];
-    if (dx * dx + dy * dy >= reach * reach) {
+    const double ox = pair.shift_x * lx, oy = pair.shift_y * ly;
+    const double dx = px[j] + ox - px[i], dy = py[j] + oy - py[i];
+    const double reach = bound[i] + bound[j];
+    const double d2 = dx * dx + dy * dy;
+    if (d2 >= reach * reach) {
       pair.slot_count = 0;
+      continue;
+    }
+    const std::uint32_t ci0 = p.circle_begin[i], cj0 = p.circle_begin[j];
+    if (p.circle_count[i] == 1 && p.circle_count[j] == 1 && c.bx[ci0] == 0.0 && c.by[ci0] == 0.0 &&
+        c.bx[cj0] == 0.0 && c.by[cj0] == 0.0) {
+      // Two disks: the bounding circles are the outlines.
+      const double dist = std::sqrt(d2);
+      const double overlap = reach - dist;
+      const double rmin = std::min(bound[i], bound[j]);
+      if (overlap > overlap_limit * rmin) overlap_blowup(world, i, j, overlap, rmin);
+      const double nx = dx / dist, ny = dy / dist;
+      const double reach_i = bound[i] - 0.5 * overlap;
+      const Touch t{0, 0, nx, ny, overlap, px[i] + nx * reach_i, py[i] + ny * reach_i};
+      double spring = pair.slot_count ? pair.slots[0].tangential_spring : 0.0;
+      apply_contact(ctx, pair, t, dx, dy, ox, oy, spring);
+      pair.slot_count = 1;
+      pair.slots[0] = ContactSlot{0, 0, spring};
       continue;
     }
     Touch touch[kMaxContactsPerPair];
     int touches = 0;
-    const std::uint32_t ci_end = p.circle_begin[i] + p.circle_count[i];
-    const std::uint32_t cj_end = p.circle_begin[j] + p.circle_count[j];
-    for (std::uint32_t ci = p.circle_begin[i]; ci < ci_end; ++ci) {
-      for (std::uint32_t cj = p.circle_begin[j]; cj < cj_end; ++cj) {
+    // Only the circles that can reach the other body's bounding circle.
+    std::uint32_t near_i[kMaxCirclesPerShape], near_j[kMaxCirclesPerShape];
+    int ni = 0, nj = 0;
+    for (std::uint32_t k = ci0; k < ci0 + p.circle_count[i]; ++k)
+      if (circle_can_reach(c, arcs, k, p.cos_theta[i], p.sin_theta[i], px[j] + ox, py[j] + oy, bound[j])) near_i[ni++] = k;
+    if (ni == 0) {
+      pair.slot_count = 0;
+      continue;
+    }
+    for (std::uint32_t k = cj0; k < cj0 + p.circle_count[j]; ++k)
+      if (circle_can_reach(c, arcs, k, p.cos_theta[j], p.sin_theta[j], px[i] - ox, py[i] - oy, bound[i])) near_j[nj++] = k;
+    for (int a = 0; a < ni; ++a) {
+      const std::uint32_t ci = near_i[a];
+      for (int b = 0; b < nj; ++b) {
+        const std::uint32_t cj = near_j[b];
         const double ex = c.wx[cj] + ox - c.wx[ci], ey = c.wy[cj] + oy - c.wy[ci];
         const double rsum = c.radius[ci] + c.radius[cj];
-        const double d2 = ex * ex + ey * ey;
-        if (d2 >= rsum * rsum || d2 == 0.0) continue;
-        const double dist = std::sqrt(d2);
+        const double e2 = ex * ex + ey * ey;
+        if (e2 >= rsum * rsum || e2 == 0.0) continue;
+        const double dist = std::sqrt(e2);
         const double nx = ex / dist, ny = ey / dist;
         if (!on_arc(arcs, c.arc_begin[ci], c.arc_count[ci], p.cos_theta[i], p.sin_theta[i], nx, ny)) continue;
         if (!on_arc(arcs, c.arc_begin[cj], c.arc_count[cj], p.cos_theta[j], p.sin_theta[j], -nx, -ny)) continue;
@@ -82,7 +232,7 @@ void collide(World& world) {
           overlap_blowup(world, i, j, overlap, std::min(c.radius[ci], c.radius[cj]));
         const auto gi = static_cast<std::int16_t>(c.group[ci]), gj = static_cast<std::int16_t>(c.group[cj]);
         const double reach_i = c.radius[ci] - 0.5 * overlap;
-        Touch t{gi, gj, nx, ny, overlap, c.wx[ci] + nx * reach_i, c.wy[ci] + ny * reach_i};
+        const Touch t{gi, gj, nx, ny, overlap, c.wx[ci] + nx * reach_i, c.wy[ci] + ny * reach_i};
         // One contact per pair of history groups: keep the deepest (a convex
         // oval's arcs share a group, and only one of them truly touches).
         int same = -1;
@@ -95,67 +245,19 @@ void collide(World& world) {
         }
       }
     }
-
-    std::array<ContactSlot, kMaxContactsPerPair> slots{};
+    ContactSlot slots[kMaxContactsPerPair];
     for (int k = 0; k < touches; ++k) {
       const Touch& t = touch[k];
       double spring = 0.0;  // a new contact starts with a relaxed tangential spring
       for (int s = 0; s < pair.slot_count; ++s)
         if (pair.slots[s].group_i == t.gi && pair.slots[s].group_j == t.gj) spring = pair.slots[s].tangential_spring;
-      // Lever arms from the centres to the contact point.
-      const double rix = t.px - p.x[i], riy = t.py - p.y[i];
-      const double rjx = t.px - (p.x[j] + ox), rjy = t.py - (p.y[j] + oy);
-      // Velocity of j's surface relative to i's at the contact, with the
-      // affine velocity difference of the deforming cell.
-      const double vrx = (p.vx[j] - p.w[j] * rjy) - (p.vx[i] - p.w[i] * riy) + erx * dx;
-      const double vry = (p.vy[j] + p.w[j] * rjx) - (p.vy[i] + p.w[i] * rix) + ery * dy;
-      const double tx = -t.ny, ty = t.nx;
-      const double vn = vrx * t.nx + vry * t.ny;
-      const double vt = vrx * tx + vry * ty;
-      double fn = law.kn * t.overlap;  // f_n = kn * overlap
-      double ft_damp = 0.0;
-      if (damped) {
-        const double m_eff = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
-        fn -= 2.0 * law.normal_damping_ratio * std::sqrt(m_eff * law.kn) * vn;  // dashpot c = 2 zeta sqrt(m* k)
-        ft_damp = -2.0 * law.tangential_damping_ratio * std::sqrt(m_eff * law.kt) * vt;
-      }
-      fn = std::max(fn, 0.0);  // contacts carry no tension
-      spring -= law.kt * vt * dt;  // incremental tangential spring
-      double ft = spring + ft_damp;
-      const double limit = law.mu * fn;  // Coulomb: |ft| <= mu fn
-      bool sliding = false;
-      if (std::abs(ft) > limit) {
-        ft = std::copysign(limit, ft);
-        spring = ft;
-        sliding = true;
-      }
+      apply_contact(ctx, pair, t, dx, dy, ox, oy, spring);
       slots[k] = ContactSlot{t.gi, t.gj, spring};
-      const double fx = fn * t.nx + ft * tx, fy = fn * t.ny + ft * ty;  // on j by i
-      p.fx[j] += fx;
-      p.fy[j] += fy;
-      p.tz[j] += rjx * fy - rjy * fx;
-      p.fx[i] -= fx;
-      p.fy[i] -= fy;
-      p.tz[i] -= rix * fy - riy * fx;
-      Contact out;
-      out.i = i;
-      out.j = j;
-      out.shift_x = pair.shift_x;
-      out.shift_y = pair.shift_y;
-      out.group_i = t.gi;
-      out.group_j = t.gj;
-      out.point = {t.px, t.py};
-      out.normal = {t.nx, t.ny};
-      out.branch = {dx, dy};
-      out.overlap = t.overlap;
-      out.fn = fn;
-      out.ft = ft;
-      out.sliding = sliding;
-      world.contacts.push_back(out);
     }
     pair.slot_count = static_cast<std::uint8_t>(touches);
-    pair.slots = slots;
+    for (int k = 0; k < touches; ++k) pair.slots[k] = slots[k];
   }
+  world.contacts.resize(ctx.count);  // no reallocation: shrinking keeps the capacity
 }
 
 }  // namespace granbend

@@ -8,6 +8,9 @@
 
 namespace granbend {
 
+// Outline circles of one shape (a nobby with 12 satellites has 13).
+inline constexpr int kMaxCirclesPerShape = 16;
+
 // Degrees of freedom whose velocity is prescribed by a boundary (Eqs. 1-2 fix
 // the side particles' horizontal motion and rotation); the integrator leaves
 // those velocities as the boundary set them and the net contact force on them
@@ -49,9 +52,9 @@ struct Circles {
 };
 
 // Arcs of the outline circles. A direction n (unit, body frame) lies on the arc
-// when n . mid >= cos_half; a full circle has cos_half = -2.
+// when n . mid >= cos_half; a full circle has cos_half = -2 (sin_half = 0).
 struct Arcs {
-  std::vector<double> mid_x, mid_y, cos_half;
+  std::vector<double> mid_x, mid_y, cos_half, sin_half;
   std::size_t count() const { return mid_x.size(); }
 };
 

@@ -47,7 +47,10 @@ void check_params(const WorldParams& p) {
 
 int add_shape(World& world, const ShapeSpec& spec) {
   if (world.shapes.size() >= 255) throw std::length_error("at most 255 shape templates per world");
-  world.shapes.push_back(make_shape(spec));
+  ShapeTemplate shape = make_shape(spec);
+  if (shape.circles.size() > static_cast<std::size_t>(kMaxCirclesPerShape))
+    throw std::invalid_argument("a shape may have at most " + std::to_string(kMaxCirclesPerShape) + " circles");
+  world.shapes.push_back(std::move(shape));
   world.shape_specs.push_back(spec);
   return static_cast<int>(world.shapes.size() - 1);
 }
@@ -115,6 +118,7 @@ std::uint32_t add_particle(World& world, int shape_index, double size, Vec2 posi
       a.mid_x.push_back(1.0);
       a.mid_y.push_back(0.0);
       a.cos_half.push_back(-2.0);
+      a.sin_half.push_back(0.0);
       ++arcs_of_circle;
     }
     for (const OutlineArc& arc : shape.arcs) {
@@ -123,7 +127,9 @@ std::uint32_t add_particle(World& world, int shape_index, double size, Vec2 posi
       const double mid = arc.start + 0.5 * arc.span;
       a.mid_x.push_back(std::cos(mid));
       a.mid_y.push_back(std::sin(mid));
-      a.cos_half.push_back(arc.span >= 2.0 * kPi - 1e-12 ? -2.0 : std::cos(0.5 * arc.span));
+      const bool full = arc.span >= 2.0 * kPi - 1e-12;
+      a.cos_half.push_back(full ? -2.0 : std::cos(0.5 * arc.span));
+      a.sin_half.push_back(full ? 0.0 : std::sin(0.5 * arc.span));
       ++arcs_of_circle;
     }
     c.arc_count.push_back(arcs_of_circle);
@@ -187,6 +193,7 @@ std::vector<std::int64_t> remove_particles(World& world, const std::vector<bool>
         a.mid_x.push_back(oa.mid_x[m]);
         a.mid_y.push_back(oa.mid_y[m]);
         a.cos_half.push_back(oa.cos_half[m]);
+        a.sin_half.push_back(oa.sin_half[m]);
       }
     }
   }

@@ -18,8 +18,6 @@
 
 #include <algorithm>
 #include <cstring>
-#include <string_view>
-#include <utility>
 
 namespace granbend::render {
 
@@ -64,20 +62,69 @@ GlueActivateFn check_process_setup() {
   return activate;
 }
 
-// While alive, the glue answers GLEW's lookups with OSMesa's functions (on this thread).
-class GlueScope {
+// GLX, looked up at run time (libGLX is loaded with VTK's OpenGL module); no X headers here.
+struct GlxApi {
+  using GetContextFn = void* (*)();
+  using GetDisplayFn = void* (*)();
+  using GetDrawableFn = unsigned long (*)();
+  using MakeContextCurrentFn = int (*)(void*, unsigned long, unsigned long, void*);
+  GetContextFn get_context = nullptr;
+  GetDisplayFn get_display = nullptr;
+  GetDrawableFn get_draw = nullptr;
+  GetDrawableFn get_read = nullptr;
+  MakeContextCurrentFn make_current = nullptr;
+
+  static const GlxApi& get() {
+    static const GlxApi api = [] {
+      GlxApi a;
+      a.get_context = reinterpret_cast<GetContextFn>(dlsym(RTLD_DEFAULT, "glXGetCurrentContext"));
+      a.get_display = reinterpret_cast<GetDisplayFn>(dlsym(RTLD_DEFAULT, "glXGetCurrentDisplay"));
+      a.get_draw = reinterpret_cast<GetDrawableFn>(dlsym(RTLD_DEFAULT, "glXGetCurrentDrawable"));
+      a.get_read = reinterpret_cast<GetDrawableFn>(dlsym(RTLD_DEFAULT, "glXGetCurrentReadDrawable"));
+      a.make_current =
+          reinterpret_cast<MakeContextCurrentFn>(dlsym(RTLD_DEFAULT, "glXMakeContextCurrent"));
+      if (!a.get_context || !a.get_display || !a.get_draw || !a.get_read || !a.make_current) a = GlxApi{};
+      return a;
+    }();
+    return api;
+  }
+};
+
+// A stretch of work on an OSMesa context, on this thread:
+//  - the glue answers GLEW's lookups for OSMesa (granbend_osmesa_glue_activate),
+//  - a GLX context that was current (VTK's X window, Qt's widget in the GUI) is released first
+//    and made current again afterwards. Mesa's GLX and OSMesa share libglapi's notion of the
+//    current context while GLX (glvnd) keeps its own: without this, after a frame here GLX
+//    would still report its context current, VTK's X window would skip glXMakeCurrent and draw
+//    into the OSMesa context (seen: a crash in glXSwapBuffers).
+class OsmesaScope {
  public:
-  explicit GlueScope(GlueActivateFn activate) : activate_(activate) {
+  explicit OsmesaScope(GlueActivateFn activate) : activate_(activate) {
+    const GlxApi& glx = GlxApi::get();
+    if (glx.get_context != nullptr && (glx_context_ = glx.get_context()) != nullptr) {
+      glx_display_ = glx.get_display();
+      glx_draw_ = glx.get_draw();
+      glx_read_ = glx.get_read();
+      glx.make_current(glx_display_, 0, 0, nullptr);
+    }
     if (activate_ != nullptr) activate_(1);
   }
-  ~GlueScope() {
+  ~OsmesaScope() {
     if (activate_ != nullptr) activate_(0);
+    if (glx_context_ != nullptr) {
+      OSMesaMakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0);
+      GlxApi::get().make_current(glx_display_, glx_draw_, glx_read_, glx_context_);
+    }
   }
-  GlueScope(const GlueScope&) = delete;
-  GlueScope& operator=(const GlueScope&) = delete;
+  OsmesaScope(const OsmesaScope&) = delete;
+  OsmesaScope& operator=(const OsmesaScope&) = delete;
 
  private:
   GlueActivateFn activate_;
+  void* glx_context_ = nullptr;
+  void* glx_display_ = nullptr;
+  unsigned long glx_draw_ = 0;
+  unsigned long glx_read_ = 0;
 };
 
 }  // namespace
@@ -119,10 +166,16 @@ struct OffscreenFrame::Impl {
 
   ~Impl() {
     if (context == nullptr) return;
-    const GlueScope scope(glue);
+    const OsmesaScope scope(glue);
     if (window != nullptr) {
-      // VTK frees its GL objects (shaders, buffers, textures) with the context current.
-      make_current();
+      // VTK frees its GL objects (shaders, buffers, textures) with the context current: bind it
+      // to the buffer it has (the size may have been changed to an impossible one since).
+      std::uint32_t pixel = 0;
+      if (buffer_width > 0) {
+        OSMesaMakeCurrent(context, buffer.data(), GL_UNSIGNED_BYTE, buffer_width, buffer_height);
+      } else {
+        OSMesaMakeCurrent(context, &pixel, GL_UNSIGNED_BYTE, 1, 1);
+      }
       window->RemoveAllObservers();
       window->Finalize();
       if (vtkRendererCollection* renderers = window->GetRenderers()) {
@@ -154,9 +207,8 @@ struct OffscreenFrame::Impl {
     }
   }
 
+  // Runs inside an OsmesaScope (ensure_context).
   void create_context() {
-    glue = check_process_setup();
-    const GlueScope scope(glue);
     const bool core = profile == GlProfile::Core32;
     const int attributes[] = {
         OSMESA_FORMAT, OSMESA_RGBA,
@@ -236,6 +288,8 @@ struct OffscreenFrame::Impl {
 
   void ensure_context() {
     if (context != nullptr) return;
+    glue = check_process_setup();
+    const OsmesaScope scope(glue);  // also around the clean-up: it must not unbind a GLX context
     try {
       create_context();
     } catch (...) {
@@ -252,7 +306,7 @@ struct OffscreenFrame::Impl {
 
   void render(vtkRenderer& renderer, RgbaImage& out) {
     ensure_context();
-    const GlueScope scope(glue);
+    const OsmesaScope scope(glue);
     make_current();
     if (window->GetSize()[0] != width || window->GetSize()[1] != height) window->SetSize(width, height);
 
@@ -266,9 +320,12 @@ struct OffscreenFrame::Impl {
     }
 
     window->Render();
-    if (window->GetRGBACharPixelData(0, 0, width - 1, height - 1, /*front=*/1, readback, 0) != 1 ||
-        readback->GetNumberOfValues() != static_cast<vtkIdType>(buffer.size())) {
-      throw HeadlessContextError("headless rendering: reading the frame back failed");
+    const int read = window->GetRGBACharPixelData(0, 0, width - 1, height - 1, /*front=*/1, readback, 0);
+    if (read != 1 || readback->GetNumberOfValues() != static_cast<vtkIdType>(buffer.size())) {
+      throw HeadlessContextError("headless rendering: reading the " + std::to_string(width) + "x" +
+                                 std::to_string(height) + " frame back failed (status " +
+                                 std::to_string(read) + ", " +
+                                 std::to_string(readback->GetNumberOfValues()) + " bytes)");
     }
 
     out.width = width;

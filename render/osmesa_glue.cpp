@@ -3,17 +3,23 @@
 // executable must export its symbols (ENABLE_EXPORTS) so that libGLEW and VTK bind to these.
 //
 // Debian's VTK uses the system GLEW 2.2, built for GLX: GLEW looks GL functions up through
-// glXGetProcAddressARB (glvnd), whose answers do nothing under an OSMesa context, and glewInit
-// ends in glxewInit, which returns GLEW_ERROR_NO_GLX_DISPLAY without an X display; VTK accepts
-// only GLEW_OK. So, while granbend::render works on its OSMesa context (it brackets that work
-// with granbend_osmesa_glue_activate), the lookup answers with OSMesaGetProcAddress and glewInit's
-// GLX-display error counts as success. Otherwise (e.g. VTK's or Qt's GLX context in the GUI) both
-// forward to the real functions unchanged.
+// glXGetProcAddressARB (glvnd), whose answers (libGLdispatch stubs) do nothing under an OSMesa
+// context, and glewInit ends in glxewInit, which fails without a GLX display; VTK accepts only
+// GLEW_OK. GLEW's function pointers are process-wide: whichever context called glewInit last
+// decides them for every context.
 //
-// Why a flag and not OSMesaGetCurrentContext() alone: libOSMesa and Mesa's GLX driver share
-// libglapi's "current context", so while a Mesa GLX context is current OSMesaGetCurrentContext()
-// is not NULL either, and GLX initialisation would be sent to OSMesa (seen: "GLEW could not be
-// initialized: GLX 1.2 and up are not supported", grey frames under Xvfb).
+// So the lookup answers every core/extension name ("gl...") with OSMesaGetProcAddress, whose
+// entry points live in Mesa's shared libglapi and dispatch to whatever Mesa context is current,
+// OSMesa or GLX alike (the GLX driver here is Mesa's too, sharing libglapi). GLX names
+// ("glX...") go to the real glXGetProcAddressARB. This way GLEW's pointers work for both kinds of
+// context, whichever initialised GLEW last (tests/render/test_glx_coexistence.cpp). The direct
+// gl* calls behave the same way because libOSMesa comes first among the executable's libraries.
+// Consequence: an executable with this glue is Mesa-only (no vendor GLX driver such as NVIDIA's).
+//
+// glewInit's GLX-only failures count as success while granbend::render works on its OSMesa
+// context (it brackets that work with granbend_osmesa_glue_activate). A flag, because
+// OSMesaGetCurrentContext() is not NULL while a Mesa GLX context is current either (the two share
+// libglapi's "current context").
 #include <GL/glew.h>  // glewInit, GLEW_OK, GLEW_ERROR_NO_GLX_DISPLAY
 
 #include <dlfcn.h>
@@ -43,7 +49,9 @@ Fn next_symbol(const char* name) {
 
 GlxProc lookup(const GLubyte* name, const char* real_name) {
   if (name == nullptr) return nullptr;
-  if (osmesa_current()) return OSMesaGetProcAddress(reinterpret_cast<const char*>(name));
+  const char* n = reinterpret_cast<const char*>(name);
+  const bool glx_name = n[0] == 'g' && n[1] == 'l' && n[2] == 'X';
+  if (!glx_name) return OSMesaGetProcAddress(n);
   auto real = next_symbol<GlxGetProcAddressFn>(real_name);
   return real != nullptr ? real(name) : nullptr;
 }
@@ -70,15 +78,22 @@ __attribute__((visibility("default"))) GLenum GLEWAPIENTRY glewInit() {
   static const auto real = next_symbol<GlewInitFn>("glewInit");
   if (real == nullptr) return GLEW_ERROR_NO_GL_VERSION;
   const GLenum result = real();
-  if (result == GLEW_ERROR_NO_GLX_DISPLAY && osmesa_current()) return GLEW_OK;
+  // glewInit = glewContextInit (the GL part) then glxewInit; these two codes come only from
+  // glxewInit, i.e. after the GL part succeeded. The second one is seen when a GLX context was
+  // used earlier in the same process.
+  const bool glx_only_failure =
+      result == GLEW_ERROR_NO_GLX_DISPLAY || result == GLEW_ERROR_GLX_VERSION_11_ONLY;
+  if (glx_only_failure && osmesa_current()) return GLEW_OK;
   return result;
 }
 
 // LeakSanitizer (sanitize preset): Mesa's OSMesa keeps per-process framebuffer bookkeeping that
-// it never frees (a few KB, allocated in OSMesaMakeCurrent), even after OSMesaDestroyContext.
+// it never frees (a few KB, allocated in OSMesaMakeCurrent), even after OSMesaDestroyContext;
+// Mesa's GLX driver leaks a little too (matched only while swrast_dri.so is still mapped at exit:
+// see pin_dri_driver() in tests/render/test_glx_coexistence.cpp).
 // Only read when the executable is built with -fsanitize=address; unused otherwise.
 __attribute__((visibility("default"), used)) const char* __lsan_default_suppressions() {
-  return "leak:libOSMesa.so\n";
+  return "leak:libOSMesa.so\nleak:swrast_dri.so\nleak:libGLX_mesa.so\n";
 }
 
 }  // extern "C"

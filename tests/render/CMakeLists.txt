@@ -17,3 +17,18 @@ target_link_libraries(granbend_render_noglue_tests PRIVATE granbend::render GTes
 target_compile_options(granbend_render_noglue_tests PRIVATE ${GRANBEND_WARNINGS})
 gtest_discover_tests(granbend_render_noglue_tests DISCOVERY_TIMEOUT 60
   PROPERTIES TIMEOUT 120 ENVIRONMENT_MODIFICATION "DISPLAY=unset:" LABELS render)
+
+# GLX through Xvfb in an OSMesa-enabled executable (what granbend-gui will be): the glue must
+# leave GLX alone. Registered only where xvfb-run exists (Debian package xvfb).
+find_program(GRANBEND_XVFB_RUN xvfb-run)
+if(GRANBEND_XVFB_RUN)
+  add_executable(granbend_render_glx_tests test_glx_coexistence.cpp)
+  granbend_enable_osmesa(granbend_render_glx_tests)
+  target_link_libraries(granbend_render_glx_tests PRIVATE granbend::render GTest::gtest GTest::gtest_main)
+  target_compile_options(granbend_render_glx_tests PRIVATE ${GRANBEND_WARNINGS})
+  add_test(NAME granbend_render_glx_tests
+    COMMAND ${GRANBEND_XVFB_RUN} -a -s "-screen 0 640x480x24" $<TARGET_FILE:granbend_render_glx_tests>)
+  set_tests_properties(granbend_render_glx_tests PROPERTIES TIMEOUT 120 LABELS "render;xvfb")
+else()
+  message(STATUS "granbend: xvfb-run not found, granbend_render_glx_tests not registered")
+endif()

@@ -314,3 +314,20 @@ TEST(Png, RoundTripsRgba) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(OffscreenFrame, CanBeDestroyedAfterAFailedResize) {
+  auto renderer = known_scene();
+  {
+    gr::OffscreenFrame frame(32, 32);
+    (void)frame.render(*renderer);
+    frame.resize(100000, 1);
+    EXPECT_THROW(frame.render(*renderer), gr::HeadlessContextError);
+  }  // destroyed with an impossible size pending: no throw, no crash
+  gr::OffscreenFrame next(32, 32);
+  const gr::RgbaImage image = next.render(*renderer);
+  EXPECT_TRUE(same_rgb(image.at(16, 16), red)) << show(image.at(16, 16));
+}
+
+}  // namespace
