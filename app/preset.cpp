@@ -70,7 +70,7 @@ Preset parse_preset(const std::string& text, const std::string& source) {
   p.packing.pressure = a.number("pressure", 1e-3, 0.0, 1.0, false);
   p.packing.initial_fraction = a.number("initial_fraction", 0.3, 0.0, 0.55, false);
   p.packing.compression_rate = a.number("compression_rate", 2e-3, 0.0, 1.0, false);
-  p.packing.servo_max_rate = a.number("servo_max_rate", 2e-4, 0.0, 1.0, false);
+  p.packing.servo_max_rate = a.number("servo_max_rate", 1e-3, 0.0, 1.0, false);
   p.import_csv = a.string("import_csv", "");
   if (!p.import_csv.empty() && std::filesystem::path(p.import_csv).is_relative())
     p.import_csv = (std::filesystem::path(source).parent_path() / p.import_csv).string();
@@ -111,8 +111,8 @@ Preset parse_preset(const std::string& text, const std::string& source) {
   p.biaxial.save_strains = b.numbers("save_strains", {0.0, 0.01, 0.02, 0.15}, 0.0, 0.9);
   for (std::size_t k = 1; k < p.biaxial.save_strains.size(); ++k)
     if (p.biaxial.save_strains[k] <= p.biaxial.save_strains[k - 1]) b.fail("save_strains", "strictly ascending strains");
-  p.biaxial.servo_max_rate = b.number("servo_max_rate", 1e-4, 0.0, 1.0, false);
-  p.biaxial.servo_gain = b.number("servo_gain", 1.0, 0.0, 100.0, false);
+  p.biaxial.servo_max_rate = b.number("servo_max_rate", 1e-3, 0.0, 1.0, false);
+  p.biaxial.servo_response_steps = b.number("servo_response_steps", 100.0, 1.0, 1e7);
   p.biaxial.record_interval = static_cast<std::uint64_t>(b.integer("record_interval", 500, 1, 100'000'000));
   b.finish();
 

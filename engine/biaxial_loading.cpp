@@ -17,7 +17,7 @@ BiaxialResult run_biaxial_loading(World& world, const BiaxialLoadingParams& para
   BiaxialResult result;
   const double lx0 = world.cell.lx, ly0 = world.cell.ly, area0 = world.cell.area();
   CellControl control{strain_rate_axis(-params.strain_rate),
-                      stress_axis(-params.pressure, params.servo_max_rate, params.servo_gain)};
+                      stress_axis(-params.pressure, params.servo_max_rate, params.servo_response_steps)};
   const double final_strain = params.save_strains.empty() ? 0.0 : params.save_strains.back();
   std::size_t next_save = 0;
   auto record = [&] {

@@ -14,8 +14,8 @@ struct BiaxialLoadingParams {
   double pressure = 1e-3;            // constant sigma_22 = -pressure [k]
   double strain_rate = 1e-5;         // d eps_11 / dt, compression [1/time]
   std::vector<double> save_strains{0.0, 0.01, 0.02, 0.15};  // compressive eps_11, ascending
-  double servo_max_rate = 1e-4;      // largest |d eps_22/dt| of the sigma_22 servo
-  double servo_gain = 1.0;
+  double servo_max_rate = 1e-3;      // largest |d eps_22/dt| of the sigma_22 servo
+  double servo_response_steps = 100; // servo time constant tau in steps (cell_control.hpp)
   std::uint64_t record_interval = 500;  // steps between points of the curve
 };
 

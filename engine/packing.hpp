@@ -29,7 +29,7 @@ struct PackingParams {
   double pressure = 1e-3;          // target isotropic pressure p [k], compression positive
   double initial_fraction = 0.3;   // solid area fraction of the random placement
   double compression_rate = 2e-3;  // engineering rate of the initial free compression [1/time]
-  double servo_max_rate = 2e-4;    // largest strain rate of the pressure servo [1/time]
+  double servo_max_rate = 1e-3;    // largest strain rate of the pressure servo [1/time]
   RelaxCriterion relax;            // for the frictionless and frictional relaxations
 };
 

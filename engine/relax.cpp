@@ -11,7 +11,8 @@ void advance(World& world, std::uint64_t steps, CellControl* control) {
     // Strain-rate axes are updated every step; the servo's stress sum only
     // every kCellControlInterval steps.
     if (control && (!servo || world.step_count % kCellControlInterval == 0))
-      apply_cell_control(world, *control, servo ? cell_stress(world) : Mat2::Zero());
+      apply_cell_control(world, *control, servo ? cell_stress(world) : Mat2::Zero(),
+                         servo ? static_cast<double>(kCellControlInterval) : 1.0);
     step(world);
   }
 }

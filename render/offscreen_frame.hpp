@@ -39,9 +39,11 @@ enum class GlProfile {
   Compatibility,  ///< compatibility profile
 };
 
-/// An offscreen frame of a given size. The OSMesa context is created on the first render(), not
-/// before; render() makes this frame's context current on the calling thread (use one thread per
-/// frame). Several frames may coexist. Not copyable; movable.
+/// An offscreen frame of a given size. The OSMesa context (RGBA, depth 24, stencil 8, core 3.2 or
+/// compatibility) is created on the first render(), not before. render() makes this frame's
+/// context current on the calling thread (use a frame from one thread at a time); a GLX context
+/// that was current (VTK's X window, Qt's widget) is released for the frame and made current
+/// again afterwards. Several frames may coexist. Not copyable; movable.
 class OffscreenFrame {
  public:
   OffscreenFrame(int width, int height, GlProfile profile = GlProfile::Core32);
@@ -59,8 +61,9 @@ class OffscreenFrame {
   /// True once a GL context exists (after the first successful render()).
   bool has_context() const noexcept;
 
-  /// Draws `renderer` as the only renderer of this frame and returns the picture, rows top first.
-  /// The renderer may be reused for later frames (of this or, after this one is gone, of another
+  /// Draws `renderer` as the only renderer of this frame and returns the picture, rows top first,
+  /// opaque (alpha 255 everywhere, whatever the renderer's background alpha). The renderer may be
+  /// reused for later frames (of this or, after this one is gone, of another
   /// OffscreenFrame). Throws HeadlessContextError if the context cannot be made.
   RgbaImage render(vtkRenderer& renderer);
   /// The same into `out`, reusing its storage (no allocation when the size is unchanged).

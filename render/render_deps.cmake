@@ -1,5 +1,7 @@
 # Dependencies of render/ (VTK 9.1 + OSMesa), found in the scope that include()s this file so
-# that the VTK:: imported targets are visible to render/, tests/render/ and app/ alike.
+# that the VTK:: imported targets are visible to render/, tests/render/ and app/ alike: include it
+# from the top-level CMakeLists.txt, before add_subdirectory(app) (which may call
+# granbend_enable_osmesa) and before render/ and tests/render/.
 #
 #   include(render/render_deps.cmake)   # from the top-level CMakeLists.txt
 #   if(GRANBEND_HAVE_RENDER) ... endif()
@@ -7,8 +9,6 @@
 # Sets GRANBEND_HAVE_RENDER, GRANBEND_VTK_MODULES, the imported target granbend::osmesa and the
 # function granbend_enable_osmesa(<executable>) (see the bottom of this file).
 include_guard(GLOBAL)
-
-set(GRANBEND_RENDER_DIR "${CMAKE_CURRENT_LIST_DIR}" CACHE INTERNAL "granbend render/ directory")
 
 # Debian's VTK config names MPI::MPI_C in VTK::mpi; we do not want MPI, so give it an empty target.
 if(NOT TARGET MPI::MPI_C)

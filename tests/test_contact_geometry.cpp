@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <set>
 #include <utility>
 #include <vector>
@@ -133,13 +134,14 @@ struct Penetration {
   Vec2 point;    // midway between the supporting points of A and B
 };
 
-// g = min over directions of h_A(n) + h_B(-n): 3600 samples, then golden section.
+// g = min over directions of h_A(n) + h_B(-n): 720 samples, then golden section
+// about the best (f is smooth: the outlines are G1 chains of arcs).
 Penetration penetration(const Placed& a, const Placed& b) {
   auto f = [&](double th) {
     const Vec2 n = unit(th);
     return support(a, n) + support(b, -n);
   };
-  constexpr int kSamples = 3600;
+  constexpr int kSamples = 720;
   const double h = 2.0 * kPi / kSamples;
   double th_best = 0.0, f_best = std::numeric_limits<double>::infinity();
   for (int k = 0; k < kSamples; ++k) {
@@ -363,6 +365,60 @@ TEST(ContactGeometry, OvalGeneralPosesMatchBruteForce) {
       EXPECT_EQ(c.group_i, 0);
       EXPECT_EQ(c.group_j, 0);
       expect_forces_match_contacts(w);
+    }
+  }
+}
+
+// Random poses (fixed seed) of an oval against an oval or a circle of random
+// size in the 0.56-1.7 range, at a random signed penetration in
+// [-2e-3, 2e-3]: one contact with the brute-force depth when they overlap,
+// none when apart.
+TEST(ContactGeometry, OvalRandomPosesMatchBruteForce) {
+  const ShapeTemplate oval = make_oval(), circle = make_circle();
+  std::mt19937 rng(20240611);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  for (int trial = 0; trial < 24; ++trial) {
+    const bool with_circle = trial % 3 == 2;
+    const Placed a{oval, {0, 0}, 2 * kPi * uniform(rng), 1.0};
+    Placed b{with_circle ? circle : oval, {0, 0}, 2 * kPi * uniform(rng), 0.56 + 1.14 * uniform(rng)};
+    const Vec2 u = unit(2 * kPi * uniform(rng));
+    const double target = 2e-3 * (2 * uniform(rng) - 1);
+    b.pos = place_along(a, b, u, target) * u;
+    const Penetration pen = penetration(a, b);
+    SCOPED_TRACE(testing::Message() << "trial " << trial << ": angles " << a.angle << ", " << b.angle << ", size "
+                                    << b.size << ", depth " << pen.depth);
+    const World w =
+        evaluate({{oval_spec(), a.pos, a.angle}, {with_circle ? circle_spec() : oval_spec(), b.pos, b.angle, b.size}});
+    ASSERT_EQ(w.contacts.size(), pen.depth > 0 ? 1u : 0u);
+    if (pen.depth > 0) {
+      EXPECT_NEAR(w.contacts[0].overlap, pen.depth, 1e-11);
+      EXPECT_NEAR(w.contacts[0].normal.dot(pen.normal), 1.0, 1e-10);
+    }
+  }
+}
+
+// Ovals of a higher aspect ratio (2: r1 = b/2, r2 = 3b > 2b) side by side at
+// 2b - delta, and 1e-3 apart. Besides the true pair (A's top side circle vs
+// B's bottom side circle), A's bottom side circle (centre (0, r2 - b)) and
+// B's top side circle (centre (0, 2b - delta - (r2 - b))) are 2 r2 - 4b +
+// delta apart, overlap by 4b - delta, and their normal -y lies on both of
+// their arcs (A's bottom arc, B's top arc), although these arcs are on the far
+// sides of the two bodies. Whenever r2 > 2b (aspect > (sqrt(17) - 1) / 2 =
+// 1.56 with the default end radius) this far-side pair must not become a
+// contact.
+TEST(ContactGeometry, HighAspectOvalsSideBySideHaveNoFarSideContact) {
+  ShapeSpec spec = oval_spec();
+  spec.oval.aspect_ratio = 2.0;
+  const OvalDims d = oval_dims(make_shape(spec));
+  ASSERT_GT(d.r2, 2 * d.b);
+  for (double gap : {-kDelta, 1e-3}) {
+    SCOPED_TRACE(testing::Message() << "gap " << gap);
+    World w;
+    EXPECT_NO_THROW(w = evaluate({{spec, {0, 0}, 0.0}, {spec, {0, 2 * d.b + gap}, 0.0}}));
+    ASSERT_EQ(w.contacts.size(), gap < 0 ? 1u : 0u);
+    if (gap < 0) {
+      EXPECT_NEAR(w.contacts[0].overlap, -gap, 1e-12);
+      EXPECT_NEAR(w.contacts[0].normal.y(), 1.0, 1e-15);
     }
   }
 }

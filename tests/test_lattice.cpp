@@ -62,7 +62,7 @@ TEST(HexLattice, YoungsModulusUnderLateralServoIsSqrt3TimesK) {
   World w = make_hex_lattice(8, 10, 1.0, 1e-4, params);
   step(w);
   const Mat2 s0 = cell_stress(w);
-  CellControl control{strain_rate_axis(-1e-7 / (200 * w.dt)), stress_axis(s0(1, 1), 1e-4, 1.0)};
+  CellControl control{strain_rate_axis(-1e-7 / (200 * w.dt)), stress_axis(s0(1, 1), 1e-4)};
   const double l0 = w.cell.lx;
   advance(w, 200, &control);
   control.x = AxisControl{};
