@@ -96,16 +96,18 @@ int main(int argc, char** argv) {
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::AddCustomContext("granbend_bench_cache", bench::cache_dir());
   benchmark::AddCustomContext("granbend_threads", "1 (the engine is serial)");
+  // (names built by append: GCC 12 warns falsely on literal + std::string here)
+  auto name = [](const char* prefix, ShapeKind kind, std::size_t n) {
+    std::string s(prefix);
+    s.append("/").append(to_string(kind)).append("/").append(std::to_string(n));
+    return s;
+  };
   for (ShapeKind kind : kShapes)
-    for (std::size_t n : kSizes) {
-      const std::string suffix = "/" + std::string(to_string(kind)) + "/" + std::to_string(n);
-      benchmark::RegisterBenchmark(("BM_Step" + suffix).c_str(), BM_Step, kind, n)->Unit(benchmark::kMillisecond);
-    }
+    for (std::size_t n : kSizes)
+      benchmark::RegisterBenchmark(name("BM_Step", kind, n).c_str(), BM_Step, kind, n)->Unit(benchmark::kMillisecond);
   for (ShapeKind kind : kShapes)
-    for (std::size_t n : kSizes) {
-      const std::string suffix = "/" + std::string(to_string(kind)) + "/" + std::to_string(n);
-      benchmark::RegisterBenchmark(("BM_Stage" + suffix).c_str(), BM_Stage, kind, n)->Unit(benchmark::kMillisecond);
-    }
+    for (std::size_t n : kSizes)
+      benchmark::RegisterBenchmark(name("BM_Stage", kind, n).c_str(), BM_Stage, kind, n)->Unit(benchmark::kMillisecond);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;

@@ -222,9 +222,27 @@ void collide(World& world) {
         const double ex = c.wx[cj] + ox - c.wx[ci], ey = c.wy[cj] + oy - c.wy[ci];
         const double rsum = c.radius[ci] + c.radius[cj];
         const double e2 = ex * ex + ey * ey;
-        if (e2 >= rsum * rsum || e2 == 0.0) continue;
+        // A genuine touch of two convex arcs has each circle's centre outside
+        // the other circle (its overlap is below the smaller radius). Without
+        // this, the big side circles of an elongated oval (r2 > 2b) can "touch"
+        // through the far sides of two neighbours with an overlap of 4b.
+        const double rmax = std::max(c.radius[ci], c.radius[cj]);
+        if (e2 >= rsum * rsum || e2 <= rmax * rmax) continue;
         const double dist = std::sqrt(e2);
         const double nx = ex / dist, ny = ey / dist;
+        // Convex pieces touch with each one's interior on its own side of the
+        // tangent line: the normal must point from i's piece towards j's. An
+        // arc stands for its convex body (an oval: its centroid), a full
+        // circle for itself. This rejects "touches" of two arcs on the far
+        // sides of elongated neighbours, which the spans alone let through.
+        {
+          const bool full_i = arcs.cos_half[c.arc_begin[ci]] < -1.0, full_j = arcs.cos_half[c.arc_begin[cj]] < -1.0;
+          if (!(full_i && full_j)) {
+            const double rx = (full_j ? c.wx[cj] + ox : px[j] + ox) - (full_i ? c.wx[ci] : px[i]);
+            const double ry = (full_j ? c.wy[cj] + oy : py[j] + oy) - (full_i ? c.wy[ci] : py[i]);
+            if (rx * nx + ry * ny <= 0.0) continue;
+          }
+        }
         if (!on_arc(arcs, c.arc_begin[ci], c.arc_count[ci], p.cos_theta[i], p.sin_theta[i], nx, ny)) continue;
         if (!on_arc(arcs, c.arc_begin[cj], c.arc_count[cj], p.cos_theta[j], p.sin_theta[j], -nx, -ny)) continue;
         const double overlap = rsum - dist;

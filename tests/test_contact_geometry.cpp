@@ -397,28 +397,44 @@ TEST(ContactGeometry, OvalRandomPosesMatchBruteForce) {
   }
 }
 
-// Ovals of a higher aspect ratio (2: r1 = b/2, r2 = 3b > 2b) side by side at
-// 2b - delta, and 1e-3 apart. Besides the true pair (A's top side circle vs
-// B's bottom side circle), A's bottom side circle (centre (0, r2 - b)) and
-// B's top side circle (centre (0, 2b - delta - (r2 - b))) are 2 r2 - 4b +
-// delta apart, overlap by 4b - delta, and their normal -y lies on both of
-// their arcs (A's bottom arc, B's top arc), although these arcs are on the far
-// sides of the two bodies. Whenever r2 > 2b (aspect > (sqrt(17) - 1) / 2 =
-// 1.56 with the default end radius) this far-side pair must not become a
-// contact.
+// Ovals of higher aspect ratios stacked side by side (near-parallel). With
+// b = 1, r1 = 1/a and r2 = a (a + 1) / 2 (the tangency condition), so r2 > 2b
+// once a > (sqrt(17) - 1) / 2 = 1.56. Then, besides the true pair (A's top
+// side circle vs B's bottom side circle), A's bottom side circle (centre
+// (0, r2 - b)) and B's top side circle (centre y_B - (r2 - b)) overlap by
+// about 4b (centres 2 r2 - 4b apart for y_B = 2b), and their normal, -y, lies
+// on both of their arcs although these arcs are on the far sides of the two
+// bodies. That far-side pair must not become a contact: the engine must give
+// the brute-force answer (one contact of the true depth, or none across a
+// gap) and must not throw NumericalBlowup (the far-side overlap exceeds
+// overlap_limit * r2 up to aspect ~5; beyond, it would pass silently as a
+// contact ~4b deep).
 TEST(ContactGeometry, HighAspectOvalsSideBySideHaveNoFarSideContact) {
-  ShapeSpec spec = oval_spec();
-  spec.oval.aspect_ratio = 2.0;
-  const OvalDims d = oval_dims(make_shape(spec));
-  ASSERT_GT(d.r2, 2 * d.b);
-  for (double gap : {-kDelta, 1e-3}) {
-    SCOPED_TRACE(testing::Message() << "gap " << gap);
-    World w;
-    EXPECT_NO_THROW(w = evaluate({{spec, {0, 0}, 0.0}, {spec, {0, 2 * d.b + gap}, 0.0}}));
-    ASSERT_EQ(w.contacts.size(), gap < 0 ? 1u : 0u);
-    if (gap < 0) {
-      EXPECT_NEAR(w.contacts[0].overlap, -gap, 1e-12);
-      EXPECT_NEAR(w.contacts[0].normal.y(), 1.0, 1e-15);
+  for (double aspect : {1.6, 2.0, 3.0, 6.0}) {
+    ShapeSpec spec = oval_spec();
+    spec.oval.aspect_ratio = aspect;
+    const ShapeTemplate t = make_shape(spec);
+    const OvalDims d = oval_dims(t);
+    ASSERT_GT(d.r2, 2 * d.b);
+    struct Pose {
+      double angle_b, dir;
+    };
+    for (const Pose& pose : {Pose{0.0, kPi / 2}, Pose{0.0, kPi / 2 - 0.05}, Pose{0.1, kPi / 2 + 0.05},
+                             Pose{-0.2, kPi / 2 - 0.1}}) {
+      for (double target : {kDelta, -1e-3}) {
+        SCOPED_TRACE(testing::Message() << "aspect " << aspect << ", angle " << pose.angle_b << ", direction "
+                                        << pose.dir << ", penetration " << target);
+        const Placed a{t, {0, 0}, 0.0, 1.0};
+        Placed b{t, {0, 0}, pose.angle_b, 1.0};
+        const Vec2 u = unit(pose.dir);
+        b.pos = place_along(a, b, u, target) * u;
+        World w;
+        EXPECT_NO_THROW(w = evaluate({{spec, a.pos, a.angle}, {spec, b.pos, b.angle}}));
+        EXPECT_EQ(w.contacts.size(), target > 0 ? 1u : 0u);
+        if (target > 0 && w.contacts.size() == 1) {
+          EXPECT_NEAR(w.contacts[0].overlap, target, 1e-11);
+        }
+      }
     }
   }
 }
@@ -473,7 +489,8 @@ TEST(ContactGeometry, OvalCircleAcrossEndSideJunction) {
 // (centre on the line through the side and end centres): both candidate
 // circle pairs (end circle and top side circle of A vs the circle) overlap by
 // delta and the junction belongs to both arcs (closed spans), so there must
-// be one contact. Rounding puts n . mid a few ulp below cos_half for both arcs.
+// be one contact, although rounding can put n . mid an ulp below cos_half for
+// both arcs.
 TEST(ContactGeometry, OvalCircleExactlyAtArcJunction) {
   const OvalDims d = oval_dims(make_oval());
   const double rc = 0.2, delta = 1e-3;

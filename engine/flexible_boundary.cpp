@@ -1,0 +1,143 @@
+#include "flexible_boundary.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "outer_chain.hpp"
+
+namespace granbend {
+
+namespace {
+
+// The chain between positions a and b (inclusive), walking forward (CCW).
+std::vector<std::uint32_t> chain_slice(const std::vector<std::uint32_t>& chain, std::size_t a, std::size_t b) {
+  std::vector<std::uint32_t> out;
+  for (std::size_t k = a;; k = (k + 1) % chain.size()) {
+    out.push_back(chain[k]);
+    if (k == b) break;
+  }
+  return out;
+}
+
+}  // namespace
+
+FlexibleBoundary convert_to_flexible(World& world, double pressure, ConversionReport* report) {
+  if (!world.cell.periodic) throw std::invalid_argument("convert_to_flexible: the world is not periodic");
+  ConversionReport rep;
+  // Fresh pairs and contacts with the centres wrapped into the cell.
+  rebuild_pairs(world);
+  update_geometry(world);
+  collide(world);
+  const double lx = world.cell.lx, ly = world.cell.ly;
+  // Drop every pair that reached across the cell's edges, with its history.
+  std::vector<NeighborPair> kept;
+  for (const NeighborPair& pr : world.pair_list.pairs) {
+    if (pr.shift_x != 0 || pr.shift_y != 0) {
+      rep.dropped_contacts += pr.slot_count;
+      continue;
+    }
+    kept.push_back(pr);
+  }
+  world.pair_list.pairs = std::move(kept);
+  // The chain of the contact network without the crossing contacts.
+  std::vector<bool> all(world.particles.count(), true);
+  const auto graph = contact_graph(world, all);
+  std::vector<std::uint32_t> chain = outer_chain(world, graph, all);
+  if (chain.size() < 8) throw std::runtime_error("convert_to_flexible: no peripheral chain found (too few contacts)");
+  std::vector<Vec2> poly;
+  for (std::uint32_t k : chain) poly.emplace_back(world.particles.x[k], world.particles.y[k]);
+  std::vector<bool> keep(world.particles.count(), false);
+  for (std::uint32_t k : chain) keep[k] = true;
+  for (std::size_t k = 0; k < world.particles.count(); ++k)
+    if (!keep[k]) keep[k] = polygon_contains(poly, {world.particles.x[k], world.particles.y[k]});
+  const auto map = remove_particles(world, keep);
+  for (std::uint32_t& k : chain) k = static_cast<std::uint32_t>(map[k]);
+  rep.removed_particles = static_cast<std::size_t>(std::count(keep.begin(), keep.end(), false));
+  // Open space, origin at the former cell's centre.
+  world.cell.periodic = false;
+  world.cell.lx_rate = world.cell.ly_rate = 0.0;
+  Particles& p = world.particles;
+  for (std::size_t k = 0; k < p.count(); ++k) {
+    p.x[k] -= 0.5 * lx;
+    p.y[k] -= 0.5 * ly;
+  }
+  world.pair_list.valid = false;
+  world.contacts.clear();
+
+  FlexibleBoundary b;
+  b.pressure = pressure;
+  b.chain = chain;
+  // Corners: extreme chain particles along the diagonals.
+  auto extreme = [&](double sx, double sy) {
+    std::size_t best = 0;
+    for (std::size_t k = 1; k < chain.size(); ++k)
+      if (sx * p.x[chain[k]] + sy * p.y[chain[k]] > sx * p.x[chain[best]] + sy * p.y[chain[best]]) best = k;
+    return best;
+  };
+  const std::size_t bl = extreme(-1, -1), br = extreme(1, -1), tr = extreme(1, 1), tl = extreme(-1, 1);
+  b.bottom = chain_slice(chain, bl, br);
+  b.right = chain_slice(chain, br, tr);
+  b.top = chain_slice(chain, tr, tl);
+  b.left = chain_slice(chain, tl, bl);
+  if (b.bottom.size() + b.right.size() + b.top.size() + b.left.size() != chain.size() + 4)
+    throw std::runtime_error("convert_to_flexible: the corners are not in CCW order (assembly far from square?)");
+  for (std::uint32_t k : b.left) p.dof[k] = kPrescribedX | kPrescribedRotation;
+  for (std::uint32_t k : b.right) p.dof[k] = kPrescribedX | kPrescribedRotation;
+  if (report) *report = rep;
+  return b;
+}
+
+void apply_flexible_boundary(World& world, const FlexibleBoundary& b) {
+  Particles& p = world.particles;
+  for (const auto* membrane : {&b.bottom, &b.top}) {
+    const auto& m = *membrane;
+    for (std::uint32_t k : m) p.fx_ext[k] = p.fy_ext[k] = 0.0;
+    for (std::size_t e = 0; e + 1 < m.size(); ++e) {
+      const std::uint32_t a = m[e], c = m[e + 1];
+      const double lx = p.x[c] - p.x[a], ly = p.y[c] - p.y[a];
+      // p |L| along the inward normal (-L_y, L_x)/|L|, half at each end.
+      const double fx = -0.5 * b.pressure * ly, fy = 0.5 * b.pressure * lx;
+      p.fx_ext[a] += fx;
+      p.fy_ext[a] += fy;
+      p.fx_ext[c] += fx;
+      p.fy_ext[c] += fy;
+    }
+  }
+  for (const auto* side : {&b.left, &b.right})
+    for (std::uint32_t k : *side) {
+      p.vx[k] = b.eps_rate * p.x[k] + b.psi_rate * p.x[k] * p.y[k];  // Eq. (1)
+      p.w[k] = -b.psi_rate * p.x[k];                                  // Eq. (2)
+    }
+}
+
+void step_flexible(World& world, const FlexibleBoundary& boundary) {
+  apply_flexible_boundary(world, boundary);
+  step(world);
+}
+
+SideReactions side_reactions(const World& world, const FlexibleBoundary& b) {
+  const Particles& p = world.particles;
+  SideReactions r;
+  auto sum = [&](const std::vector<std::uint32_t>& side, double& force, double& moment) {
+    for (std::uint32_t k : side) {
+      const double rx = -(p.fx[k] + p.fx_ext[k]);  // what holds the prescribed x
+      const double rm = -(p.tz[k] + p.tz_ext[k]);  // what holds the prescribed rotation
+      force += rx;
+      moment += -rx * p.y[k] + rm;  // moment about the origin of the horizontal force, plus the couple
+    }
+  };
+  sum(b.left, r.force_left, r.moment_left);
+  sum(b.right, r.force_right, r.moment_right);
+  return r;
+}
+
+std::vector<ParticleRole> particle_roles(const World& world, const FlexibleBoundary& b) {
+  std::vector<ParticleRole> roles(world.particles.count(), ParticleRole::Interior);
+  for (const auto* m : {&b.bottom, &b.top})
+    for (std::uint32_t k : *m) roles[k] = ParticleRole::Membrane;
+  for (const auto* s : {&b.left, &b.right})
+    for (std::uint32_t k : *s) roles[k] = ParticleRole::Side;
+  return roles;
+}
+
+}  // namespace granbend
