@@ -1,11 +1,13 @@
 // Google Benchmark programs for the engine's time step on dense packings.
 //
-//   BM_Step/<shape>/<n>   whole steps (engine defaults: local damping 0.7,
-//                         dt factor 0.1, skin 0.15, profiling on).
+//   BM_Step/<shape>/<n>   whole steps (default WorldParams: local damping 0.7,
+//                         dt factor 0.1, skin 0.15), with the per-stage timers
+//                         off (world.profile_enabled = false).
 //                         Counters: ns_per_particle_step, contacts_per_particle,
 //                         coordination (2 C / N), pairs_per_particle,
 //                         pair_builds (rebuilds inside the timed loop).
-//   BM_Stage/<shape>/<n>  the same steps, broken down by world.profile into
+//   BM_Stage/<shape>/<n>  the same steps with the timers on (the engine's
+//                         default), broken down by world.profile into
 //                         ns per particle-step of each stage (pairs, geometry,
 //                         collide, integrate, checks) and their shares.
 //
@@ -13,6 +15,7 @@
 // bench/dense_packings (cached state files; the first run generates them).
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <iostream>
 #include <map>
 #include <string>
@@ -44,11 +47,14 @@ World prepared(ShapeKind kind, std::size_t n) {
   return w;
 }
 
-void common_counters(benchmark::State& state, const World& w, std::size_t n, std::uint64_t builds0) {
+using Clock = std::chrono::steady_clock;
+
+// `seconds`: wall time of the timed loop, measured around it (as LAMMPS's
+// "Loop time"); items_per_second is Google Benchmark's, from CPU time.
+void common_counters(benchmark::State& state, const World& w, std::size_t n, std::uint64_t builds0,
+                     double seconds) {
   const double dn = static_cast<double>(n);
-  // value * iterations / seconds, inverted: seconds / (n * iterations), in ns.
-  state.counters["ns_per_particle_step"] =
-      benchmark::Counter(dn * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_particle_step"] = seconds * 1e9 / (static_cast<double>(state.iterations()) * dn);
   state.counters["contacts_per_particle"] = static_cast<double>(w.contacts.size()) / dn;
   state.counters["coordination"] = 2.0 * static_cast<double>(w.contacts.size()) / dn;
   state.counters["pairs_per_particle"] = static_cast<double>(w.pair_list.pairs.size()) / dn;
@@ -58,23 +64,28 @@ void common_counters(benchmark::State& state, const World& w, std::size_t n, std
 
 void BM_Step(benchmark::State& state, ShapeKind kind, std::size_t n) {
   World w = prepared(kind, n);
+  w.profile_enabled = false;  // no per-stage clock reads: the plain step
   const std::uint64_t builds0 = w.pair_list.builds;
+  const auto t0 = Clock::now();
   for (auto _ : state) {
     step(w);
     benchmark::ClobberMemory();
   }
-  common_counters(state, w, n, builds0);
+  const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  common_counters(state, w, n, builds0, seconds);
 }
 
 void BM_Stage(benchmark::State& state, ShapeKind kind, std::size_t n) {
   World w = prepared(kind, n);
   w.profile_enabled = true;
   const std::uint64_t builds0 = w.pair_list.builds;
+  const auto t0 = Clock::now();
   for (auto _ : state) {
     step(w);
     benchmark::ClobberMemory();
   }
-  common_counters(state, w, n, builds0);
+  const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  common_counters(state, w, n, builds0, seconds);
   const Profile& p = w.profile;
   const double per = 1e9 / (static_cast<double>(p.steps) * static_cast<double>(n));
   const double total = p.total();
@@ -83,9 +94,9 @@ void BM_Stage(benchmark::State& state, ShapeKind kind, std::size_t n) {
                                                    {"collide", p.collide},
                                                    {"integrate", p.integrate},
                                                    {"checks", p.checks}};
-  for (const auto& [name, seconds] : stages) {
-    state.counters[std::string(name) + "_ns"] = seconds * per;
-    state.counters[std::string(name) + "_share"] = total > 0.0 ? seconds / total : 0.0;
+  for (const auto& [name, stage_seconds] : stages) {
+    state.counters[std::string(name) + "_ns"] = stage_seconds * per;
+    state.counters[std::string(name) + "_share"] = total > 0.0 ? stage_seconds / total : 0.0;
   }
 }
 

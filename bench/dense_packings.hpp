@@ -10,7 +10,9 @@
 // times, so every tile is an exact copy, tangential spring history included.
 #include <cstddef>
 #include <iosfwd>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "engine/shape_spec.hpp"
 #include "engine/world.hpp"
@@ -38,6 +40,14 @@ World base_packing(ShapeKind kind, std::ostream* log = nullptr);
 // seeded with the copied contact history (the next rebuild carries it over).
 // Particle index of copy (k, l) of p: (l * tiles_x + k) * n + p.
 World tile_periodic(const World& base, int tiles_x, int tiles_y);
+
+// The same world with its particles renumbered: new particle k is old
+// particle order[k] (a permutation); the contact history follows.
+World reorder_particles(const World& world, const std::vector<std::uint32_t>& order);
+// A spatially coherent numbering (row-major bins about half the interaction
+// range wide, as LAMMPS's atom sorting), for diagnostics: the generator's
+// numbering is random in space (particles are placed largest first).
+std::vector<std::uint32_t> spatial_order(const World& world);
 
 // n must be 1024 k^2 (1024, 4096, 16384, ...). The returned world has
 // params = `params`, dt from update_time_step, a static cell, zero time and

@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
   std::size_t n = 4096;
   std::uint64_t steps = 2000, warmup = 0;
   double dt = 0.0, skin = WorldParams{}.skin;
-  bool no_profile = false;
+  bool no_profile = false, sort_spatially = false;
   app.add_option("--shape", shape, "circle, oval or nobby")->check(CLI::IsMember({"circle", "oval", "nobby"}));
   app.add_option("--n", n, "particle count, 1024 k^2 (1024, 4096, 16384, ...)");
   app.add_option("--steps", steps, "timed steps")->check(CLI::PositiveNumber);
@@ -52,6 +52,9 @@ int main(int argc, char** argv) {
   app.add_option("--dt", dt, "time step (default: the engine's, 0.1 sqrt(m_min / k))");
   app.add_option("--skin", skin, "Verlet skin")->check(CLI::PositiveNumber);
   app.add_flag("--no-profile", no_profile, "turn the per-stage timers off (world.profile_enabled = false)");
+  app.add_flag("--sort-spatially", sort_spatially,
+               "diagnostic: renumber the particles in spatial bins before running (after any export; LAMMPS sorts "
+               "its atoms so; the generated numbering is random in space)");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -73,6 +76,7 @@ int main(int argc, char** argv) {
       w = std::move(imported);
       std::cerr << "granbend_dense_run: exported " << export_csv << " and running the re-imported packing\n";
     }
+    if (sort_spatially) w = bench::reorder_particles(w, bench::spatial_order(w));
     if (dt > 0.0) w.dt = dt;
     w.profile_enabled = !no_profile;
 
@@ -103,6 +107,7 @@ int main(int argc, char** argv) {
     std::printf("granbend_particles=%zu\n", p.count());
     std::printf("granbend_steps=%llu\n", static_cast<unsigned long long>(steps));
     std::printf("granbend_damping=%s\n", damping.c_str());
+    std::printf("granbend_numbering=%s\n", sort_spatially ? "spatial" : "generated");
     std::printf("granbend_dt=%.17g\n", w.dt);
     std::printf("granbend_skin=%.17g\n", w.params.skin);
     std::printf("granbend_kn=%.17g\ngranbend_kt=%.17g\ngranbend_mu=%.17g\n", w.params.law.kn, w.params.law.kt,

@@ -89,19 +89,22 @@ FlexibleBoundary convert_to_flexible(World& world, double pressure, ConversionRe
 
 void apply_flexible_boundary(World& world, const FlexibleBoundary& b) {
   Particles& p = world.particles;
-  for (const auto* membrane : {&b.bottom, &b.top}) {
-    const auto& m = *membrane;
-    for (std::uint32_t k : m) p.fx_ext[k] = p.fy_ext[k] = 0.0;
-    for (std::size_t e = 0; e + 1 < m.size(); ++e) {
-      const std::uint32_t a = m[e], c = m[e + 1];
-      const double lx = p.x[c] - p.x[a], ly = p.y[c] - p.y[a];
-      // p |L| along the inward normal (-L_y, L_x)/|L|, half at each end.
-      const double fx = -0.5 * b.pressure * ly, fy = 0.5 * b.pressure * lx;
-      p.fx_ext[a] += fx;
-      p.fy_ext[a] += fy;
-      p.fx_ext[c] += fx;
-      p.fy_ext[c] += fy;
-    }
+  const auto& m = b.chain;
+  for (std::uint32_t k : m) p.fx_ext[k] = p.fy_ext[k] = 0.0;
+  // The pressure acts on every link of the closed chain: a uniform pressure
+  // on a closed polygon has no net force or moment, so the free vertical
+  // motion of the sample has nothing to drift with. On the sides only the
+  // vertical part acts (their x is prescribed; the horizontal part goes into
+  // the restraining reactions).
+  for (std::size_t e = 0; e < m.size(); ++e) {
+    const std::uint32_t a = m[e], c = m[(e + 1) % m.size()];
+    const double lx = p.x[c] - p.x[a], ly = p.y[c] - p.y[a];
+    // p |L| along the inward normal (-L_y, L_x)/|L|, half at each end.
+    const double fx = -0.5 * b.pressure * ly, fy = 0.5 * b.pressure * lx;
+    p.fx_ext[a] += fx;
+    p.fy_ext[a] += fy;
+    p.fx_ext[c] += fx;
+    p.fy_ext[c] += fy;
   }
   for (const auto* side : {&b.left, &b.right})
     for (std::uint32_t k : *side) {

@@ -5,6 +5,10 @@
 //    between neighbouring peripheral centres: a link L = x_b - x_a (CCW order)
 //    carries the force p (-L_y, L_x) (magnitude p|L|, inward normal), half at
 //    each end, at the centres; these particles move and rotate freely.
+//    The links along the sides carry the pressure too (choice, not stated in
+//    the paper): the membrane is closed, so its loads have no net force or
+//    moment and the sample, free to move vertically, does not drift. On the
+//    side particles only the vertical part acts.
 //  - Left and right: side particles whose horizontal velocity and spin follow
 //    Eqs. (1)-(2) in rate form: v_1 = deps11/dt x_1 + dpsi112/dt x_1 x_2,
 //    w_3 = -dpsi112/dt x_1; their vertical motion is free.

@@ -1,0 +1,209 @@
+#include "rve.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "outer_chain.hpp"
+
+namespace granbend {
+
+const char* to_string(RveBoundary b) { return b == RveBoundary::ThroughCenters ? "through_centers" : "encompassing"; }
+
+Rve define_rve(const World& world, const FlexibleBoundary& boundary) {
+  const std::size_t n = world.particles.count();
+  std::vector<bool> candidate(n, true);
+  for (std::uint32_t k : boundary.chain) candidate[k] = false;
+  const auto graph = contact_graph(world, candidate);
+  Rve rve;
+  rve.peripheral = outer_chain(world, graph, candidate);
+  if (rve.peripheral.size() < 3) throw std::runtime_error("define_rve: the interior has no peripheral chain");
+  std::vector<Vec2> poly;
+  for (std::uint32_t k : rve.peripheral) poly.emplace_back(world.particles.x[k], world.particles.y[k]);
+  const PolygonMoments pm = polygon_moments(poly);
+  rve.origin = pm.centroid;
+  rve.area = pm.area;
+  rve.i22 = pm.iyy;
+  rve.member.assign(n, false);
+  for (std::uint32_t k : rve.peripheral) rve.member[k] = true;
+  for (std::uint32_t k = 0; k < n; ++k) {
+    if (!candidate[k] || rve.member[k]) continue;
+    if (!polygon_contains(poly, {world.particles.x[k], world.particles.y[k]})) continue;
+    rve.member[k] = true;
+    (graph[k].empty() ? rve.rattlers : rve.interior).push_back(k);
+  }
+  return rve;
+}
+
+namespace {
+
+Vec2 rel(const World& w, const Rve& r, std::uint32_t k) { return Vec2(w.particles.x[k], w.particles.y[k]) - r.origin; }
+
+// e_3kl f_k x_l = f_1 x_2 - f_2 x_1 (= -(x cross f)).
+inline double e3(const Vec2& f, const Vec2& x) { return f.x() * x.y() - f.y() * x.x(); }
+
+// Boundary force terms: force f at x with moment m (about the particle centre).
+void add_boundary(MacroStress& s, const Vec2& f, const Vec2& x, double m) {
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 2; ++i) {
+      s.sigma(j, i) += f[i] * x[j];                                          // Eq. (5)
+      for (int k = 0; k < 2; ++k) s.sigma3[j][k][i] += 0.5 * f[i] * x[j] * x[k];  // Eq. (6)
+    }
+  for (int j = 0; j < 2; ++j) {
+    s.couple[j] += m * x[j] - 0.5 * e3(f, x) * x[j];  // Eq. (7), boundary form
+    s.torque[j] += m * x[j];                          // Eq. (8), boundary form
+  }
+}
+
+// Contact terms: force f on p, branch l = x_q - x_p, J = x_q x_q - x_p x_p,
+// contact location xc (no contact moments).
+void add_contact(MacroStress& s, const Vec2& f, const Vec2& xp, const Vec2& xq, const Vec2& xc) {
+  const Vec2 l = xq - xp;
+  const Mat2 J = xq * xq.transpose() - xp * xp.transpose();
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 2; ++i) {
+      s.sigma(j, i) += f[i] * l[j];                                        // Eq. (5)
+      for (int k = 0; k < 2; ++k) s.sigma3[j][k][i] += 0.5 * f[i] * J(j, k);  // Eq. (6)
+    }
+  for (int j = 0; j < 2; ++j) {
+    // e_3kl f_k (1/2 J_lj - x_l l_j) and e_3kl f_k (J_lj - x_l l_j), Eqs. (7)-(8)
+    const Vec2 half(0.5 * J(0, j) - xc.x() * l[j], 0.5 * J(1, j) - xc.y() * l[j]);
+    const Vec2 full(J(0, j) - xc.x() * l[j], J(1, j) - xc.y() * l[j]);
+    s.couple[j] += e3(f, half);
+    s.torque[j] += e3(f, full);
+  }
+}
+
+void scale(MacroStress& s, double v) {
+  s.volume = v;
+  s.sigma /= v;
+  for (auto& a : s.sigma3)
+    for (auto& b : a)
+      for (double& c : b) c /= v;
+  s.couple /= v;
+  s.torque /= v;
+}
+
+double norm3(const double a[2][2][2]) {
+  double s = 0.0;
+  for (int j = 0; j < 2; ++j)
+    for (int k = 0; k < 2; ++k)
+      for (int i = 0; i < 2; ++i) s += a[j][k][i] * a[j][k][i];
+  return std::sqrt(s);
+}
+
+}  // namespace
+
+std::vector<Vec2> rve_polygon(const World& world, const Rve& rve, RveBoundary variant) {
+  std::vector<Vec2> poly;
+  if (variant == RveBoundary::ThroughCenters) {
+    for (std::uint32_t k : rve.peripheral) poly.push_back(rel(world, rve, k));
+    return poly;
+  }
+  for (const Contact& c : world.contacts) {
+    if (rve.member[c.i] == rve.member[c.j]) continue;
+    poly.push_back(c.point - rve.origin);
+  }
+  std::sort(poly.begin(), poly.end(),
+            [](const Vec2& a, const Vec2& b) { return std::atan2(a.y(), a.x()) < std::atan2(b.y(), b.x()); });
+  return poly;
+}
+
+RveStress rve_stress(const World& world, const Rve& rve, RveBoundary variant) {
+  RveStress out;
+  MacroStress& b = out.boundary_sum;
+  MacroStress& c = out.contact_sum;
+  const Particles& p = world.particles;
+  std::vector<Vec2> net_force(p.count(), Vec2::Zero());
+  std::vector<double> net_moment(p.count(), 0.0);
+  for (const Contact& k : world.contacts) {
+    const bool mi = rve.member[k.i], mj = rve.member[k.j];
+    if (!mi && !mj) continue;
+    const Vec2 f_on_j = k.force_on_j();
+    const Vec2 xc = k.point - rve.origin;
+    if (mi && mj) {
+      add_contact(c, -f_on_j, rel(world, rve, k.i), rel(world, rve, k.j), xc);  // f on p = i by q = j
+      continue;
+    }
+    // A contact of a peripheral particle with the outside.
+    const std::uint32_t in = mi ? k.i : k.j;
+    const Vec2 f = mi ? Vec2(-f_on_j) : f_on_j;  // force on the RVE particle
+    const Vec2 xp = rel(world, rve, in);
+    if (variant == RveBoundary::ThroughCenters) {
+      net_force[in] += f;
+      net_moment[in] += cross(xc - xp, f);
+    } else {
+      add_boundary(b, f, xc, 0.0);
+      add_contact(c, f, xp, xc, xc);  // branch from the peripheral centre to the contact point
+    }
+  }
+  if (variant == RveBoundary::ThroughCenters)
+    for (std::uint32_t k : rve.peripheral) add_boundary(b, net_force[k], rel(world, rve, k), net_moment[k]);
+  const double v = std::abs(polygon_area(rve_polygon(world, rve, variant)));
+  if (!(v > 0.0)) throw std::runtime_error("rve_stress: the RVE boundary encloses no area");
+  scale(b, v);
+  scale(c, v);
+  // Mismatch of the two sums, relative to natural scales.
+  const double s_scale = std::max(b.sigma.norm(), 1e-300);
+  const double l_scale = s_scale * std::sqrt(v);
+  double d3[2][2][2];
+  for (int j = 0; j < 2; ++j)
+    for (int k = 0; k < 2; ++k)
+      for (int i = 0; i < 2; ++i) d3[j][k][i] = b.sigma3[j][k][i] - c.sigma3[j][k][i];
+  out.mismatch_sigma = (b.sigma - c.sigma).norm() / s_scale;
+  out.mismatch_sigma3 = norm3(d3) / std::max(norm3(b.sigma3), l_scale);
+  out.mismatch_couple = (b.couple - c.couple).norm() / std::max(b.couple.norm(), l_scale);
+  out.mismatch_torque = (b.torque - c.torque).norm() / std::max(b.torque.norm(), l_scale);
+  return out;
+}
+
+double RveStress::max_mismatch() const {
+  return std::max({mismatch_sigma, mismatch_sigma3, mismatch_couple, mismatch_torque});
+}
+
+Configuration snapshot_configuration(const World& world) {
+  return {world.particles.x, world.particles.y, world.particles.theta};
+}
+
+RveKinematics rve_kinematics(const Configuration& ref, const World& cur, const Rve& rve) {
+  RveKinematics k;
+  const Particles& p = cur.particles;
+  auto u = [&](std::uint32_t m) { return Vec2(p.x[m] - ref.x[m], p.y[m] - ref.y[m]); };
+  // Boundary average over the reference through-centres polygon:
+  // integral of u_i,j dA = integral of u_i n_j ds (divergence theorem).
+  const auto& chain = rve.peripheral;
+  for (std::size_t e = 0; e < chain.size(); ++e) {
+    const std::uint32_t a = chain[e], b = chain[(e + 1) % chain.size()];
+    const Vec2 L(ref.x[b] - ref.x[a], ref.y[b] - ref.y[a]);
+    const Vec2 n_len(L.y(), -L.x());  // outward normal times |L| for a CCW polygon
+    k.displacement_gradient += 0.5 * (u(a) + u(b)) * n_len.transpose();
+  }
+  k.displacement_gradient /= rve.area;
+  // Least-squares fits over all members, coordinates from the RVE origin:
+  // u_1 = a + b_j x_j + 1/2 c_jk x_j x_k (so u_1,12 = c_12), theta = t0 + g_j x_j.
+  std::vector<std::uint32_t> members = rve.peripheral;
+  members.insert(members.end(), rve.interior.begin(), rve.interior.end());
+  const auto m = static_cast<Eigen::Index>(members.size());
+  Eigen::MatrixXd A(m, 6), R(m, 3);
+  Eigen::VectorXd u1(m), th(m);
+  double mean_rot = 0.0;
+  for (Eigen::Index r = 0; r < m; ++r) {
+    const std::uint32_t q = members[static_cast<std::size_t>(r)];
+    const double x1 = ref.x[q] - rve.origin.x(), x2 = ref.y[q] - rve.origin.y();
+    A.row(r) << 1.0, x1, x2, 0.5 * x1 * x1, x1 * x2, 0.5 * x2 * x2;
+    R.row(r) << 1.0, x1, x2;
+    u1(r) = p.x[q] - ref.x[q];
+    th(r) = p.theta[q] - ref.theta[q];
+    mean_rot += th(r);
+  }
+  const Eigen::VectorXd cu = A.colPivHouseholderQr().solve(u1);
+  const Eigen::VectorXd ct = R.colPivHouseholderQr().solve(th);
+  k.psi_112 = cu(4);
+  k.theta_31 = ct(1);
+  k.theta_32 = ct(2);
+  k.rotation = mean_rot / static_cast<double>(m);
+  return k;
+}
+
+}  // namespace granbend

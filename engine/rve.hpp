@@ -1,0 +1,82 @@
+#pragma once
+// The freely responding sub-assembly (Section 2, Fig. 4b): the particles
+// fully surrounded by the flexible boundary's particles, with its own
+// peripheral chain, and its two boundary variants (Fig. 4c, 4d):
+//  - RveBoundary::ThroughCenters: the boundary passes through the peripheral
+//    centres; boundary forces and moments are the net force and moment (about
+//    the centre) of each peripheral particle's contacts with outside particles,
+//    applied at its centre. V = area of the polygon through the centres.
+//  - RveBoundary::Encompassing: the boundary encloses the peripheral particles;
+//    boundary forces are the contacts with outside particles at their contact
+//    points, with no moments. V = area of the polygon through those points
+//    (ordered by angle about the RVE's centroid).
+// All positions are measured from `origin`, the centroid of the
+// through-centres polygon when the RVE was defined (sigma_jki and mu_ji
+// depend on the origin).
+#include <cstdint>
+#include <vector>
+
+#include "flexible_boundary.hpp"
+
+namespace granbend {
+
+enum class RveBoundary { ThroughCenters = 0, Encompassing = 1 };
+const char* to_string(RveBoundary b);
+
+struct Rve {
+  std::vector<bool> member;               // in the RVE (peripheral or interior)
+  std::vector<std::uint32_t> peripheral;  // CCW chain
+  std::vector<std::uint32_t> interior;    // members that are not peripheral and carry load
+  std::vector<std::uint32_t> rattlers;    // members inside the chain without contacts (no forces; left out of the fits)
+  Vec2 origin = Vec2::Zero();
+  double area = 0.0;  // through-centres polygon at definition
+  double i22 = 0.0;   // integral of x2^2 dA over it, about the centroid
+  std::size_t members() const { return peripheral.size() + interior.size() + rattlers.size(); }
+};
+
+// Needs the world's current contacts (call after a step or a relaxation).
+Rve define_rve(const World& world, const FlexibleBoundary& boundary);
+
+// Boundary polygon of a variant for the current configuration (positions
+// relative to the origin, CCW).
+std::vector<Vec2> rve_polygon(const World& world, const Rve& rve, RveBoundary variant);
+
+// The macro-stresses of Eqs. (5)-(8) in 2D, tension-positive:
+//   sigma(j, i)        = sigma_ji  = (1/V) sum f_i x_j
+//   sigma3[j][k][i]    = sigma_jki = (1/2V) sum f_i x_j x_k
+//   couple[j]          = mu_j3     = (1/V) sum (m x_j - 1/2 e_3kl f_k x_l x_j)
+//   torque[j]          = T_j3      = (1/V) sum m x_j
+// (indices 0, 1 for 1, 2; moments only about axis 3).
+struct MacroStress {
+  Mat2 sigma = Mat2::Zero();
+  double sigma3[2][2][2] = {};
+  Vec2 couple = Vec2::Zero();
+  Vec2 torque = Vec2::Zero();
+  double volume = 0.0;
+};
+
+struct RveStress {
+  MacroStress boundary_sum;  // over boundary forces b
+  MacroStress contact_sum;   // over contacts c in the RVE and on its boundary
+  // |boundary - contact| relative to the boundary value (sigma), or to
+  // |sigma| sqrt(V) for the length-weighted measures when they are near zero.
+  double mismatch_sigma = 0.0, mismatch_sigma3 = 0.0, mismatch_couple = 0.0, mismatch_torque = 0.0;
+  double max_mismatch() const;
+};
+
+RveStress rve_stress(const World& world, const Rve& rve, RveBoundary variant);
+
+// RVE kinematics between a reference and the current configuration.
+struct RveKinematics {
+  Mat2 displacement_gradient = Mat2::Zero();  // (1/A) sum_edges u_i n_j |L| (boundary average), (i, j)
+  double psi_112 = 0.0;                        // u_1,12 from the least-squares quadratic fit of the members
+  double rotation = 0.0;                       // mean rotation of the members
+  double theta_31 = 0.0, theta_32 = 0.0;       // rotation gradient from the linear fit
+};
+struct Configuration {
+  std::vector<double> x, y, theta;
+};
+Configuration snapshot_configuration(const World& world);
+RveKinematics rve_kinematics(const Configuration& reference, const World& current, const Rve& rve);
+
+}  // namespace granbend
