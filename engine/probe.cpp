@@ -71,8 +71,8 @@ ProbeResult run_probe(World& world, FlexibleBoundary& boundary, const Rve& rve, 
   for (int v = 0; v < 2; ++v) r.after[v] = rve_stress(world, rve, static_cast<RveBoundary>(v));
   r.reactions_after = side_reactions(world, boundary);
   r.kinematics = rve_kinematics(reference, world, rve);
-  const double a_over_i = rve.area / rve.i22;
   for (int v = 0; v < 2; ++v) {
+    const double a_over_i = rve.area[v] / rve.i22[v];
     const MacroStress& b0 = r.before[v].boundary_sum;
     const MacroStress& b1 = r.after[v].boundary_sum;
     if (kind != ProbeKind::Bending) {

@@ -23,8 +23,6 @@ Rve define_rve(const World& world, const FlexibleBoundary& boundary) {
   for (std::uint32_t k : rve.peripheral) poly.emplace_back(world.particles.x[k], world.particles.y[k]);
   const PolygonMoments pm = polygon_moments(poly);
   rve.origin = pm.centroid;
-  rve.area = pm.area;
-  rve.i22 = pm.iyy;
   rve.member.assign(n, false);
   for (std::uint32_t k : rve.peripheral) rve.member[k] = true;
   for (std::uint32_t k = 0; k < n; ++k) {
@@ -32,6 +30,12 @@ Rve define_rve(const World& world, const FlexibleBoundary& boundary) {
     if (!polygon_contains(poly, {world.particles.x[k], world.particles.y[k]})) continue;
     rve.member[k] = true;
     (graph[k].empty() ? rve.rattlers : rve.interior).push_back(k);
+  }
+  for (RveBoundary v : {RveBoundary::ThroughCenters, RveBoundary::Encompassing}) {
+    const PolygonMoments m = polygon_moments(rve_polygon(world, rve, v));
+    rve.area[static_cast<int>(v)] = m.area;
+    // About the origin (the through-centres centroid): parallel-axis shift.
+    rve.i22[static_cast<int>(v)] = m.iyy + m.area * m.centroid.y() * m.centroid.y();
   }
   return rve;
 }
@@ -179,7 +183,7 @@ RveKinematics rve_kinematics(const Configuration& ref, const World& cur, const R
     const Vec2 n_len(L.y(), -L.x());  // outward normal times |L| for a CCW polygon
     k.displacement_gradient += 0.5 * (u(a) + u(b)) * n_len.transpose();
   }
-  k.displacement_gradient /= rve.area;
+  k.displacement_gradient /= rve.area[static_cast<int>(RveBoundary::ThroughCenters)];
   // Least-squares fits over all members, coordinates from the RVE origin:
   // u_1 = a + b_j x_j + 1/2 c_jk x_j x_k (so u_1,12 = c_12), theta = t0 + g_j x_j.
   std::vector<std::uint32_t> members = rve.peripheral;

@@ -29,8 +29,10 @@ struct Rve {
   std::vector<std::uint32_t> interior;    // members that are not peripheral and carry load
   std::vector<std::uint32_t> rattlers;    // members inside the chain without contacts (no forces; left out of the fits)
   Vec2 origin = Vec2::Zero();
-  double area = 0.0;  // through-centres polygon at definition
-  double i22 = 0.0;   // integral of x2^2 dA over it, about the centroid
+  // Per RveBoundary variant, at definition: the area of its polygon and
+  // I22 = integral of x2^2 dA over it about the through-centres centroid.
+  double area[2] = {0.0, 0.0};
+  double i22[2] = {0.0, 0.0};
   std::size_t members() const { return peripheral.size() + interior.size() + rattlers.size(); }
 };
 

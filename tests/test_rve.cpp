@@ -1,0 +1,150 @@
+// The RVE stress measures (Eqs. 5-8): boundary sums equal contact sums at
+// equilibrium for both boundary variants and every shape; a regular lattice
+// with no sliding is a simple material (K_psi = K_eps = E/k, K_theta = 0);
+// imposed and measured RVE kinematics agree.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "engine/packing.hpp"
+#include "engine/probe.hpp"
+#include "engine/stress.hpp"
+
+using namespace granbend;
+
+namespace {
+
+struct Prepared {
+  World world;
+  FlexibleBoundary boundary;
+  Rve rve;
+};
+
+RelaxCriterion tight() {
+  RelaxCriterion c;
+  c.force_ratio = c.moment_ratio = 1e-5;
+  c.max_steps = 2'000'000;
+  return c;
+}
+
+Prepared prepare(World world, double pressure) {
+  Prepared p{std::move(world), {}, {}};
+  p.boundary = convert_to_flexible(p.world, pressure);
+  EXPECT_TRUE(relax_flexible(p.world, p.boundary, tight()).converged);
+  p.rve = define_rve(p.world, p.boundary);
+  return p;
+}
+
+Prepared packed(ShapeKind kind, std::size_t count, std::uint64_t seed) {
+  PackingParams pp;
+  pp.count = count;
+  pp.seed = seed;
+  pp.shape.kind = kind;
+  pp.relax.force_ratio = 1e-3;
+  return prepare(make_isotropic_packing(pp, WorldParams{}), pp.pressure);
+}
+
+void expect_sums_agree(const World& w, const Rve& rve, double tol) {
+  for (RveBoundary v : {RveBoundary::ThroughCenters, RveBoundary::Encompassing}) {
+    const RveStress s = rve_stress(w, rve, v);
+    SCOPED_TRACE(to_string(v));
+    EXPECT_LT(s.mismatch_sigma, tol);
+    EXPECT_LT(s.mismatch_sigma3, tol);
+    EXPECT_LT(s.mismatch_couple, tol);
+    EXPECT_LT(s.mismatch_torque, tol);
+    // The sums are not trivially zero: the RVE is under the confining stress.
+    EXPECT_LT(s.boundary_sum.sigma(1, 1), -0.5e-3);
+  }
+}
+
+}  // namespace
+
+TEST(RveStress, BoundarySumsEqualContactSumsAtEquilibrium) {
+  for (ShapeKind kind : {ShapeKind::Circle, ShapeKind::Oval, ShapeKind::Nobby}) {
+    SCOPED_TRACE(std::string(to_string(kind)));
+    Prepared p = packed(kind, 120, 2);
+    ASSERT_GT(p.rve.members(), 40u);
+    expect_sums_agree(p.world, p.rve, 1e-3);  // the paper: never more than 0.1 %
+    // And after a bending probe, relaxed again.
+    ProbeParams prm;
+    prm.relax = tight();
+    World w = p.world;
+    FlexibleBoundary b = p.boundary;
+    const ProbeResult r = run_probe(w, b, p.rve, ProbeKind::Bending, prm);
+    EXPECT_TRUE(r.relax.converged);
+    expect_sums_agree(w, p.rve, 1e-3);
+  }
+}
+
+TEST(RveStress, SumsDisagreeAwayFromEquilibrium) {
+  // The identity needs force balance: mid-ramp, the two sums must differ.
+  Prepared p = packed(ShapeKind::Circle, 120, 3);
+  p.boundary.eps_rate = -1e-3;  // fast compression, no relaxation
+  for (int s = 0; s < 200; ++s) step_flexible(p.world, p.boundary);
+  EXPECT_GT(rve_stress(p.world, p.rve, RveBoundary::ThroughCenters).mismatch_sigma, 1e-2);
+}
+
+TEST(RveStress, TorqueStressVanishesForTheEncompassingVariant) {
+  Prepared p = packed(ShapeKind::Oval, 120, 4);
+  const RveStress s = rve_stress(p.world, p.rve, RveBoundary::Encompassing);
+  EXPECT_EQ(s.boundary_sum.torque.norm(), 0.0);  // no contact moments: m_b = 0
+  const RveStress t = rve_stress(p.world, p.rve, RveBoundary::ThroughCenters);
+  EXPECT_GT(t.boundary_sum.torque.norm(), 0.0);   // body moments on peripheral particles
+}
+
+TEST(SimpleMaterial, HexLatticeHasKpsiEqualKepsAndNoKtheta) {
+  WorldParams params;
+  params.law.mu = 100.0;  // nothing slides (physics.md: 60-degree contacts need mu > 0.577)
+  World lattice = make_hex_lattice(20, 18, 1.0, 5e-4, params);
+  step(lattice);
+  const double p0 = pressure(cell_stress(lattice));
+  Prepared p = prepare(std::move(lattice), p0);
+  ProbeParams prm;
+  prm.relax = tight();
+  prm.relax.force_ratio = prm.relax.moment_ratio = 1e-6;
+  auto probe = [&](ProbeKind kind) {
+    World w = p.world;
+    FlexibleBoundary b = p.boundary;
+    return run_probe(w, b, p.rve, kind, prm);
+  };
+  const ProbeResult load = probe(ProbeKind::Compression), unload = probe(ProbeKind::Extension),
+                    bend = probe(ProbeKind::Bending);
+  const int tc = static_cast<int>(RveBoundary::Encompassing);
+  const double k_eps = 0.5 * (load.k_eps[tc].measured + unload.k_eps[tc].measured);
+  for (int v = 0; v < 2; ++v)
+    std::printf("lattice %s: K_eps %.4f / %.4f, K_psi %.4f, K_theta %.2e\n", to_string(static_cast<RveBoundary>(v)),
+                load.k_eps[v].measured, unload.k_eps[v].measured, bend.k_psi[v].measured, bend.k_theta[v].measured);
+  // A linear elastic lattice: loading and unloading stiffness agree ...
+  EXPECT_NEAR(load.k_eps[tc].measured, unload.k_eps[tc].measured, 0.02 * k_eps);
+  // ... the 2D Young's modulus of the hexagonal lattice is sqrt3 k (physics.md;
+  // the membrane keeps sigma_22 constant: uniaxial stress) ...
+  EXPECT_NEAR(k_eps, std::sqrt(3.0), 0.01 * std::sqrt(3.0));
+  // ... and bending sees the same modulus (Euler-Bernoulli normalisation of
+  // Eq. 10), with no rotation stiffness.
+  EXPECT_NEAR(bend.k_psi[tc].measured, k_eps, 0.01 * k_eps);
+  const int centres = static_cast<int>(RveBoundary::ThroughCenters);
+  EXPECT_LT(std::abs(bend.k_theta[centres].measured), 1e-3);
+  // The through-centres polygon leaves out the outer half of the peripheral
+  // row: its A and I22 are too small for a lattice, so it overstates both
+  // moduli, K_psi more (about n/(n-1) and n(n+1)/(n-1)^2 for n rows).
+  EXPECT_GT(load.k_eps[centres].measured, 1.02 * k_eps);
+  EXPECT_GT(bend.k_psi[centres].measured / load.k_eps[centres].measured, 1.03);
+}
+
+TEST(RveKinematics, MeasuredGradientsFollowTheImposedOnes) {
+  Prepared p = packed(ShapeKind::Circle, 200, 5);
+  ProbeParams prm;
+  prm.relax = tight();
+  World w = p.world;
+  FlexibleBoundary b = p.boundary;
+  const ProbeResult r = run_probe(w, b, p.rve, ProbeKind::Bending, prm);
+  // The paper: the measured rotation gradient within about 10 % of the imposed
+  // one; small samples scatter more, so allow 35 % here.
+  EXPECT_NEAR(r.kinematics.theta_31, -r.d_psi, 0.35 * r.d_psi);
+  EXPECT_NEAR(r.kinematics.psi_112, r.d_psi, 0.35 * r.d_psi);
+  World wc = p.world;
+  FlexibleBoundary bc = p.boundary;
+  const ProbeResult c = run_probe(wc, bc, p.rve, ProbeKind::Compression, prm);
+  EXPECT_NEAR(c.kinematics.displacement_gradient(0, 0), c.d_eps, 0.35 * std::abs(c.d_eps));
+}
