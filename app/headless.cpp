@@ -1,17 +1,18 @@
 #include "headless.hpp"
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <iomanip>
+#include <mutex>
 #include <nlohmann/json.hpp>
-#include <sstream>
+#include <thread>
 
-#include "engine/equilibrium.hpp"
 #include "engine/input_error.hpp"
-#include "engine/state_file.hpp"
-#include "engine/stress.hpp"
 #include "engine/text_file.hpp"
+#include "engine/world.hpp"
+#include "experiment.hpp"
 #include "preset.hpp"
 
 namespace granbend {
@@ -21,37 +22,12 @@ namespace {
 using json = nlohmann::json;
 namespace fs = std::filesystem;
 
-std::string strain_tag(double strain) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(3) << strain * 100.0;
-  return s.str();
-}
-
-json profile_json(const Profile& p) {
-  return {{"steps", p.steps},
-          {"seconds", {{"update_pairs", p.update_pairs},
-                       {"update_geometry", p.update_geometry},
-                       {"collide", p.collide},
-                       {"integrate", p.integrate},
-                       {"checks", p.checks},
-                       {"total", p.total()}}}};
-}
-
-void write_curve_csv(const std::vector<BiaxialRecord>& curve, const std::string& path) {
-  std::ostringstream out;
-  out << std::setprecision(10);
-  out << "step,time,strain_11,strain_22,volumetric_strain,sigma_11,sigma_22,stress_ratio,coordination\n";
-  for (const BiaxialRecord& r : curve)
-    out << r.step << ',' << r.time << ',' << r.strain_11 << ',' << r.strain_22 << ',' << r.volumetric_strain << ','
-        << r.sigma_11 << ',' << r.sigma_22 << ',' << r.stress_ratio << ',' << r.coordination << '\n';
-  write_file_atomically(path, out.str());
-}
-
 class Progress {
  public:
   explicit Progress(bool quiet) : quiet_(quiet), t0_(std::chrono::steady_clock::now()) {}
-  void say(const std::string& line) const {
+  void say(const std::string& line) {
     if (quiet_) return;
+    const std::lock_guard<std::mutex> lock(mutex_);
     const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
     std::fprintf(stderr, "[%7.1fs] %s\n", t, line.c_str());
   }
@@ -59,84 +35,81 @@ class Progress {
  private:
   bool quiet_;
   std::chrono::steady_clock::time_point t0_;
+  std::mutex mutex_;
 };
 
-json run_member(const Preset& preset, std::uint64_t seed, const fs::path& out, const Progress& progress) {
-  json member{{"seed", seed}};
-  const std::string tag = "seed" + std::to_string(seed);
-  const auto t0 = std::chrono::steady_clock::now();
-  World world;
-  if (!preset.import_csv.empty()) {
-    progress.say(tag + ": importing " + preset.import_csv);
-    world = import_assembly_csv(preset.import_csv, preset.world, preset.shapes);
-    member["assembly"] = {{"source", preset.import_csv}, {"particles", world.particles.count()}};
-  } else {
-    PackingParams pp = preset.packing;
-    pp.seed = seed;
-    progress.say(tag + ": generating " + std::to_string(pp.count) + " " + std::string(to_string(pp.shape.kind)) +
-                 " particles");
-    PackingReport report;
-    world = make_isotropic_packing(pp, preset.world, &report);
-    member["assembly"] = {{"particles", world.particles.count()},
-                          {"steps", report.steps},
-                          {"converged", report.converged},
-                          {"solid_fraction", report.solid_fraction},
-                          {"coordination", report.coordination},
-                          {"pressure", pressure(cell_stress(world))}};
-    progress.say(tag + ": packed, solid fraction " + std::to_string(report.solid_fraction) + ", coordination " +
-                 std::to_string(report.coordination));
+fs::path member_file(const fs::path& out, std::uint64_t seed) {
+  return out / "members" / ("seed" + std::to_string(seed) + ".json");
+}
+
+json read_json(const fs::path& p) { return json::parse(read_file(p.string())); }
+
+// Members found under out/members, sorted by seed.
+json collect_members(const std::vector<fs::path>& dirs) {
+  json members = json::array();
+  for (const fs::path& d : dirs) {
+    if (!fs::exists(d / "members")) continue;
+    for (const auto& e : fs::directory_iterator(d / "members"))
+      if (e.path().extension() == ".json") members.push_back(read_json(e.path()));
   }
-  if (preset.biaxial_enabled && world.cell.periodic) {
-    progress.say(tag + ": biaxial compression to " + strain_tag(preset.biaxial.save_strains.empty()
-                                                                   ? 0.0
-                                                                   : preset.biaxial.save_strains.back()) + " %");
-    json states = json::array();
-    fs::create_directories(out / "states");
-    const BiaxialResult result = run_biaxial_loading(world, preset.biaxial, [&](double strain, const World& state) {
-      json s{{"strain", strain}, {"step", state.step_count}};
-      if (preset.save_states) {
-        const fs::path file = out / "states" / (tag + "_strain" + strain_tag(strain) + ".state");
-        save_state(state, file.string());
-        s["file"] = fs::relative(file, out).string();
-      }
-      const Mat2 sigma = cell_stress(state);
-      s["sigma_11"] = sigma(0, 0);
-      s["sigma_22"] = sigma(1, 1);
-      states.push_back(s);
-      progress.say(tag + ": state at " + strain_tag(strain) + " % strain, sigma11/sigma22 = " +
-                   std::to_string(sigma(0, 0) / sigma(1, 1)));
-    });
-    const fs::path curve = out / ("initial_loading_" + tag + ".csv");
-    write_curve_csv(result.curve, curve.string());
-    const BiaxialRecord& last = result.curve.back();
-    member["biaxial"] = {{"states", states},
-                         {"curve", fs::relative(curve, out).string()},
-                         {"final", {{"strain_11", last.strain_11},
-                                    {"sigma_11", last.sigma_11},
-                                    {"sigma_22", last.sigma_22},
-                                    {"stress_ratio", last.stress_ratio},
-                                    {"volumetric_strain", last.volumetric_strain},
-                                    {"coordination", last.coordination}}}};
+  std::sort(members.begin(), members.end(),
+            [](const json& a, const json& b) { return a["seed"].get<std::uint64_t>() < b["seed"].get<std::uint64_t>(); });
+  return members;
+}
+
+json assemble_results(const Preset& preset, const json& members) {
+  json r = aggregate_members(members);
+  r["format"] = "granbend-results 1";
+  r["preset"] = preset.name;
+  r["preset_file"] = preset.source;
+  r["shape"] = std::string(to_string(preset.packing.shape.kind));
+  r["particles"] = preset.packing.count;
+  r["members"] = members;
+  return r;
+}
+
+void write_results(const Preset& preset, const fs::path& out, const json& members) {
+  const json r = assemble_results(preset, members);
+  write_file_atomically((out / "results.json").string(), r.dump(2) + "\n");
+  if (preset.probes_enabled) {
+    write_file_atomically((out / "table_K_eps.csv").string(), table_keps_csv(r));
+    write_file_atomically((out / "table_K_psi.csv").string(), table_kpsi_csv(r));
   }
-  if (preset.dynamics_steps > 0) {
-    progress.say(tag + ": plain dynamics, " + std::to_string(preset.dynamics_steps) + " steps");
-    run(world, preset.dynamics_steps);
-    const EnergyMeasure e = measure_energy(world);
-    member["dynamics"] = {{"steps", preset.dynamics_steps}, {"kinetic_energy", e.kinetic}, {"elastic_energy", e.elastic}};
+}
+
+void print_summary(const Preset& preset, const fs::path& out) {
+  const json r = read_json(out / "results.json");
+  std::printf("granbend: preset '%s': %zu member(s) finished, %zu failed; results in %s\n", preset.name.c_str(),
+              r["members_finished"].get<std::size_t>(), r["members_failed"].get<std::size_t>(),
+              (out / "results.json").string().c_str());
+  for (const json& s : r["by_state"]) {
+    const json& m = s["moduli"];
+    std::printf("  strain %5.2f %%:", 100.0 * s["strain"].get<double>());
+    for (const char* key : {"K_eps_load", "K_eps_unload", "K_psi", "K_theta"}) {
+      if (!m.contains(key) || m[key]["mean"].is_null()) continue;
+      std::printf("  %s = %.4g +- %.2g", key, m[key]["mean"].get<double>(), m[key]["stderr"].get<double>());
+    }
+    std::printf("  (n = %d)\n", m.contains("K_eps_load") ? m["K_eps_load"]["n"].get<int>() : 0);
   }
-  if (preset.export_csv) {
-    export_assembly_csv(world, (out / ("assembly_" + tag + ".csv")).string());
-    export_contacts_csv(world, (out / ("contacts_" + tag + ".csv")).string());
+  if (r["by_state"].empty() && !r["members"].empty()) {
+    for (const json& m : r["members"]) {
+      if (m.contains("error")) continue;
+      std::printf("  seed %llu: %zu particles", static_cast<unsigned long long>(m["seed"].get<std::uint64_t>()),
+                  m["assembly"]["particles"].get<std::size_t>());
+      for (const json& s : m["states"])
+        std::printf(", %.1f%%: sigma11/sigma22 = %.3f", 100.0 * s["strain"].get<double>(),
+                    s["sigma_11"].get<double>() / s["sigma_22"].get<double>());
+      std::printf(" (%.1f s)\n", m["wall_seconds"].get<double>());
+    }
   }
-  member["profile"] = profile_json(world.profile);
-  member["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return member;
+  if (r["checks"]["max_sum_mismatch"].get<double>() > 0.0)
+    std::printf("  largest boundary/contact-sum mismatch: %.2e\n", r["checks"]["max_sum_mismatch"].get<double>());
 }
 
 }  // namespace
 
 int run_headless(const HeadlessOptions& options) {
-  const Progress progress(options.quiet);
+  Progress progress(options.quiet);
   Preset preset;
   try {
     preset = load_preset(options.preset_path);
@@ -146,37 +119,89 @@ int run_headless(const HeadlessOptions& options) {
   }
   if (options.seed_override >= 0) preset.seeds = {static_cast<std::uint64_t>(options.seed_override)};
   const fs::path out(options.out_dir);
-  json results{{"preset", preset.name}, {"preset_file", preset.source}, {"format", "granbend-results 1"},
-               {"members", json::array()}};
+  std::vector<std::uint64_t> todo;
+  for (std::size_t k = 0; k < preset.seeds.size(); ++k) {
+    if (static_cast<int>(k % static_cast<std::size_t>(options.shard_count)) != options.shard_index) continue;
+    if (options.resume && fs::exists(member_file(out, preset.seeds[k]))) continue;
+    todo.push_back(preset.seeds[k]);
+  }
   try {
-    fs::create_directories(out);
-    for (std::uint64_t seed : preset.seeds) {
-      results["members"].push_back(run_member(preset, seed, out, progress));
-      write_file_atomically((out / "results.json").string(), results.dump(2) + "\n");  // a killed run keeps what it finished
+    fs::create_directories(out / "members");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "granbend: error: cannot create %s: %s\n", out.string().c_str(), e.what());
+    return kExitRuntimeError;
+  }
+  int threads = options.threads >= 0 ? options.threads : preset.threads;
+  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = std::min<int>(threads, static_cast<int>(std::max<std::size_t>(1, todo.size())));
+  progress.say("preset '" + preset.name + "': " + std::to_string(todo.size()) + " member(s) to run on " +
+               std::to_string(threads) + " thread(s)");
+  std::atomic<std::size_t> next{0};
+  std::mutex results_mutex;
+  std::atomic<int> worst_exit{kExitOk};
+  auto worker = [&] {
+    for (std::size_t k = next++; k < todo.size(); k = next++) {
+      const std::uint64_t seed = todo[k];
+      json member;
+      try {
+        member = run_member(preset, seed, out.string(), [&](const std::string& s) { progress.say(s); });
+      } catch (const NumericalBlowup& e) {
+        progress.say("seed " + std::to_string(seed) + ": " + e.what());
+        member = {{"seed", seed}, {"error", {{"kind", "numerical_blowup"}, {"step", e.step}, {"particle", e.particle},
+                                             {"message", e.what()}}}};
+        worst_exit = std::max(worst_exit.load(), static_cast<int>(kExitNumericalBlowup));
+      } catch (const InputError& e) {
+        progress.say(std::string("error: ") + e.what());
+        worst_exit = std::max(worst_exit.load(), static_cast<int>(kExitInputError));
+        continue;
+      } catch (const std::exception& e) {
+        progress.say("seed " + std::to_string(seed) + ": error: " + e.what());
+        member = {{"seed", seed}, {"error", {{"kind", "runtime_error"}, {"message", e.what()}}}};
+        worst_exit = std::max(worst_exit.load(), static_cast<int>(kExitRuntimeError));
+      }
+      const std::lock_guard<std::mutex> lock(results_mutex);
+      try {
+        write_file_atomically(member_file(out, seed).string(), member.dump(2) + "\n");
+        write_results(preset, out, collect_members({out}));
+      } catch (const std::exception& e) {
+        progress.say(std::string("error writing results: ") + e.what());
+        worst_exit = std::max(worst_exit.load(), static_cast<int>(kExitRuntimeError));
+      }
     }
-  } catch (const InputError& e) {
-    std::fprintf(stderr, "granbend: error: %s\n", e.what());
-    return kExitInputError;
-  } catch (const NumericalBlowup& e) {
-    std::fprintf(stderr, "granbend: error: %s\n", e.what());
-    results["error"] = {{"kind", "numerical_blowup"}, {"step", e.step}, {"particle", e.particle}, {"message", e.what()}};
-    write_file_atomically((out / "results.json").string(), results.dump(2) + "\n");
-    return kExitNumericalBlowup;
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  if (worst_exit == kExitInputError) return kExitInputError;
+  try {
+    write_results(preset, out, collect_members({out}));
+    print_summary(preset, out);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "granbend: error: %s\n", e.what());
     return kExitRuntimeError;
   }
-  // Summary on stdout.
-  std::printf("granbend: preset '%s', %zu member(s), results in %s\n", preset.name.c_str(), preset.seeds.size(),
-              (out / "results.json").string().c_str());
-  for (const json& m : results["members"]) {
-    std::printf("  seed %llu: %zu particles", static_cast<unsigned long long>(m["seed"].get<std::uint64_t>()),
-                m["assembly"]["particles"].get<std::size_t>());
-    if (m.contains("biaxial"))
-      for (const json& s : m["biaxial"]["states"])
-        std::printf(", %.1f%%: sigma11/sigma22 = %.3f", 100.0 * s["strain"].get<double>(),
-                    s["sigma_11"].get<double>() / s["sigma_22"].get<double>());
-    std::printf(" (%.1f s)\n", m["wall_seconds"].get<double>());
+  return worst_exit;
+}
+
+int merge_results(const std::vector<std::string>& inputs, const std::string& out_dir, const std::string& preset_path) {
+  Preset preset;
+  try {
+    preset = load_preset(preset_path);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "granbend: error: %s\n", e.what());
+    return kExitInputError;
+  }
+  std::vector<fs::path> dirs(inputs.begin(), inputs.end());
+  try {
+    const json members = collect_members(dirs);
+    fs::create_directories(fs::path(out_dir) / "members");
+    for (const json& m : members)
+      write_file_atomically(member_file(out_dir, m["seed"].get<std::uint64_t>()).string(), m.dump(2) + "\n");
+    write_results(preset, out_dir, members);
+    print_summary(preset, out_dir);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "granbend: error: merge: %s\n", e.what());
+    return kExitRuntimeError;
   }
   return kExitOk;
 }

@@ -1,6 +1,12 @@
 #pragma once
-// The headless run: preset -> engine -> files, no display needed.
+// The headless run: preset -> engine -> files, no display needed. Ensemble
+// members run in parallel threads; each finished member is written at once
+// (DIR/members/seed<N>.json, atomically) and results.json is rewritten, so a
+// killed run keeps what it finished and --resume completes the rest.
+// --shard i/n runs every n-th member (for job arrays); --merge combines
+// the member files of several output directories.
 #include <string>
+#include <vector>
 
 namespace granbend {
 
@@ -17,9 +23,15 @@ struct HeadlessOptions {
   std::string preset_path;
   std::string out_dir = "granbend-out";
   bool quiet = false;
-  long long seed_override = -1;  // >= 0 replaces the preset's seed (ensemble of one)
+  long long seed_override = -1;  // >= 0 replaces the preset's ensemble by this one seed
+  bool resume = false;
+  int shard_index = 0, shard_count = 1;
+  int threads = -1;              // -1: the preset's; 0: all cores
 };
 
 int run_headless(const HeadlessOptions& options);
+
+// Combines DIR/members/*.json of each input directory into out_dir/results.json.
+int merge_results(const std::vector<std::string>& inputs, const std::string& out_dir, const std::string& preset_path);
 
 }  // namespace granbend

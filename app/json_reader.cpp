@@ -1,5 +1,6 @@
 #include "json_reader.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -95,6 +96,22 @@ std::vector<double> JsonObject::numbers(const std::string& key, const std::vecto
     out.push_back(e.get<double>());
   }
   return out;
+}
+
+void JsonObject::string_array_check(const std::string& key, const std::vector<std::string>& choices) {
+  const nlohmann::json* v = find(key);
+  std::string expected = "an array of strings, each one of";
+  for (const auto& c : choices) expected += " \"" + c + "\"";
+  if (!v) return;
+  if (!v->is_array() || v->empty()) fail(key, expected);
+  for (std::size_t k = 0; k < v->size(); ++k) {
+    const auto& e = (*v)[k];
+    const bool ok = e.is_string() && std::find(choices.begin(), choices.end(), e.get<std::string>()) != choices.end();
+    if (!ok)
+      throw InputError(file_ + ": " + path_ + "/" + key + "/" + std::to_string(k) + ": expected one of the strings" +
+                       expected.substr(std::string("an array of strings, each one of").size()) + ", got " +
+                       describe(e));
+  }
 }
 
 JsonObject JsonObject::object(const std::string& key) {

@@ -22,6 +22,8 @@ class JsonObject {
   std::string choice(const std::string& key, const std::string& fallback, const std::vector<std::string>& choices);
   std::vector<double> numbers(const std::string& key, const std::vector<double>& fallback, double min, double max);
   bool has(const std::string& key) const;
+  // Checks that key (if present) is an array of strings from `choices`.
+  void string_array_check(const std::string& key, const std::vector<std::string>& choices);
   // The nested object at key (an empty one when absent).
   JsonObject object(const std::string& key);
   // Throws for keys that were never read.

@@ -10,27 +10,45 @@ int main(int argc, char** argv) {
                "granbend-gui"};
   granbend::HeadlessOptions options;
   bool headless = false;
+  std::string shard;
+  std::vector<std::string> merge;
   app.add_flag("--headless", headless, "Run the preset without a display and exit");
-  app.add_option("--preset", options.preset_path, "Experiment preset (JSON, see docs/presets.md)")->check(CLI::ExistingFile);
-  app.add_option("--out", options.out_dir, "Output directory for results.json, CSV tables and states")
+  app.add_option("--preset", options.preset_path, "Experiment preset (JSON, see docs/presets.md)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--out", options.out_dir, "Output directory for results.json, tables, members, states")
       ->capture_default_str();
   app.add_option("--seed", options.seed_override, "Run only this seed instead of the preset's ensemble");
+  app.add_flag("--resume", options.resume, "Skip members already finished in --out");
+  app.add_option("--shard", shard, "Run shard i of n (every n-th member, from 0), e.g. 3/10");
+  app.add_option("--threads", options.threads, "Members in parallel (0 = all cores; default: the preset's)");
+  app.add_option("--merge", merge, "Merge the member results of these output directories into --out (needs --preset)")
+      ->check(CLI::ExistingDirectory);
   app.add_flag("-q,--quiet", options.quiet, "No progress on stderr");
   app.footer(
       "Exit codes: 0 success, 1 bad command line, 2 bad preset or input file,\n"
       "3 numerical blow-up (step and particle reported), 4 other runtime error.");
   try {
     app.parse(argc, argv);
+    if (!shard.empty()) {
+      const auto slash = shard.find('/');
+      if (slash == std::string::npos) throw CLI::ValidationError("--shard", "expected i/n, e.g. 0/4");
+      options.shard_index = std::stoi(shard.substr(0, slash));
+      options.shard_count = std::stoi(shard.substr(slash + 1));
+      if (options.shard_count < 1 || options.shard_index < 0 || options.shard_index >= options.shard_count)
+        throw CLI::ValidationError("--shard", "expected 0 <= i < n");
+    }
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? 0 : granbend::kExitUsage;
-  }
-  if (!headless) {
-    std::fprintf(stderr, "granbend-gui: this build has no GUI yet; running headless.\n");
-  }
-  if (options.preset_path.empty()) {
-    std::fprintf(stderr, "granbend-gui: --preset is required with --headless\n");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "granbend-gui: --shard: expected i/n (%s)\n", e.what());
     return granbend::kExitUsage;
   }
+  if (options.preset_path.empty()) {
+    std::fprintf(stderr, "granbend-gui: --preset is required (see --help)\n");
+    return granbend::kExitUsage;
+  }
+  if (!merge.empty()) return granbend::merge_results(merge, options.out_dir, options.preset_path);
+  if (!headless) std::fprintf(stderr, "granbend-gui: this build has no GUI yet; running headless.\n");
   return granbend::run_headless(options);
 }

@@ -52,6 +52,7 @@ Preset parse_preset(const std::string& text, const std::string& source) {
   p.name = root.string("name", std::filesystem::path(source).stem().string());
   const std::int64_t seed = root.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max());
   const std::int64_t members = root.integer("ensemble", 1, 1, 100000);
+  p.threads = static_cast<int>(root.integer("threads", 0, 0, 1024));
   p.seeds.clear();
   for (std::int64_t k = 0; k < members; ++k) p.seeds.push_back(static_cast<std::uint64_t>(seed + k));
 
@@ -115,6 +116,32 @@ Preset parse_preset(const std::string& text, const std::string& source) {
   p.biaxial.servo_response_steps = b.number("servo_response_steps", 100.0, 1.0, 1e7);
   p.biaxial.record_interval = static_cast<std::uint64_t>(b.integer("record_interval", 500, 1, 100'000'000));
   b.finish();
+
+  JsonObject pr = root.object("probes");
+  p.probes_enabled = pr.boolean("enabled", false);
+  {
+    const nlohmann::json* kinds = doc.contains("probes") && doc["probes"].contains("kinds") ? &doc["probes"]["kinds"] : nullptr;
+    if (kinds) {
+      pr.string_array_check("kinds", {"compression", "extension", "bending"});
+      p.probe_kinds.clear();
+      for (const auto& k : *kinds) {
+        const std::string n = k.get<std::string>();
+        p.probe_kinds.push_back(n == "compression" ? ProbeKind::Compression
+                                : n == "extension" ? ProbeKind::Extension
+                                                   : ProbeKind::Bending);
+      }
+    }
+  }
+  p.probe.strain_increment = pr.number("strain_increment", 1e-4, 0.0, 0.1, false);
+  p.probe.ramp_steps = static_cast<std::uint64_t>(pr.integer("ramp_steps", 2000, 1, 1'000'000'000));
+  JsonObject prr = pr.object("relax");
+  p.probe.relax.force_ratio = prr.number("force_ratio", 1e-5, 0.0, 1.0, false);
+  p.probe.relax.moment_ratio = prr.number("moment_ratio", 1e-5, 0.0, 1.0, false);
+  p.probe.relax.max_steps = static_cast<std::uint64_t>(prr.integer("max_steps", 2'000'000, 1, 1'000'000'000'000));
+  p.probe.relax.check_interval = static_cast<std::uint64_t>(prr.integer("check_interval", 50, 1, 1'000'000));
+  prr.finish();
+  pr.finish();
+  p.flexible_relax = p.probe.relax;
 
   JsonObject d = root.object("dynamics");
   p.dynamics_steps = static_cast<std::uint64_t>(d.integer("steps", 0, 0, 1'000'000'000'000));

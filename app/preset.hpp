@@ -9,6 +9,7 @@
 #include "engine/assembly_csv.hpp"
 #include "engine/biaxial_loading.hpp"
 #include "engine/packing.hpp"
+#include "engine/probe.hpp"
 
 namespace granbend {
 
@@ -24,7 +25,13 @@ struct Preset {
   // Stages, in this order; a stage is skipped when not enabled.
   bool biaxial_enabled = true;
   BiaxialLoadingParams biaxial;
+  // Probes on every saved state of the biaxial stage (flexible boundaries).
+  bool probes_enabled = false;
+  std::vector<ProbeKind> probe_kinds{ProbeKind::Compression, ProbeKind::Extension, ProbeKind::Bending};
+  ProbeParams probe;
+  RelaxCriterion flexible_relax;  // after the conversion to flexible boundaries
   std::uint64_t dynamics_steps = 0;  // plain dynamics after everything else
+  int threads = 0;                   // ensemble members in parallel; 0 = all cores
   // Output.
   bool export_csv = true;   // final assembly and contacts as CSV
   bool save_states = true;  // the biaxial stage's saved states

@@ -24,61 +24,103 @@ std::vector<std::uint32_t> outer_chain(const World& world, const std::vector<std
                                        const std::vector<bool>& in_set) {
   const Particles& p = world.particles;
   auto pos = [&](std::uint32_t k) { return Vec2(p.x[k], p.y[k]); };
-  // Start at the lowest member that has at least two neighbours (then leftmost).
+  // The largest connected component of the members: a pair of rattlers
+  // touching each other is no boundary.
+  const std::size_t n = p.count();
+  std::vector<std::int64_t> component(n, -1);
+  std::int64_t best_component = -1;
+  std::size_t best_size = 0;
+  for (std::uint32_t k = 0; k < n; ++k) {
+    if (!in_set[k] || component[k] >= 0 || graph[k].empty()) continue;
+    std::vector<std::uint32_t> stack{k};
+    component[k] = k;
+    std::size_t size = 0;
+    while (!stack.empty()) {
+      const std::uint32_t v = stack.back();
+      stack.pop_back();
+      ++size;
+      for (std::uint32_t w : graph[v])
+        if (component[w] < 0) {
+          component[w] = k;
+          stack.push_back(w);
+        }
+    }
+    if (size > best_size) {
+      best_size = size;
+      best_component = k;
+    }
+  }
+  if (best_component < 0) return {};
+  // Start at its lowest vertex (then leftmost): always on the outer face.
   std::int64_t start = -1;
-  for (std::uint32_t k = 0; k < p.count(); ++k) {
-    if (!in_set[k] || graph[k].size() < 2) continue;
+  for (std::uint32_t k = 0; k < n; ++k) {
+    if (component[k] != best_component) continue;
     if (start < 0 || p.y[k] < p.y[start] || (p.y[k] == p.y[start] && p.x[k] < p.x[start])) start = k;
   }
-  if (start < 0) return {};
-  // Walk the outer face: arriving at v from u, leave by the neighbour that is
-  // the first clockwise from the reversed edge v->u (the "rightmost" turn keeps
-  // the face on the left, i.e. the walk CCW around the outside... as seen from
-  // outside: the exterior stays on the right).
+  // Walk the outer face counter-clockwise (exterior on the right): arriving
+  // at v, leave by the neighbour at the smallest counter-clockwise angle from
+  // the direction back to where we came from. From the lowest vertex we
+  // pretend to have come from straight below.
   std::vector<std::uint32_t> walk;
   const auto s = static_cast<std::uint32_t>(start);
-  // From the lowest vertex, the incoming direction is "from below": pretend we
-  // came from a point straight below it.
-  double in_angle = -kPi / 2.0;  // direction from v back to the previous vertex
+  double in_angle = -kPi / 2.0;
   std::uint32_t v = s;
-  std::int64_t prev = -1;
-  const std::size_t limit = 4 * p.count() + 8;
+  std::int64_t prev = -1, first_next = -1;
+  const std::size_t limit = 4 * n + 8;
   for (std::size_t guard = 0; guard < limit; ++guard) {
-    walk.push_back(v);
-    // Candidate: smallest CCW angle from the back direction (turning right
-    // as much as possible keeps the outside on the right when walking CCW).
     std::int64_t best = -1;
     double best_turn = 1e9;
     for (std::uint32_t w : graph[v]) {
       const Vec2 d = pos(w) - pos(v);
-      double turn = std::atan2(d.y(), d.x()) - in_angle;  // CCW angle from back direction
+      double turn = std::atan2(d.y(), d.x()) - in_angle;
       while (turn <= 1e-12) turn += 2.0 * kPi;
       while (turn > 2.0 * kPi + 1e-12) turn -= 2.0 * kPi;
-      if (static_cast<std::int64_t>(w) == prev && graph[v].size() > 1) turn = 2.0 * kPi + 1.0;  // back only if dead end
+      if (static_cast<std::int64_t>(w) == prev && graph[v].size() > 1) turn = 2.0 * kPi + 1.0;  // back only at a dead end
       if (turn < best_turn) {
         best_turn = turn;
         best = w;
       }
     }
     if (best < 0) break;
+    // Done when the first edge of the walk comes round again.
+    if (v == s && first_next >= 0 && best == first_next) break;
+    if (first_next < 0) first_next = best;
+    walk.push_back(v);
     const Vec2 back = pos(v) - pos(static_cast<std::uint32_t>(best));
     in_angle = std::atan2(back.y(), back.x());
     prev = v;
     v = static_cast<std::uint32_t>(best);
-    if (v == s && walk.size() > 2) break;
   }
-  // Cut out excursions: whenever a vertex repeats, drop the loop between.
-  std::vector<std::uint32_t> chain;
+  // The walk is a closed sequence; a vertex visited twice is a cut vertex.
+  // Split it there into simple cycles (a dangling branch gives cycles with no
+  // area) and keep the cycle enclosing the largest area.
+  std::vector<std::vector<std::uint32_t>> cycles;
+  std::vector<std::uint32_t> stack;
   std::map<std::uint32_t, std::size_t> where;
   for (std::uint32_t k : walk) {
     auto it = where.find(k);
     if (it != where.end()) {
-      for (std::size_t m = it->second + 1; m < chain.size(); ++m) where.erase(chain[m]);
-      chain.resize(it->second + 1);
+      std::vector<std::uint32_t> loop(stack.begin() + static_cast<std::ptrdiff_t>(it->second), stack.end());
+      for (std::size_t m = it->second + 1; m < stack.size(); ++m) where.erase(stack[m]);
+      stack.resize(it->second + 1);
+      cycles.push_back(std::move(loop));
       continue;
     }
-    where[k] = chain.size();
-    chain.push_back(k);
+    where[k] = stack.size();
+    stack.push_back(k);
+  }
+  cycles.push_back(stack);
+  std::vector<std::uint32_t> chain;
+  double best_area = 0.0;
+  for (const auto& cyc : cycles) {
+    if (cyc.size() < 3) continue;
+    std::vector<Vec2> poly;
+    for (std::uint32_t k : cyc) poly.push_back(pos(k));
+    const double a = std::abs(polygon_area(poly));
+    if (a > best_area) {
+      best_area = a;
+      chain = cyc;
+    }
   }
   if (chain.size() < 3) return {};
   std::vector<Vec2> poly;

@@ -14,10 +14,12 @@ namespace granbend {
 // adjacency list with neighbours sorted by index (deterministic).
 std::vector<std::vector<std::uint32_t>> contact_graph(const World& world, const std::vector<bool>& in_set);
 
-// CCW outer chain of the graph's component that holds the lowest member.
-// Walks the outer face by always taking the most clockwise turn; dangling
-// branches (particles the walk visits twice) are cut out, so the result is a
-// simple closed polygon of centres. Empty if fewer than three members touch.
+// CCW outer chain of the largest connected component of the members.
+// Walks the outer face (exterior on the right); where the walk visits a
+// particle twice (a cut vertex: dangling branches, blocks joined at one
+// particle) it is split into simple cycles and the one enclosing the largest
+// area is kept, so the result is a simple closed polygon of centres. Empty if
+// fewer than three members touch.
 std::vector<std::uint32_t> outer_chain(const World& world, const std::vector<std::vector<std::uint32_t>>& graph,
                                        const std::vector<bool>& in_set);
 

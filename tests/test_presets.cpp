@@ -71,8 +71,9 @@ TEST(Headless, RunsAPresetAndWritesResults) {
   ASSERT_EQ(r["members"].size(), 1u);
   const auto& m = r["members"][0];
   EXPECT_EQ(m["assembly"]["particles"], 40);
-  EXPECT_EQ(m["biaxial"]["states"].size(), 2u);
-  for (const auto& s : m["biaxial"]["states"]) EXPECT_TRUE(fs::exists(out / s["file"].get<std::string>()));
+  EXPECT_EQ(m["states"].size(), 2u);
+  for (const auto& s : m["states"]) EXPECT_TRUE(fs::exists(out / s["file"].get<std::string>()));
+  EXPECT_TRUE(fs::exists(out / "members" / "seed5.json"));
   EXPECT_TRUE(fs::exists(out / "assembly_seed5.csv"));
   EXPECT_TRUE(fs::exists(out / "initial_loading_seed5.csv"));
   // A compressed sample: sigma_11 more compressive than sigma_22 = -p.

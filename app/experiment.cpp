@@ -1,0 +1,345 @@
+#include "experiment.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <map>
+#include <sstream>
+
+#include "engine/equilibrium.hpp"
+#include "engine/state_file.hpp"
+#include "engine/stress.hpp"
+#include "engine/text_file.hpp"
+
+namespace granbend {
+
+namespace {
+
+using json = nlohmann::json;
+namespace fs = std::filesystem;
+
+std::string strain_tag(double strain) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(3) << strain * 100.0;
+  return s.str();
+}
+
+json profile_json(const Profile& p) {
+  return {{"steps", p.steps},
+          {"seconds",
+           {{"update_pairs", p.update_pairs},
+            {"update_geometry", p.update_geometry},
+            {"collide", p.collide},
+            {"integrate", p.integrate},
+            {"checks", p.checks},
+            {"total", p.total()}}}};
+}
+
+void write_curve_csv(const std::vector<BiaxialRecord>& curve, const std::string& path) {
+  std::ostringstream out;
+  out << std::setprecision(10);
+  out << "step,time,strain_11,strain_22,volumetric_strain,sigma_11,sigma_22,stress_ratio,coordination\n";
+  for (const BiaxialRecord& r : curve)
+    out << r.step << ',' << r.time << ',' << r.strain_11 << ',' << r.strain_22 << ',' << r.volumetric_strain << ','
+        << r.sigma_11 << ',' << r.sigma_22 << ',' << r.stress_ratio << ',' << r.coordination << '\n';
+  write_file_atomically(path, out.str());
+}
+
+json stress_json(const MacroStress& s) {
+  return {{"sigma", {{s.sigma(0, 0), s.sigma(0, 1)}, {s.sigma(1, 0), s.sigma(1, 1)}}},
+          {"sigma_121", s.sigma3[0][1][0]},
+          {"sigma_221", s.sigma3[1][1][0]},
+          {"mu_13", s.couple[0]},
+          {"T_13", s.torque[0]},
+          {"volume", s.volume}};
+}
+
+json probe_json(const ProbeResult& r) {
+  json out{{"kind", to_string(r.kind)},
+           {"d_eps_11", r.d_eps},
+           {"d_psi_112", r.d_psi},
+           {"steps", r.steps},
+           {"relaxed", r.relax.converged},
+           {"max_sum_mismatch", r.max_mismatch()},
+           {"kinematics",
+            {{"displacement_gradient_11", r.kinematics.displacement_gradient(0, 0)},
+             {"displacement_gradient_22", r.kinematics.displacement_gradient(1, 1)},
+             {"psi_112", r.kinematics.psi_112},
+             {"theta_31", r.kinematics.theta_31},
+             {"rotation", r.kinematics.rotation}}}};
+  for (int v = 0; v < 2; ++v) {
+    json m;
+    if (r.kind == ProbeKind::Bending) {
+      m["K_psi"] = {{"imposed", r.k_psi[v].imposed}, {"measured", r.k_psi[v].measured}};
+      m["K_theta"] = {{"imposed", r.k_theta[v].imposed}, {"measured", r.k_theta[v].measured}};
+      m["K_mu"] = {{"imposed", r.k_mu[v].imposed}, {"measured", r.k_mu[v].measured}};
+    } else {
+      m["K_eps"] = {{"imposed", r.k_eps[v].imposed}, {"measured", r.k_eps[v].measured}};
+    }
+    m["mismatch"] = {{"sigma", r.after[v].mismatch_sigma},
+                     {"sigma_jki", r.after[v].mismatch_sigma3},
+                     {"mu", r.after[v].mismatch_couple},
+                     {"T", r.after[v].mismatch_torque}};
+    m["before"] = stress_json(r.before[v].boundary_sum);
+    m["after"] = stress_json(r.after[v].boundary_sum);
+    out["variants"][to_string(static_cast<RveBoundary>(v))] = m;
+  }
+  // A modulus divides by a strain increment; a measured increment of zero
+  // (nothing moved) gives no finite value. Say so instead of a bare null.
+  std::vector<std::string> invalid;
+  for (int v = 0; v < 2; ++v)
+    for (const auto* pairs : {&r.k_eps, &r.k_psi, &r.k_theta, &r.k_mu})
+      for (double x : {(*pairs)[v].imposed, (*pairs)[v].measured})
+        if (!std::isfinite(x)) invalid.push_back(to_string(static_cast<RveBoundary>(v)));
+  if (!invalid.empty()) out["invalid"] = "a modulus is not finite (zero strain increment); it is left out of the statistics";
+  return out;
+}
+
+// Conversion to flexible boundaries, relaxation, RVE, probes: one saved state.
+json probe_state(const Preset& preset, const World& periodic_state, double strain, const ProgressFn& progress,
+                 const std::string& tag) {
+  World world = periodic_state;
+  ConversionReport conversion;
+  FlexibleBoundary boundary = convert_to_flexible(world, preset.biaxial.pressure, &conversion);
+  const RelaxResult settle = relax_flexible(world, boundary, preset.flexible_relax);
+  const Rve rve = define_rve(world, boundary);
+  json state{{"strain", strain},
+             {"conversion",
+              {{"particles", world.particles.count()},
+               {"dropped_contacts", conversion.dropped_contacts},
+               {"removed_particles", conversion.removed_particles},
+               {"boundary_particles", boundary.chain.size()},
+               {"side_particles", boundary.left.size() + boundary.right.size()},
+               {"relax_steps", settle.steps},
+               {"relaxed", settle.converged}}},
+             {"rve",
+              {{"members", rve.members()},
+               {"peripheral", rve.peripheral.size()},
+               {"rattlers", rve.rattlers.size()},
+               {"area", {{"through_centers", rve.area[0]}, {"encompassing", rve.area[1]}}},
+               {"I22", {{"through_centers", rve.i22[0]}, {"encompassing", rve.i22[1]}}}}},
+             {"probes", json::object()}};
+  double worst = 0.0;
+  for (ProbeKind kind : preset.probe_kinds) {
+    World w = world;
+    FlexibleBoundary b = boundary;
+    const ProbeResult r = run_probe(w, b, rve, kind, preset.probe);
+    worst = std::max(worst, r.max_mismatch());
+    state["probes"][to_string(kind)] = probe_json(r);
+    progress(tag + ": " + strain_tag(strain) + " % " + to_string(kind) + " probe done (" + std::to_string(r.steps) +
+             " steps" + (r.relax.converged ? "" : ", NOT relaxed") + ")");
+  }
+  state["max_sum_mismatch"] = worst;
+  return state;
+}
+
+}  // namespace
+
+json run_member(const Preset& preset, std::uint64_t seed, const std::string& out_dir, const ProgressFn& progress) {
+  const fs::path out(out_dir);
+  json member{{"seed", seed}};
+  const std::string tag = "seed " + std::to_string(seed);
+  const auto t0 = std::chrono::steady_clock::now();
+  World world;
+  if (!preset.import_csv.empty()) {
+    progress(tag + ": importing " + preset.import_csv);
+    world = import_assembly_csv(preset.import_csv, preset.world, preset.shapes);
+    member["assembly"] = {{"source", preset.import_csv}, {"particles", world.particles.count()}};
+  } else {
+    PackingParams pp = preset.packing;
+    pp.seed = seed;
+    progress(tag + ": generating " + std::to_string(pp.count) + " " + std::string(to_string(pp.shape.kind)) +
+             " particles");
+    PackingReport report;
+    world = make_isotropic_packing(pp, preset.world, &report);
+    member["assembly"] = {{"particles", world.particles.count()},
+                          {"shape", to_string(pp.shape.kind)},
+                          {"steps", report.steps},
+                          {"converged", report.converged},
+                          {"solid_fraction", report.solid_fraction},
+                          {"coordination", report.coordination},
+                          {"pressure", pressure(cell_stress(world))}};
+  }
+  json states = json::array();
+  if (preset.biaxial_enabled && world.cell.periodic) {
+    progress(tag + ": biaxial compression");
+    const std::string stem = "seed" + std::to_string(seed);
+    if (preset.save_states) fs::create_directories(out / "states");
+    const BiaxialResult result = run_biaxial_loading(world, preset.biaxial, [&](double strain, const World& state) {
+      json s{{"strain", strain}, {"step", state.step_count}};
+      if (preset.save_states) {
+        const fs::path file = out / "states" / (stem + "_strain" + strain_tag(strain) + ".state");
+        save_state(state, file.string());
+        s["file"] = fs::relative(file, out).string();
+      }
+      const Mat2 sigma = cell_stress(state);
+      s["sigma_11"] = sigma(0, 0);
+      s["sigma_22"] = sigma(1, 1);
+      s["coordination"] = coordination_number(state);
+      progress(tag + ": state at " + strain_tag(strain) + " %, sigma11/sigma22 = " +
+               std::to_string(sigma(0, 0) / sigma(1, 1)));
+      if (preset.probes_enabled) s["flexible"] = probe_state(preset, state, strain, progress, tag);
+      states.push_back(s);
+    });
+    const fs::path curve = out / ("initial_loading_" + stem + ".csv");
+    write_curve_csv(result.curve, curve.string());
+    const BiaxialRecord& last = result.curve.back();
+    member["biaxial"] = {{"curve", fs::relative(curve, out).string()},
+                         {"final",
+                          {{"strain_11", last.strain_11},
+                           {"sigma_11", last.sigma_11},
+                           {"sigma_22", last.sigma_22},
+                           {"stress_ratio", last.stress_ratio},
+                           {"volumetric_strain", last.volumetric_strain},
+                           {"coordination", last.coordination}}}};
+  }
+  member["states"] = states;
+  if (preset.dynamics_steps > 0) {
+    progress(tag + ": plain dynamics, " + std::to_string(preset.dynamics_steps) + " steps");
+    run(world, preset.dynamics_steps);
+    const EnergyMeasure e = measure_energy(world);
+    member["dynamics"] = {{"steps", preset.dynamics_steps}, {"kinetic_energy", e.kinetic}, {"elastic_energy", e.elastic}};
+  }
+  if (preset.export_csv) {
+    const std::string stem = "seed" + std::to_string(seed);
+    export_assembly_csv(world, (out / ("assembly_" + stem + ".csv")).string());
+    export_contacts_csv(world, (out / ("contacts_" + stem + ".csv")).string());
+  }
+  member["profile"] = profile_json(world.profile);
+  member["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return member;
+}
+
+namespace {
+
+// A number from a record, NaN when absent or null (non-finite values are
+// written as null by the JSON library; Stat skips them).
+double num(const json& j) { return j.is_number() ? j.get<double>() : std::nan(""); }
+
+struct Stat {
+  double sum = 0, sum2 = 0;
+  std::size_t n = 0;
+  void add(double v) {
+    if (!std::isfinite(v)) return;
+    sum += v;
+    sum2 += v * v;
+    ++n;
+  }
+  json to_json() const {
+    if (n == 0) return {{"mean", nullptr}, {"stderr", nullptr}, {"n", 0}};
+    const double mean = sum / static_cast<double>(n);
+    // Standard error of the mean from the sample variance.
+    const double var = n > 1 ? std::max(0.0, (sum2 - static_cast<double>(n) * mean * mean) / static_cast<double>(n - 1)) : 0.0;
+    return {{"mean", mean}, {"stderr", n > 1 ? std::sqrt(var / static_cast<double>(n)) : 0.0}, {"n", n}};
+  }
+};
+
+}  // namespace
+
+json aggregate_members(const json& members) {
+  // Keyed by strain; the primary figures use the paper's reported variant
+  // (through the peripheral centres, Fig. 4d) and the imposed strain measures.
+  std::map<double, std::map<std::string, Stat>> stats;
+  double worst = 0.0;
+  double seconds = 0.0;
+  std::size_t failed = 0;
+  for (const json& m : members) {
+    if (m.contains("error")) {
+      ++failed;
+      continue;
+    }
+    seconds += m.value("wall_seconds", 0.0);
+    for (const json& s : m["states"]) {
+      if (!s.contains("flexible")) continue;
+      const json& f = s["flexible"];
+      if (f.contains("max_sum_mismatch") && f["max_sum_mismatch"].is_number())
+        worst = std::max(worst, f["max_sum_mismatch"].get<double>());
+      auto& st = stats[s["strain"].get<double>()];
+      const json& probes = f["probes"];
+      for (const std::string variant : {"through_centers", "encompassing"}) {
+        const std::string suffix = variant == "through_centers" ? "" : "@encompassing";
+        for (const std::string measure : {"imposed", "measured"}) {
+          const std::string ms = measure == "imposed" ? "" : "@measured";
+          if (probes.contains("compression"))
+            st["K_eps_load" + suffix + ms].add(num(probes["compression"]["variants"][variant]["K_eps"][measure]));
+          if (probes.contains("extension"))
+            st["K_eps_unload" + suffix + ms].add(num(probes["extension"]["variants"][variant]["K_eps"][measure]));
+          if (probes.contains("compression") && probes.contains("extension"))
+            st["K_eps_mean" + suffix + ms].add(0.5 * (num(probes["compression"]["variants"][variant]["K_eps"][measure]) +
+                                                      num(probes["extension"]["variants"][variant]["K_eps"][measure])));
+          if (probes.contains("bending")) {
+            st["K_psi" + suffix + ms].add(num(probes["bending"]["variants"][variant]["K_psi"][measure]));
+            st["K_theta" + suffix + ms].add(num(probes["bending"]["variants"][variant]["K_theta"][measure]));
+            st["K_mu" + suffix + ms].add(num(probes["bending"]["variants"][variant]["K_mu"][measure]));
+          }
+        }
+      }
+      if (probes.contains("bending")) {
+        const json& k = probes["bending"]["kinematics"];
+        st["theta_31_over_minus_psi"].add(num(k["theta_31"]) / -num(probes["bending"]["d_psi_112"]));
+      }
+    }
+  }
+  json by_state = json::array();
+  for (const auto& [strain, st] : stats) {
+    json moduli = json::object();
+    for (const auto& [name, stat] : st) moduli[name] = stat.to_json();
+    by_state.push_back({{"strain", strain}, {"moduli", moduli}});
+  }
+  json out{{"by_state", by_state},
+           {"checks", {{"max_sum_mismatch", worst}}},
+           {"members_finished", members.size() - failed},
+           {"members_failed", failed},
+           {"member_wall_seconds", seconds},
+           {"conventions",
+            {{"stress", "tension-positive"},
+             {"primary_variant", "through_centers (paper Fig. 4d)"},
+             {"primary_strain_measure", "imposed (d eps_11, d psi_112, d theta_3,1 = -d psi_112); '@measured' keys use "
+                                        "the RVE-measured gradients"},
+             {"units", "moduli normalised by the contact stiffness k"}}}};
+  // moduli: the one state's figures, or keyed by strain when there are several.
+  if (by_state.size() == 1) {
+    out["moduli"] = by_state[0]["moduli"];
+  } else {
+    json moduli = json::object();
+    for (const json& s : by_state) moduli["strain_" + strain_tag(s["strain"].get<double>()) + "%"] = s["moduli"];
+    out["moduli"] = moduli;
+  }
+  return out;
+}
+
+namespace {
+std::string fmt(const json& stat) {
+  if (!stat.contains("mean") || stat["mean"].is_null()) return ",";
+  std::ostringstream s;
+  s << std::setprecision(4) << stat["mean"].get<double>() << ',' << std::setprecision(2) << stat["stderr"].get<double>();
+  return s.str();
+}
+}  // namespace
+
+std::string table_keps_csv(const json& r) {
+  std::ostringstream out;
+  out << "shape,particles,strain_percent,K_eps_load,K_eps_load_stderr,K_eps_unload,K_eps_unload_stderr,n\n";
+  for (const json& s : r["by_state"]) {
+    const json& m = s["moduli"];
+    out << r.value("shape", "") << ',' << r.value("particles", 0) << ',' << 100.0 * s["strain"].get<double>() << ','
+        << fmt(m.value("K_eps_load", json::object())) << ',' << fmt(m.value("K_eps_unload", json::object())) << ','
+        << m.value("K_eps_load", json::object()).value("n", 0) << '\n';
+  }
+  return out.str();
+}
+
+std::string table_kpsi_csv(const json& r) {
+  std::ostringstream out;
+  out << "shape,particles,strain_percent,K_eps_mean,K_eps_mean_stderr,K_psi,K_psi_stderr,K_theta,K_theta_stderr,n\n";
+  for (const json& s : r["by_state"]) {
+    const json& m = s["moduli"];
+    out << r.value("shape", "") << ',' << r.value("particles", 0) << ',' << 100.0 * s["strain"].get<double>() << ','
+        << fmt(m.value("K_eps_mean", json::object())) << ',' << fmt(m.value("K_psi", json::object())) << ','
+        << fmt(m.value("K_theta", json::object())) << ',' << m.value("K_psi", json::object()).value("n", 0) << '\n';
+  }
+  return out.str();
+}
+
+}  // namespace granbend
