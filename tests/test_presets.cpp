@@ -4,6 +4,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -55,7 +56,7 @@ TEST(Preset, ErrorsNameTheJsonPath) {
 
 TEST(Preset, ShippedPresetsParse) {
   for (const auto& entry : fs::recursive_directory_iterator(fs::path(GRANBEND_SOURCE_DIR) / "presets"))
-    if (entry.path().extension() == ".json") {
+    if (entry.path().extension() == ".json" && entry.path().filename() != "schema.json") {
       EXPECT_NO_THROW(load_preset(entry.path().string())) << entry.path();
     }
 }
@@ -91,4 +92,81 @@ TEST(Headless, BadPresetExitsWithCode2AndNamesThePath) {
   std::ifstream err(bad.string() + ".err");
   const std::string text((std::istreambuf_iterator<char>(err)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("/integration/damping: expected one of"), std::string::npos) << text;
+}
+
+namespace {
+nlohmann::json read_results(const fs::path& dir) {
+  std::ifstream in(dir / "results.json");
+  return nlohmann::json::parse(in);
+}
+int run_gui(const std::string& args) {
+  const std::string cmd = std::string(GRANBEND_GUI_PATH) + " --headless -q " + args + " > /dev/null 2>&1";
+  return WEXITSTATUS(std::system(cmd.c_str()));
+}
+}  // namespace
+
+TEST(Headless, BendPresetGivesModuliWithErrorBars) {
+  const fs::path out = fs::temp_directory_path() / ("granbend_bend_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string preset = std::string(GRANBEND_SOURCE_DIR) + "/tests/data/tiny_bend.json";
+  ASSERT_EQ(run_gui("--preset " + preset + " --out " + out.string()), 0);
+  const auto r = read_results(out);
+  ASSERT_EQ(r["by_state"].size(), 2u);
+  for (const char* key : {"K_eps_load", "K_eps_unload", "K_psi", "K_theta"}) {
+    const auto& m = r["moduli"]["strain_0.500%"][key];
+    EXPECT_EQ(m["n"], 3) << key;
+    EXPECT_TRUE(m["mean"].is_number() && m["stderr"].is_number()) << key;
+  }
+  // Physics sanity: positive stiffnesses of order 0.1-2 k, a tiny K_theta,
+  // and the sums agree at equilibrium (the paper: within 0.1 %).
+  const auto& m0 = r["moduli"]["strain_0.000%"];
+  EXPECT_GT(m0["K_eps_load"]["mean"].get<double>(), 0.1);
+  EXPECT_LT(m0["K_eps_load"]["mean"].get<double>(), 2.0);
+  EXPECT_GT(m0["K_psi"]["mean"].get<double>(), 0.1);
+  EXPECT_LT(std::abs(m0["K_theta"]["mean"].get<double>()), 0.1);
+  EXPECT_LT(r["checks"]["max_sum_mismatch"].get<double>(), 1e-3);
+  EXPECT_TRUE(fs::exists(out / "table_K_eps.csv"));
+
+  // --shard 0/2 and 1/2 into two directories, merged, give the same statistics.
+  const fs::path a = out.string() + "_a", b = out.string() + "_b", merged = out.string() + "_m";
+  for (const auto& d : {a, b, merged}) fs::remove_all(d);
+  ASSERT_EQ(run_gui("--preset " + preset + " --shard 0/2 --out " + a.string()), 0);
+  ASSERT_EQ(run_gui("--preset " + preset + " --shard 1/2 --out " + b.string()), 0);
+  EXPECT_EQ(read_results(a)["members_finished"], 2);
+  EXPECT_EQ(read_results(b)["members_finished"], 1);
+  ASSERT_EQ(run_gui("--preset " + preset + " --merge " + a.string() + " " + b.string() + " --out " + merged.string()), 0);
+  EXPECT_EQ(read_results(merged)["moduli"], r["moduli"]);  // same seeds, deterministic members
+
+  // --resume after losing one member recomputes just that one.
+  fs::remove(out / "members" / "seed12.json");
+  ASSERT_EQ(run_gui("--preset " + preset + " --resume --threads 1 --out " + out.string()), 0);
+  EXPECT_EQ(read_results(out)["moduli"], r["moduli"]);
+}
+
+// The schema (presets/schema.json) and the parser know the same keys: every
+// property of the schema is accepted with its default, and a key the schema
+// does not list is rejected at its path.
+TEST(Preset, SchemaAndParserAgreeOnKeys) {
+  std::ifstream in(fs::path(GRANBEND_SOURCE_DIR) / "presets" / "schema.json");
+  const nlohmann::json schema = nlohmann::json::parse(in);
+  std::function<void(const nlohmann::json&, const nlohmann::json::json_pointer&)> visit =
+      [&](const nlohmann::json& node, const nlohmann::json::json_pointer& path) {
+        ASSERT_EQ(node.value("additionalProperties", true), false) << path.to_string();
+        for (const auto& [key, sub] : node["properties"].items()) {
+          const auto child = path / key;
+          if (sub.value("type", "") == "object") {
+            visit(sub, child);
+            continue;
+          }
+          if (!sub.contains("default")) continue;
+          nlohmann::json doc = nlohmann::json::object();
+          doc[child] = sub["default"];
+          EXPECT_NO_THROW(parse_preset(doc.dump(), "s.json")) << child.to_string();
+        }
+        nlohmann::json doc = nlohmann::json::object();
+        doc[path / "not_a_key"] = 1;
+        EXPECT_NE(preset_error(doc.dump()).find(path.to_string() + "/not_a_key: unknown key"), std::string::npos)
+            << path.to_string();
+      };
+  visit(schema, nlohmann::json::json_pointer());
 }
