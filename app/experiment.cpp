@@ -104,6 +104,10 @@ json probe_state(const Preset& preset, const World& periodic_state, double strai
   FlexibleBoundary boundary = convert_to_flexible(world, preset.biaxial.pressure, &conversion);
   const RelaxResult settle = relax_flexible(world, boundary, preset.flexible_relax);
   const Rve rve = define_rve(world, boundary);
+  progress(tag + ": " + strain_tag(strain) + " % converted to flexible boundaries (" +
+           std::to_string(boundary.chain.size()) + " boundary particles), relaxed in " + std::to_string(settle.steps) +
+           " steps" + (settle.converged ? "" : " (NOT relaxed)") + "; RVE of " + std::to_string(rve.members()) +
+           " particles");
   json state{{"strain", strain},
              {"conversion",
               {{"particles", world.particles.count()},

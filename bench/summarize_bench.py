@@ -46,6 +46,8 @@ def main(paths):
         if int(n) not in sizes:
             sizes.append(int(n))
     sizes.sort()
+    order = {"circle": 0, "oval": 1, "nobby": 2}
+    shapes.sort(key=lambda s: order.get(s, 99))
 
     if context:
         print(f"context: date {context.get('date')}, host {context.get('host_name')}, "

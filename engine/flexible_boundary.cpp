@@ -1,6 +1,7 @@
 #include "flexible_boundary.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "outer_chain.hpp"
@@ -17,6 +18,32 @@ std::vector<std::uint32_t> chain_slice(const std::vector<std::uint32_t>& chain, 
     if (k == b) break;
   }
   return out;
+}
+
+// A particle that sticks out of the chain (interior angle below 90 degrees)
+// is held by the membrane only through its two links: the pressure on them
+// pulls it along the chord of its neighbours, and once it loses its contacts
+// nothing stops it (seen: such particles flew off with ever longer links).
+// Drop such spikes from the chain, repeatedly; they end up outside it and the
+// conversion removes them with the other outsiders.
+void prune_spikes(const World& world, std::vector<std::uint32_t>& chain) {
+  const Particles& p = world.particles;
+  bool changed = true;
+  while (changed && chain.size() > 8) {
+    changed = false;
+    for (std::size_t k = 0; k < chain.size() && chain.size() > 8; ++k) {
+      const std::uint32_t a = chain[(k + chain.size() - 1) % chain.size()], b = chain[k],
+                          c = chain[(k + 1) % chain.size()];
+      const Vec2 ba(p.x[a] - p.x[b], p.y[a] - p.y[b]), bc(p.x[c] - p.x[b], p.y[c] - p.y[b]);
+      // Interior angle at b of a CCW polygon: from b->c counter-clockwise to b->a.
+      double angle = std::atan2(cross(bc, ba), bc.dot(ba));
+      if (angle < 0.0) angle += 2.0 * kPi;
+      if (angle < 0.5 * kPi) {
+        chain.erase(chain.begin() + static_cast<std::ptrdiff_t>(k));
+        changed = true;
+      }
+    }
+  }
 }
 
 }  // namespace
@@ -44,6 +71,7 @@ FlexibleBoundary convert_to_flexible(World& world, double pressure, ConversionRe
   const auto graph = contact_graph(world, all);
   std::vector<std::uint32_t> chain = outer_chain(world, graph, all);
   if (chain.size() < 8) throw std::runtime_error("convert_to_flexible: no peripheral chain found (too few contacts)");
+  prune_spikes(world, chain);
   std::vector<Vec2> poly;
   for (std::uint32_t k : chain) poly.emplace_back(world.particles.x[k], world.particles.y[k]);
   std::vector<bool> keep(world.particles.count(), false);

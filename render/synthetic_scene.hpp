@@ -9,15 +9,12 @@
 
 #include <vtkSmartPointer.h>
 
+#include "render/colour.hpp"
+
 class vtkActor;
 class vtkRenderer;
 
 namespace granbend::render {
-
-struct Rgb8 {
-  std::uint8_t r = 0, g = 0, b = 0;
-  bool operator==(const Rgb8&) const = default;
-};
 
 struct Disk {
   double x = 0, y = 0, radius = 1;
