@@ -146,6 +146,25 @@ def main():
         kt = ", ".join(f"{100 * s['strain']:g} %: {stat(s['moduli'], 'K_theta')}" for s in r["by_state"])
         print(f"| {shape} {n} | {r['members_finished']} | {kt} | {r['checks']['max_sum_mismatch']:.1e} | "
               f"{seconds(r):.0f} s |")
+    print()
+    print("| run | strain | K_psi / mean K_eps (through centres) | same, encompassing | K_mu (Eq. 7 as written) | "
+          "measured theta_3,1 / imposed | RVE particles |")
+    print("|---|---|---|---|---|---|---|")
+    for (shape, n), r in sorted(runs.items()):
+        for s in r["by_state"]:
+            m = s["moduli"]
+            def ratio(a, b):
+                if not m.get(a) or not m.get(b) or m[a]["mean"] is None or m[b]["mean"] is None:
+                    return "n/a"
+                return f"{m[a]['mean'] / m[b]['mean']:.2f}"
+            rve = [st["flexible"]["rve"]["members"] for mem in r["members"] if "error" not in mem
+                   for st in mem["states"] if "flexible" in st and abs(st["strain"] - s["strain"]) < 1e-9]
+            parts = [st["flexible"]["conversion"]["particles"] for mem in r["members"] if "error" not in mem
+                     for st in mem["states"] if "flexible" in st and abs(st["strain"] - s["strain"]) < 1e-9]
+            print(f"| {shape} {n} | {100 * s['strain']:g} % | {ratio('K_psi', 'K_eps_mean')} | "
+                  f"{ratio('K_psi@encompassing', 'K_eps_mean@encompassing')} | {stat(m, 'K_mu')} | "
+                  f"{stat(m, 'theta_31_over_minus_psi')} | "
+                  f"{sum(rve) / max(1, len(rve)):.0f} of {sum(parts) / max(1, len(parts)):.0f} |")
     png = plot_curves(root, runs)
     if png:
         print(f"\n(curve written to {png})")
