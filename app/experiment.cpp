@@ -96,14 +96,35 @@ json probe_json(const ProbeResult& r) {
   return out;
 }
 
+// Frames every `every` steps from inside a stage (through its observer).
+class FrameClock {
+ public:
+  FrameClock(const FrameSink& sink, std::uint64_t every) : sink_(sink), every_(every) {}
+  bool due(const World& w) {
+    if (!sink_ || every_ == 0 || w.step_count < last_ + every_) return false;
+    last_ = w.step_count - w.step_count % every_;
+    return true;
+  }
+
+ private:
+  const FrameSink& sink_;
+  std::uint64_t every_;
+  std::uint64_t last_ = 0;
+};
+
 // Conversion to flexible boundaries, relaxation, RVE, probes: one saved state.
 json probe_state(const Preset& preset, const World& periodic_state, double strain, const ProgressFn& progress,
-                 const std::string& tag) {
+                 const std::string& tag, std::uint64_t seed, const FrameSink& frames) {
   World world = periodic_state;
   ConversionReport conversion;
   FlexibleBoundary boundary = convert_to_flexible(world, preset.biaxial.pressure, &conversion);
-  const RelaxResult settle = relax_flexible(world, boundary, preset.flexible_relax);
+  FrameClock clock(frames, preset.frames.every_steps);
+  const RelaxResult settle = relax_flexible(world, boundary, preset.flexible_relax, [&](const World& w) {
+    if (clock.due(w)) frames({w, &boundary, nullptr, nullptr, seed, "flexible", strain});
+    return true;
+  });
   const Rve rve = define_rve(world, boundary);
+  if (frames) frames({world, &boundary, &rve, nullptr, seed, "flexible", strain});
   progress(tag + ": " + strain_tag(strain) + " % converted to flexible boundaries (" +
            std::to_string(boundary.chain.size()) + " boundary particles), relaxed in " + std::to_string(settle.steps) +
            " steps" + (settle.converged ? "" : " (NOT relaxed)") + "; RVE of " + std::to_string(rve.members()) +
@@ -128,7 +149,12 @@ json probe_state(const Preset& preset, const World& periodic_state, double strai
   for (ProbeKind kind : preset.probe_kinds) {
     World w = world;
     FlexibleBoundary b = boundary;
-    const ProbeResult r = run_probe(w, b, rve, kind, preset.probe);
+    const Configuration reference = snapshot_configuration(w);
+    const ProbeResult r = run_probe(w, b, rve, kind, preset.probe, [&](const World& now) {
+      if (clock.due(now)) frames({now, &b, &rve, &reference, seed, to_string(kind), strain});
+      return true;
+    });
+    if (frames) frames({w, &b, &rve, &reference, seed, to_string(kind), strain});
     worst = std::max(worst, r.max_mismatch());
     state["probes"][to_string(kind)] = probe_json(r);
     progress(tag + ": " + strain_tag(strain) + " % " + to_string(kind) + " probe done (" + std::to_string(r.steps) +
@@ -140,7 +166,8 @@ json probe_state(const Preset& preset, const World& periodic_state, double strai
 
 }  // namespace
 
-json run_member(const Preset& preset, std::uint64_t seed, const std::string& out_dir, const ProgressFn& progress) {
+json run_member(const Preset& preset, std::uint64_t seed, const std::string& out_dir, const ProgressFn& progress,
+                const FrameSink& frames) {
   const fs::path out(out_dir);
   json member{{"seed", seed}};
   const std::string tag = "seed " + std::to_string(seed);
@@ -165,11 +192,17 @@ json run_member(const Preset& preset, std::uint64_t seed, const std::string& out
                           {"coordination", report.coordination},
                           {"pressure", pressure(cell_stress(world))}};
   }
+  if (frames) frames({world, nullptr, nullptr, nullptr, seed, "packed", -1.0});
   json states = json::array();
   if (preset.biaxial_enabled && world.cell.periodic) {
     progress(tag + ": biaxial compression");
     const std::string stem = "seed" + std::to_string(seed);
     if (preset.save_states) fs::create_directories(out / "states");
+    FrameClock clock(frames, preset.frames.every_steps);
+    const StepObserver observer = [&](const World& w) {
+      if (clock.due(w)) frames({w, nullptr, nullptr, nullptr, seed, "biaxial", -1.0});
+      return true;
+    };
     const BiaxialResult result = run_biaxial_loading(world, preset.biaxial, [&](double strain, const World& state) {
       json s{{"strain", strain}, {"step", state.step_count}};
       if (preset.save_states) {
@@ -183,9 +216,10 @@ json run_member(const Preset& preset, std::uint64_t seed, const std::string& out
       s["coordination"] = coordination_number(state);
       progress(tag + ": state at " + strain_tag(strain) + " %, sigma11/sigma22 = " +
                std::to_string(sigma(0, 0) / sigma(1, 1)));
-      if (preset.probes_enabled) s["flexible"] = probe_state(preset, state, strain, progress, tag);
+      if (frames) frames({state, nullptr, nullptr, nullptr, seed, "biaxial", strain});
+      if (preset.probes_enabled) s["flexible"] = probe_state(preset, state, strain, progress, tag, seed, frames);
       states.push_back(s);
-    });
+    }, observer);
     const fs::path curve = out / ("initial_loading_" + stem + ".csv");
     write_curve_csv(result.curve, curve.string());
     const BiaxialRecord& last = result.curve.back();

@@ -118,7 +118,23 @@ int run_headless(const HeadlessOptions& options) {
     return kExitInputError;
   }
   if (options.seed_override >= 0) preset.seeds = {static_cast<std::uint64_t>(options.seed_override)};
+  if (options.frames_on) {
+    preset.frames.enabled = true;
+    preset.frames.every_steps = options.frames_every;
+  }
+  if (options.frame_width > 0) {
+    preset.frames.width = options.frame_width;
+    preset.frames.height = options.frame_height;
+  }
   const fs::path out(options.out_dir);
+  FrameSink frames;
+  if (preset.frames.enabled) {
+    if (!options.make_frame_sink) {
+      std::fprintf(stderr, "granbend: error: frames requested, but this build has no renderer (VTK/OSMesa)\n");
+      return kExitUsage;
+    }
+    frames = options.make_frame_sink(preset, out.string());
+  }
   std::vector<std::uint64_t> todo;
   for (std::size_t k = 0; k < preset.seeds.size(); ++k) {
     if (static_cast<int>(k % static_cast<std::size_t>(options.shard_count)) != options.shard_index) continue;
@@ -134,6 +150,7 @@ int run_headless(const HeadlessOptions& options) {
   int threads = options.threads >= 0 ? options.threads : preset.threads;
   if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   threads = std::min<int>(threads, static_cast<int>(std::max<std::size_t>(1, todo.size())));
+  if (frames) threads = 1;  // one GL context
   progress.say("preset '" + preset.name + "': " + std::to_string(todo.size()) + " member(s) to run on " +
                std::to_string(threads) + " thread(s)");
   std::atomic<std::size_t> next{0};
@@ -144,7 +161,7 @@ int run_headless(const HeadlessOptions& options) {
       const std::uint64_t seed = todo[k];
       json member;
       try {
-        member = run_member(preset, seed, out.string(), [&](const std::string& s) { progress.say(s); });
+        member = run_member(preset, seed, out.string(), [&](const std::string& s) { progress.say(s); }, frames);
       } catch (const NumericalBlowup& e) {
         progress.say("seed " + std::to_string(seed) + ": " + e.what());
         member = {{"seed", seed}, {"error", {{"kind", "numerical_blowup"}, {"step", e.step}, {"particle", e.particle},

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "experiment.hpp"
+
 namespace granbend {
 
 // Exit codes of granbend-gui (documented in the README and --help).
@@ -27,6 +29,13 @@ struct HeadlessOptions {
   bool resume = false;
   int shard_index = 0, shard_count = 1;
   int threads = -1;              // -1: the preset's; 0: all cores
+  // Frames: set by the executable when the build can render; when it is set
+  // and the preset (or the command line) asks for frames, members run one at
+  // a time (one GL context).
+  std::function<FrameSink(const Preset&, const std::string& out_dir)> make_frame_sink;
+  bool frames_on = false;               // --frames given
+  std::uint64_t frames_every = 0;       // --frames N
+  int frame_width = 0, frame_height = 0;  // --size WxH (0 = the preset's)
 };
 
 int run_headless(const HeadlessOptions& options);

@@ -4,6 +4,9 @@
 #include <cstdlib>
 
 #include "headless.hpp"
+#ifdef GRANBEND_HAVE_RENDER
+#include "frame_writer.hpp"
+#endif
 
 int main(int argc, char** argv) {
   CLI::App app{"granbend: 2D DEM workbench for higher-order stress-strain experiments (Kuhn & Chang)",
@@ -24,6 +27,13 @@ int main(int argc, char** argv) {
   app.add_option("--merge", merge, "Merge the member results of these output directories into --out (needs --preset)")
       ->check(CLI::ExistingDirectory);
   app.add_flag("-q,--quiet", options.quiet, "No progress on stderr");
+  std::uint64_t frames_every = 0;
+  std::string size;
+  auto* frames_opt = app.add_option("--frames", frames_every,
+                                    "Render PNG frames to OUT/frames at the end of every stage, and every N steps "
+                                    "within stages (0 = stage ends only); headless, through OSMesa");
+  frames_opt->expected(0, 1);
+  app.add_option("--size", size, "Frame size WxH (default: the preset's, 1024x1024)");
   app.footer(
       "Exit codes: 0 success, 1 bad command line, 2 bad preset or input file,\n"
       "3 numerical blow-up (step and particle reported), 4 other runtime error.");
@@ -37,11 +47,22 @@ int main(int argc, char** argv) {
       if (options.shard_count < 1 || options.shard_index < 0 || options.shard_index >= options.shard_count)
         throw CLI::ValidationError("--shard", "expected 0 <= i < n");
     }
+    options.frames_on = frames_opt->count() > 0;
+    options.frames_every = frames_every;
+    if (!size.empty()) {
+      const auto x = size.find('x');
+      if (x == std::string::npos) throw CLI::ValidationError("--size", "expected WxH, e.g. 800x600");
+      options.frame_width = std::stoi(size.substr(0, x));
+      options.frame_height = std::stoi(size.substr(x + 1));
+      if (options.frame_width < 16 || options.frame_height < 16 || options.frame_width > 8192 ||
+          options.frame_height > 8192)
+        throw CLI::ValidationError("--size", "expected 16..8192 pixels each way");
+    }
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? 0 : granbend::kExitUsage;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "granbend-gui: --shard: expected i/n (%s)\n", e.what());
+    std::fprintf(stderr, "granbend-gui: --shard/--size: bad value (%s)\n", e.what());
     return granbend::kExitUsage;
   }
   if (options.preset_path.empty()) {
@@ -49,6 +70,9 @@ int main(int argc, char** argv) {
     return granbend::kExitUsage;
   }
   if (!merge.empty()) return granbend::merge_results(merge, options.out_dir, options.preset_path);
+#ifdef GRANBEND_HAVE_RENDER
+  options.make_frame_sink = granbend::make_png_frame_sink;
+#endif
   if (!headless) std::fprintf(stderr, "granbend-gui: this build has no GUI yet; running headless.\n");
   return granbend::run_headless(options);
 }

@@ -152,6 +152,24 @@ Preset parse_preset(const std::string& text, const std::string& source) {
   p.save_states = o.boolean("save_states", true);
   o.finish();
 
+  JsonObject f = root.object("frames");
+  p.frames.enabled = f.boolean("enabled", false);
+  p.frames.every_steps = static_cast<std::uint64_t>(f.integer("every_steps", 0, 0, 1'000'000'000'000));
+  p.frames.width = static_cast<int>(f.integer("width", 1024, 16, 8192));
+  p.frames.height = static_cast<int>(f.integer("height", 1024, 16, 8192));
+  p.frames.colour_by = f.choice("colour_by", "role", {"role", "rotation", "displacement", "coordination", "friction"});
+  JsonObject ov = f.object("overlays");
+  p.frames.force_chains = ov.boolean("force_chains", true);
+  p.frames.rotation = ov.boolean("rotation", true);
+  p.frames.rve_through_centers = ov.boolean("rve_through_centers", true);
+  p.frames.rve_encompassing = ov.boolean("rve_encompassing", true);
+  p.frames.boundary_chain = ov.boolean("boundary_chain", true);
+  p.frames.periodic_cell = ov.boolean("periodic_cell", true);
+  p.frames.orientation = ov.boolean("orientation", false);
+  p.frames.text = ov.boolean("text", true);
+  ov.finish();
+  f.finish();
+
   root.finish();
   return p;
 }

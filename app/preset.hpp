@@ -13,6 +13,16 @@
 
 namespace granbend {
 
+// Headless frames (rendered through OSMesa when the build has render/).
+struct FrameSettings {
+  bool enabled = false;             // a frame at the end of every stage
+  std::uint64_t every_steps = 0;    // and every N steps within stages (0 = stage ends only)
+  int width = 1024, height = 1024;
+  std::string colour_by = "role";   // role, rotation, displacement, coordination, friction
+  bool force_chains = true, rotation = true, rve_through_centers = true, rve_encompassing = true,
+       boundary_chain = true, periodic_cell = true, orientation = false, text = true;
+};
+
 struct Preset {
   std::string source;       // file it came from
   std::string name;
@@ -35,6 +45,7 @@ struct Preset {
   // Output.
   bool export_csv = true;   // final assembly and contacts as CSV
   bool save_states = true;  // the biaxial stage's saved states
+  FrameSettings frames;
 };
 
 Preset parse_preset(const std::string& json_text, const std::string& source);

@@ -6,13 +6,18 @@ if(NOT GRANBEND_HAVE_RENDER)
   message(FATAL_ERROR "render/ needs VTK 9.1 and OSMesa (apt-get install libvtk9-dev libosmesa6-dev)")
 endif()
 
-option(GRANBEND_BUILD_RENDER_PROBE "Build render_frame_probe (frame-time micro-benchmark)" OFF)
+option(GRANBEND_BUILD_RENDER_PROBE "Build render_frame_probe and scene_frame_probe (frame-time benchmarks)" OFF)
 
 list(TRANSFORM GRANBEND_VTK_MODULES PREPEND "VTK::" OUTPUT_VARIABLE GRANBEND_VTK_TARGETS)
 
 add_library(granbend_render STATIC
+  colour.cpp
+  frames.cpp
   offscreen_frame.cpp
-  synthetic_scene.cpp)
+  scene.cpp
+  snapshot.cpp
+  synthetic_scene.cpp
+  vtk_export.cpp)
 add_library(granbend::render ALIAS granbend_render)
 target_include_directories(granbend_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 # granbend::osmesa first: it must precede glvnd's libOpenGL/libGL on every link line.
@@ -35,4 +40,9 @@ if(GRANBEND_BUILD_RENDER_PROBE)
   granbend_enable_osmesa(render_frame_probe)
   target_link_libraries(render_frame_probe PRIVATE granbend::render)
   target_compile_options(render_frame_probe PRIVATE ${GRANBEND_WARNINGS})
+  # The workbench's scene (Snapshot -> Scene -> frame) on an engine assembly of ~4096 particles.
+  add_executable(scene_frame_probe scene_frame_probe.cpp)
+  granbend_enable_osmesa(scene_frame_probe)
+  target_link_libraries(scene_frame_probe PRIVATE granbend::render)
+  target_compile_options(scene_frame_probe PRIVATE ${GRANBEND_WARNINGS})
 endif()

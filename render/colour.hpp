@@ -41,9 +41,9 @@ inline constexpr Rgb8 shape_circle{166, 206, 227};
 inline constexpr Rgb8 shape_oval{251, 180, 174};
 inline constexpr Rgb8 shape_nobby{204, 235, 197};
 // Overlays.
-inline constexpr Rgb8 orientation{30, 30, 30};
+inline constexpr Rgb8 orientation{45, 45, 45};
 inline constexpr Rgb8 sliding_contact{30, 144, 255};
-inline constexpr Rgb8 rve_through_centres{0, 128, 60};
+inline constexpr Rgb8 rve_through_centres{0, 0, 0};
 inline constexpr Rgb8 rve_encompassing{128, 40, 150};
 inline constexpr Rgb8 flexible_chain{8, 60, 140};
 inline constexpr Rgb8 periodic_cell{0, 139, 139};

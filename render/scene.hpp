@@ -68,8 +68,8 @@ struct SceneOptions {
   // Force chains.
   bool force_chains = true;
   double force_threshold = 0.0;  ///< hide contacts with fn < threshold * mean fn
-  double force_width = 0.18;     ///< band width at fn = mean fn, in mean particle sizes
-  double force_width_max = 0.6;  ///< the widest band, in mean particle sizes
+  double force_width = 0.12;     ///< band width at fn = mean fn, in mean particle sizes
+  double force_width_max = 0.45; ///< the widest band, in mean particle sizes
   bool sliding_distinct = true;  ///< sliding contacts in palette::sliding_contact instead of by force
 
   // Rotation since the snapshot's reference (built only when the snapshot has one).
@@ -122,6 +122,10 @@ class Scene {
 
   /// World units per pixel after the last camera fit.
   double world_per_pixel() const;
+  /// Where a world point lands in the viewport: (column, row from the top) in pixels, for the
+  /// current camera; pixel (i, j) covers [i, i + 1) x [j, j + 1).
+  Vec2 world_to_pixel(const Vec2& world) const;
+  Vec2 pixel_to_world(const Vec2& pixel) const;
 
  private:
   struct Impl;

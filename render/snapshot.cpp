@@ -120,6 +120,26 @@ OutlineTemplate make_outline_template(const ShapeTemplate& shape, double points_
   return t;
 }
 
+double outline_points_per_radian_for(const World& world, int frame_pixels) {
+  const Particles& p = world.particles;
+  const std::size_t n = p.count();
+  if (n == 0 || frame_pixels <= 0) return 8.0;
+  double mean = 0.0, x0 = p.x[0], x1 = p.x[0], y0 = p.y[0], y1 = p.y[0];
+  for (std::size_t k = 0; k < n; ++k) {
+    mean += p.size[k];
+    x0 = std::min(x0, p.x[k]);
+    x1 = std::max(x1, p.x[k]);
+    y0 = std::min(y0, p.y[k]);
+    y1 = std::max(y1, p.y[k]);
+  }
+  mean /= static_cast<double>(n);
+  double extent = std::max(x1 - x0, y1 - y0) + 2.0 * mean;
+  if (world.cell.periodic) extent = std::max(extent, std::max(world.cell.lx, world.cell.ly));
+  const double pixels_per_unit = 0.8 * frame_pixels / extent;  // the keys and the text take the rest
+  const double radius_px = 0.5 * mean * pixels_per_unit;
+  return std::clamp(0.5 * radius_px, 2.5, 8.0);
+}
+
 Snapshot make_snapshot(const World& world, const FlexibleBoundary* boundary, const Rve* rve,
                        const Configuration* reference, SnapshotText text, double outline_points_per_radian) {
   const Particles& p = world.particles;
@@ -235,7 +255,8 @@ Snapshot make_snapshot(const World& world, const FlexibleBoundary* boundary, con
     q.ft = c.ft;
     q.sliding = c.sliding;
     q.via_point = s.templates[p.shape[c.i]].kind == ShapeKind::Nobby || s.templates[p.shape[c.j]].kind == ShapeKind::Nobby;
-    if (c.shift_x != 0 || c.shift_y != 0) q.image_offset = Vec2(p.x[c.j], p.y[c.j]) - q.b;
+    // j's image is x_j + shift L (engine collide), so j itself is at the image - shift L.
+    if (c.shift_x != 0 || c.shift_y != 0) q.image_offset = -Vec2(c.shift_x * world.cell.lx, c.shift_y * world.cell.ly);
     if (c.fn > 0.0) {
       fn_sum += c.fn;
       ++fn_count;

@@ -124,6 +124,12 @@ struct Snapshot {
 /// and triangulated (ear clipping; nobbies are not convex).
 OutlineTemplate make_outline_template(const ShapeTemplate& shape, double points_per_radian = 8.0);
 
+/// An outline sampling for frames whose smaller side is `frame_pixels` showing the whole
+/// assembly: about one outline point per 2 pixels of a mean-size particle's perimeter, within
+/// [2.5, 8] points per radian (8: the default, smooth at any zoom; a 4096-particle assembly at
+/// 1024 px gets about 3.4, which halves the triangles and the frame time on llvmpipe).
+double outline_points_per_radian_for(const World& world, int frame_pixels);
+
 /// Copies the state for drawing. `boundary` (flexible boundary: roles, chain), `rve` (roles, both
 /// boundary polygons) and `reference` (rotation and displacement since it; same particle count
 /// as the world, else std::invalid_argument) may be null. Outlines are computed once per template

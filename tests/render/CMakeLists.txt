@@ -1,12 +1,19 @@
 # Headless rendering tests (OSMesa, no X display). Needs granbend::render (render/) and GTest.
 include(GoogleTest)
 
-add_executable(granbend_render_tests test_offscreen.cpp)
+add_executable(granbend_render_tests
+  test_offscreen.cpp
+  test_snapshot.cpp
+  test_scene.cpp
+  test_snapshot_images.cpp
+  test_vtk_export.cpp)
 granbend_enable_osmesa(granbend_render_tests)  # before target_link_libraries: libOSMesa first
 target_link_libraries(granbend_render_tests PRIVATE granbend::render GTest::gtest GTest::gtest_main)
 target_compile_options(granbend_render_tests PRIVATE ${GRANBEND_WARNINGS})
+# Reference images: tests/snapshots/ (regenerate: GRANBEND_UPDATE_SNAPSHOTS=1, see image_compare.hpp).
 target_compile_definitions(granbend_render_tests PRIVATE
-  GRANBEND_RENDER_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+  GRANBEND_RENDER_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}"
+  GRANBEND_SNAPSHOT_DIR="${PROJECT_SOURCE_DIR}/tests/snapshots")
 gtest_discover_tests(granbend_render_tests DISCOVERY_TIMEOUT 60
   PROPERTIES TIMEOUT 300 ENVIRONMENT_MODIFICATION "DISPLAY=unset:" LABELS render)
 

@@ -1,0 +1,64 @@
+#include "frame_writer.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+
+#include "render/frames.hpp"
+#include "render/snapshot.hpp"
+
+namespace granbend {
+
+namespace {
+
+render::SceneOptions scene_options(const FrameSettings& f) {
+  render::SceneOptions o;
+  using C = render::ParticleColouring;
+  o.colour_by = f.colour_by == "rotation"       ? C::Rotation
+                : f.colour_by == "displacement" ? C::Displacement
+                : f.colour_by == "coordination" ? C::Coordination
+                : f.colour_by == "friction"     ? C::MobilisedFriction
+                                                : C::Role;
+  o.force_chains = f.force_chains;
+  o.rotation = f.rotation;
+  o.rve_through_centres = f.rve_through_centers;
+  o.rve_encompassing = f.rve_encompassing;
+  o.flexible_chain = f.boundary_chain;
+  o.periodic_cell = f.periodic_cell;
+  o.orientation = f.orientation;
+  o.text = f.text;
+  return o;
+}
+
+struct FrameState {
+  std::unique_ptr<render::FrameRenderer> renderer;  // made at the first frame
+  std::map<std::uint64_t, int> count;               // frames so far, per seed
+};
+
+}  // namespace
+
+FrameSink make_png_frame_sink(const Preset& preset, const std::string& out_dir) {
+  const std::filesystem::path dir = std::filesystem::path(out_dir) / "frames";
+  std::filesystem::create_directories(dir);
+  auto state = std::make_shared<FrameState>();
+  const FrameSettings settings = preset.frames;
+  const render::SceneOptions options = scene_options(settings);
+  const std::string name = preset.name;
+  return [state, settings, options, name, dir](const FrameRequest& r) {
+    if (!state->renderer) state->renderer = std::make_unique<render::FrameRenderer>(settings.width, settings.height);
+    render::SnapshotText text{name, r.stage, std::nullopt, std::nullopt};
+    if (r.strain >= 0.0) text.strain = r.strain;
+    const render::Snapshot snap =
+        render::make_snapshot(r.world, r.boundary, r.rve, r.reference, text,
+                              render::outline_points_per_radian_for(r.world, std::min(settings.width, settings.height)));
+    const int k = state->count[r.seed]++;
+    char file[128];
+    std::snprintf(file, sizeof file, "seed%llu_%04d_%s.png", static_cast<unsigned long long>(r.seed), k,
+                  r.stage.c_str());
+    state->renderer->write_png(snap, options, dir / file);
+  };
+}
+
+}  // namespace granbend
