@@ -1,4 +1,4 @@
-# Benchmarks (bench/README in docs/benchmarks.md). The engine is serial, so is everything here.
+# Benchmarks (see docs/benchmarks.md). The engine is serial, and so is everything here.
 add_library(granbend_bench_support STATIC dense_packings.cpp)
 target_include_directories(granbend_bench_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granbend_bench_support PUBLIC granbend::engine)

@@ -63,6 +63,7 @@ inline bool circle_can_reach(const Circles& c, const Arcs& arcs, std::uint32_t k
   const double r = c.radius[k];
   if (d2 >= (r + rb) * (r + rb)) return false;
   if (r > rb && d2 <= (r - rb) * (r - rb)) return false;  // the bounding circle lies inside: no outline nearby
+  if (arcs.cos_half[c.arc_begin[k]] < -1.0) return true;  // a full circle faces every way
   const double d = std::sqrt(d2);
   if (d <= rb) return true;
   const double sa = rb / d, ca = std::sqrt(1.0 - sa * sa);
