@@ -8,6 +8,7 @@
 
 #include "render/frames.hpp"
 #include "render/snapshot.hpp"
+#include "render/vtk_export.hpp"
 
 namespace granbend {
 
@@ -35,25 +36,35 @@ render::SceneOptions scene_options(const FrameSettings& f) {
 struct FrameState {
   std::unique_ptr<render::FrameRenderer> renderer;  // made at the first frame
   std::map<std::uint64_t, int> count;               // frames so far, per seed
+  std::map<std::uint64_t, std::unique_ptr<render::VtkSeries>> series;  // one .pvd series per member
 };
 
 }  // namespace
 
 FrameSink make_png_frame_sink(const Preset& preset, const std::string& out_dir) {
   const std::filesystem::path dir = std::filesystem::path(out_dir) / "frames";
-  std::filesystem::create_directories(dir);
+  const std::filesystem::path vtk_dir = std::filesystem::path(out_dir) / "vtk";
+  if (preset.frames.enabled) std::filesystem::create_directories(dir);
+  if (preset.frames.vtk) std::filesystem::create_directories(vtk_dir);
   auto state = std::make_shared<FrameState>();
   const FrameSettings settings = preset.frames;
   const render::SceneOptions options = scene_options(settings);
   const std::string name = preset.name;
-  return [state, settings, options, name, dir](const FrameRequest& r) {
-    if (!state->renderer) state->renderer = std::make_unique<render::FrameRenderer>(settings.width, settings.height);
+  return [state, settings, options, name, dir, vtk_dir](const FrameRequest& r) {
+    if (settings.enabled && !state->renderer)
+      state->renderer = std::make_unique<render::FrameRenderer>(settings.width, settings.height);
     render::SnapshotText text{name, r.stage, std::nullopt, std::nullopt};
     if (r.strain >= 0.0) text.strain = r.strain;
     const render::Snapshot snap =
         render::make_snapshot(r.world, r.boundary, r.rve, r.reference, text,
                               render::outline_points_per_radian_for(r.world, std::min(settings.width, settings.height)));
     const int k = state->count[r.seed]++;
+    if (settings.vtk) {
+      auto& series = state->series[r.seed];
+      if (!series) series = std::make_unique<render::VtkSeries>(vtk_dir, "seed" + std::to_string(r.seed));
+      series->add(snap, static_cast<double>(k));  // frame index as the ParaView time (stages differ in time units)
+    }
+    if (!settings.enabled) return;
     char file[128];
     std::snprintf(file, sizeof file, "seed%llu_%04d_%s.png", static_cast<unsigned long long>(r.seed), k,
                   r.stage.c_str());

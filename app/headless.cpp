@@ -122,13 +122,14 @@ int run_headless(const HeadlessOptions& options) {
     preset.frames.enabled = true;
     preset.frames.every_steps = options.frames_every;
   }
+  if (options.vtk_on) preset.frames.vtk = true;
   if (options.frame_width > 0) {
     preset.frames.width = options.frame_width;
     preset.frames.height = options.frame_height;
   }
   const fs::path out(options.out_dir);
   FrameSink frames;
-  if (preset.frames.enabled) {
+  if (preset.frames.enabled || preset.frames.vtk) {
     if (!options.make_frame_sink) {
       std::fprintf(stderr, "granbend: error: frames requested, but this build has no renderer (VTK/OSMesa)\n");
       return kExitUsage;

@@ -34,6 +34,7 @@ struct HeadlessOptions {
   // a time (one GL context).
   std::function<FrameSink(const Preset&, const std::string& out_dir)> make_frame_sink;
   bool frames_on = false;               // --frames given
+  bool vtk_on = false;                  // --vtk given
   std::uint64_t frames_every = 0;       // --frames N
   int frame_width = 0, frame_height = 0;  // --size WxH (0 = the preset's)
 };

@@ -34,6 +34,8 @@ int main(int argc, char** argv) {
                                     "within stages (0 = stage ends only); headless, through OSMesa");
   frames_opt->expected(0, 1);
   app.add_option("--size", size, "Frame size WxH (default: the preset's, 1024x1024)");
+  bool vtk = false;
+  app.add_flag("--vtk", vtk, "Write VTK XML (.vtp per stage end, .pvd series per member) to OUT/vtk for ParaView");
   app.footer(
       "Exit codes: 0 success, 1 bad command line, 2 bad preset or input file,\n"
       "3 numerical blow-up (step and particle reported), 4 other runtime error.");
@@ -48,6 +50,7 @@ int main(int argc, char** argv) {
         throw CLI::ValidationError("--shard", "expected 0 <= i < n");
     }
     options.frames_on = frames_opt->count() > 0;
+    options.vtk_on = vtk;
     options.frames_every = frames_every;
     if (!size.empty()) {
       const auto x = size.find('x');

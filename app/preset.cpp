@@ -154,6 +154,7 @@ Preset parse_preset(const std::string& text, const std::string& source) {
 
   JsonObject f = root.object("frames");
   p.frames.enabled = f.boolean("enabled", false);
+  p.frames.vtk = f.boolean("vtk", false);
   p.frames.every_steps = static_cast<std::uint64_t>(f.integer("every_steps", 0, 0, 1'000'000'000'000));
   p.frames.width = static_cast<int>(f.integer("width", 1024, 16, 8192));
   p.frames.height = static_cast<int>(f.integer("height", 1024, 16, 8192));

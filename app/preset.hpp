@@ -16,6 +16,7 @@ namespace granbend {
 // Headless frames (rendered through OSMesa when the build has render/).
 struct FrameSettings {
   bool enabled = false;             // a frame at the end of every stage
+  bool vtk = false;                 // the same moments as VTK XML (.vtp + .pvd series) for ParaView
   std::uint64_t every_steps = 0;    // and every N steps within stages (0 = stage ends only)
   int width = 1024, height = 1024;
   std::string colour_by = "role";   // role, rotation, displacement, coordination, friction

@@ -170,3 +170,28 @@ TEST(Preset, SchemaAndParserAgreeOnKeys) {
       };
   visit(schema, nlohmann::json::json_pointer());
 }
+
+TEST(Headless, FramesAndVtkWithoutADisplay) {
+  const fs::path out = fs::temp_directory_path() / ("granbend_frames_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string cmd = "env -u DISPLAY " + std::string(GRANBEND_GUI_PATH) + " --headless -q --preset " +
+                          GRANBEND_SOURCE_DIR + "/tests/data/tiny_compress.json --frames --size 200x160 --vtk --out " +
+                          out.string() + " > /dev/null 2>&1";
+  const int code = WEXITSTATUS(std::system(cmd.c_str()));
+  if (code == 1) GTEST_SKIP() << "this build has no renderer";
+  ASSERT_EQ(code, 0);
+  std::size_t pngs = 0;
+  for (const auto& e : fs::directory_iterator(out / "frames")) {
+    ASSERT_EQ(e.path().extension(), ".png");
+    // A PNG of 200 x 160: its IHDR says so.
+    std::ifstream f(e.path(), std::ios::binary);
+    unsigned char h[24];
+    f.read(reinterpret_cast<char*>(h), 24);
+    EXPECT_EQ((h[16] << 24 | h[17] << 16 | h[18] << 8 | h[19]), 200);
+    EXPECT_EQ((h[20] << 24 | h[21] << 16 | h[22] << 8 | h[23]), 160);
+    ++pngs;
+  }
+  EXPECT_EQ(pngs, 3u);  // packed, and the two saved states (no probes in this preset)
+  EXPECT_TRUE(fs::exists(out / "vtk" / "seed5_particles.pvd"));
+  EXPECT_TRUE(fs::exists(out / "vtk" / "seed5_contacts_000002.vtp"));
+}
