@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # One entry point for a fresh Debian 12 machine (run as root):
-#   scripts/granbend.sh run    install what is missing, build, run the small default preset
+#   scripts/granbend.sh run    install what is missing, build, run the small default preset (presets/bend.json)
 #   scripts/granbend.sh test   install what is missing, build, run the whole test suite (ctest)
 # Idempotent: packages already present are not reinstalled, builds are incremental.
 set -euo pipefail
@@ -39,7 +39,7 @@ case "${1:-}" in
     # The GUI where a display is available, the headless run otherwise.
     mode=(--headless)
     [ -n "${DISPLAY:-}" ] && mode=()
-    exec ./build/release/app/granbend-gui "${mode[@]}" --preset presets/compress.json --out "$out"
+    exec ./build/release/app/granbend-gui "${mode[@]}" --preset presets/bend.json --out "$out"
     ;;
   test)
     install_packages
