@@ -38,11 +38,11 @@ set_target_properties(granbend_osmesa_glue PROPERTIES POSITION_INDEPENDENT_CODE 
 if(GRANBEND_BUILD_RENDER_PROBE)
   add_executable(render_frame_probe render_frame_probe.cpp)
   granbend_enable_osmesa(render_frame_probe)
-  target_link_libraries(render_frame_probe PRIVATE granbend::render)
+  target_link_libraries(render_frame_probe PRIVATE granbend::render CLI11::CLI11)
   target_compile_options(render_frame_probe PRIVATE ${GRANBEND_WARNINGS})
   # The workbench's scene (Snapshot -> Scene -> frame) on an engine assembly of ~4096 particles.
   add_executable(scene_frame_probe scene_frame_probe.cpp)
   granbend_enable_osmesa(scene_frame_probe)
-  target_link_libraries(scene_frame_probe PRIVATE granbend::render)
+  target_link_libraries(scene_frame_probe PRIVATE granbend::render CLI11::CLI11)
   target_compile_options(scene_frame_probe PRIVATE ${GRANBEND_WARNINGS})
 endif()

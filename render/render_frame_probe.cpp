@@ -17,6 +17,7 @@
 
 #include <sys/resource.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -38,33 +39,23 @@ int main(int argc, char** argv) {
   options.segment_extent = 0.02;
   gr::GlProfile profile = gr::GlProfile::Core32;
   std::string png;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "missing value after %s\n", a.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--size") size = std::stoi(next());
-    else if (a == "--disks") options.disks = std::stoi(next());
-    else if (a == "--lines") options.segments = std::stoi(next());
-    else if (a == "--sides") options.disk_sides = std::stoi(next());
-    else if (a == "--line-width") options.line_width = std::stof(next());
-    else if (a == "--frames") frames = std::max(1, std::stoi(next()));
-    else if (a == "--compat") profile = gr::GlProfile::Compatibility;
-    else if (a == "--stress") {
-      options.disk_radius_min = 0.005;
-      options.disk_radius_max = 0.03;
-      options.segment_extent = 0.1;
-    }
-    else if (a == "--png") png = next();
-    else {
-      std::fprintf(stderr, "usage: %s [--size N] [--disks N] [--lines N] [--sides N] [--line-width W] "
-                           "[--frames N] [--compat] [--stress] [--png FILE]\n", argv[0]);
-      return 2;
-    }
+  bool compat = false, stress = false;
+  CLI::App app{"Frame time of a synthetic scene (disks + wide lines) through OSMesa, median of N frames"};
+  app.add_option("--size", size, "Frame width and height in pixels")->capture_default_str();
+  app.add_option("--disks", options.disks, "Filled disks")->capture_default_str();
+  app.add_option("--lines", options.segments, "Wide coloured segments")->capture_default_str();
+  app.add_option("--sides", options.disk_sides, "Polygon sides per disk")->capture_default_str();
+  app.add_option("--line-width", options.line_width, "Line width in pixels")->capture_default_str();
+  app.add_option("--frames", frames, "Timed frames after the first")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_flag("--compat", compat, "Compatibility profile instead of core 3.2");
+  app.add_flag("--stress", stress, "Overlapping large disks and long lines");
+  app.add_option("--png", png, "Write the last frame here");
+  CLI11_PARSE(app, argc, argv);
+  if (compat) profile = gr::GlProfile::Compatibility;
+  if (stress) {
+    options.disk_radius_min = 0.005;
+    options.disk_radius_max = 0.03;
+    options.segment_extent = 0.1;
   }
 
   try {

@@ -16,6 +16,7 @@
 // max of the next --frames frames, split into snapshot, scene update and draw.
 #include <sys/resource.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -77,38 +78,27 @@ int main(int argc, char** argv) {
   bool forces = true, all = false, edges = true, draw_only = false;
   double points_per_radian = 8.0;
   std::string png;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "missing value after %s\n", a.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--size") size = std::stoi(next());
-    else if (a == "--frames") frames = std::max(1, std::stoi(next()));
-    else if (a == "--lattice") lattice = std::stoi(next()), tiles = 0;
-    else if (a == "--tiled") tiles = std::stoi(next());
-    else if (a == "--count") count = static_cast<std::size_t>(std::stoul(next()));
-    else if (a == "--shape") {
-      if (!parse_shape_kind(next(), shape)) {
-        std::fprintf(stderr, "unknown shape\n");
-        return 2;
-      }
-    } else if (a == "--no-forces") forces = false;
-    else if (a == "--no-edges") edges = false;
-    else if (a == "--draw-only") draw_only = true;
-    else if (a == "--auto-resolution") points_per_radian = -1.0;
-    else if (a == "--points-per-radian") points_per_radian = std::stod(next());
-    else if (a == "--all") all = true;
-    else if (a == "--png") png = next();
-    else {
-      std::printf("usage: %s [--size N] [--frames N] [--lattice R | --tiled T [--count N] [--shape S]] "
-                  "[--no-forces] [--no-edges] [--points-per-radian 8 | --auto-resolution] [--draw-only] [--all] [--png out.png]\n", argv[0]);
-      return a == "--help" || a == "-h" ? 0 : 2;
-    }
-  }
+  bool no_forces = false, no_edges = false, auto_resolution = false;
+  std::string shape_name = "circle";
+  CLI::App app{"Frame time of the real scene (render/scene.hpp) at a given size, median of N frames"};
+  app.add_option("--size", size, "Frame width and height in pixels")->capture_default_str();
+  app.add_option("--frames", frames, "Timed frames after the first")->check(CLI::PositiveNumber)->capture_default_str();
+  auto* lattice_opt = app.add_option("--lattice", lattice, "Hexagonal lattice of R x R disks")->capture_default_str();
+  app.add_option("--tiled", tiles, "Tile a packing T x T instead of the lattice")->excludes(lattice_opt);
+  app.add_option("--count", count, "Particles of the tiled packing")->capture_default_str();
+  app.add_option("--shape", shape_name, "Shape of the tiled packing")->check(CLI::IsMember({"circle", "oval", "nobby"}));
+  app.add_flag("--no-forces", no_forces, "No force chains");
+  app.add_flag("--no-edges", no_edges, "No particle outlines");
+  auto* ppr = app.add_option("--points-per-radian", points_per_radian, "Outline resolution")->capture_default_str();
+  app.add_flag("--auto-resolution", auto_resolution, "Outline resolution from the frame size")->excludes(ppr);
+  app.add_flag("--draw-only", draw_only, "Time only drawing and read-back");
+  app.add_flag("--all", all, "Print every frame time");
+  app.add_option("--png", png, "Write the last frame here");
+  CLI11_PARSE(app, argc, argv);
+  parse_shape_kind(shape_name, shape);
+  forces = !no_forces;
+  edges = !no_edges;
+  if (auto_resolution) points_per_radian = -1.0;
   try {
     const Clock::time_point t_build = Clock::now();
     World world;
