@@ -99,19 +99,48 @@ double norm3(const double a[2][2][2]) {
 
 }  // namespace
 
-std::vector<Vec2> rve_polygon(const World& world, const Rve& rve, RveBoundary variant) {
+std::vector<Vec2> encompassing_polygon(const std::vector<Vec2>& chain, const std::vector<std::vector<Vec2>>& outside_points) {
+  constexpr double kTwoPi = 6.283185307179586;
   std::vector<Vec2> poly;
-  if (variant == RveBoundary::ThroughCenters) {
-    for (std::uint32_t k : rve.peripheral) poly.push_back(rel(world, rve, k));
-    return poly;
+  const std::size_t n = chain.size();
+  std::vector<std::pair<double, Vec2>> keyed;
+  for (std::size_t k = 0; k < n; ++k) {
+    // Travelling the CCW chain, the outside lies on the right: around centre k the outer contacts
+    // come CCW after the direction to the previous centre and before the direction to the next.
+    const Vec2& p = chain[k];
+    const Vec2 to_prev = chain[(k + n - 1) % n] - p;
+    const double start = std::atan2(to_prev.y(), to_prev.x());
+    keyed.clear();
+    for (const Vec2& c : outside_points[k]) {
+      double key = std::atan2(c.y() - p.y(), c.x() - p.x()) - start;
+      while (key < 0.0) key += kTwoPi;
+      while (key >= kTwoPi) key -= kTwoPi;
+      keyed.emplace_back(key, c);
+    }
+    std::sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (const auto& kc : keyed) poly.push_back(kc.second);
   }
+  return poly;
+}
+
+std::vector<Vec2> rve_polygon(const World& world, const Rve& rve, RveBoundary variant) {
+  std::vector<Vec2> chain;
+  chain.reserve(rve.peripheral.size());
+  for (std::uint32_t k : rve.peripheral) chain.push_back(rel(world, rve, k));
+  if (variant == RveBoundary::ThroughCenters) return chain;
+  // The encompassing polygon runs through the contacts with outside particles in the order of
+  // the peripheral chain (not by angle about the centroid, which fails for RVEs that are not
+  // star-shaped about it).
+  std::vector<std::uint32_t> slot(world.particles.count(), UINT32_MAX);
+  for (std::size_t k = 0; k < rve.peripheral.size(); ++k) slot[rve.peripheral[k]] = static_cast<std::uint32_t>(k);
+  std::vector<std::vector<Vec2>> outside(chain.size());
   for (const Contact& c : world.contacts) {
     if (rve.member[c.i] == rve.member[c.j]) continue;
-    poly.push_back(c.point - rve.origin);
+    const std::uint32_t in = rve.member[c.i] ? c.i : c.j;
+    if (slot[in] == UINT32_MAX) throw std::logic_error("rve_polygon: an interior RVE particle touches an outside one");
+    outside[slot[in]].push_back(c.point - rve.origin);
   }
-  std::sort(poly.begin(), poly.end(),
-            [](const Vec2& a, const Vec2& b) { return std::atan2(a.y(), a.x()) < std::atan2(b.y(), b.x()); });
-  return poly;
+  return encompassing_polygon(chain, outside);
 }
 
 RveStress rve_stress(const World& world, const Rve& rve, RveBoundary variant) {

@@ -9,7 +9,7 @@
 //  - RveBoundary::Encompassing: the boundary encloses the peripheral particles;
 //    boundary forces are the contacts with outside particles at their contact
 //    points, with no moments. V = area of the polygon through those points
-//    (ordered by angle about the RVE's centroid).
+//    (in the order of the peripheral chain, see encompassing_polygon).
 // All positions are measured from `origin`, the centroid of the
 // through-centres polygon when the RVE was defined (sigma_jki and mu_ji
 // depend on the origin).
@@ -42,6 +42,12 @@ Rve define_rve(const World& world, const FlexibleBoundary& boundary);
 // Boundary polygon of a variant for the current configuration (positions
 // relative to the origin, CCW).
 std::vector<Vec2> rve_polygon(const World& world, const Rve& rve, RveBoundary variant);
+
+// The encompassing polygon from the CCW chain of peripheral centres and, for each, its contact
+// points with outside particles: chain particle by chain particle, each one's points in CCW
+// order about its centre starting from the direction to the previous centre (the outside lies
+// on the right of a CCW chain).
+std::vector<Vec2> encompassing_polygon(const std::vector<Vec2>& chain, const std::vector<std::vector<Vec2>>& outside_points);
 
 // The macro-stresses of Eqs. (5)-(8) in 2D, tension-positive:
 //   sigma(j, i)        = sigma_ji  = (1/V) sum f_i x_j

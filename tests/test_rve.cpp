@@ -4,9 +4,11 @@
 // imposed and measured RVE kinematics agree.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
+#include "engine/outer_chain.hpp"
 #include "engine/packing.hpp"
 #include "engine/probe.hpp"
 #include "engine/stress.hpp"
@@ -147,4 +149,63 @@ TEST(RveKinematics, MeasuredGradientsFollowTheImposedOnes) {
   FlexibleBoundary bc = p.boundary;
   const ProbeResult c = run_probe(wc, bc, p.rve, ProbeKind::Compression, prm);
   EXPECT_NEAR(c.kinematics.displacement_gradient(0, 0), c.d_eps, 0.35 * std::abs(c.d_eps));
+}
+
+namespace {
+
+// Outward offset of vertex k of a CCW polygon along the bisector of its edges' outward normals.
+Vec2 outward_offset(const std::vector<Vec2>& chain, std::size_t k, double d) {
+  const std::size_t n = chain.size();
+  const Vec2 e0 = (chain[k] - chain[(k + n - 1) % n]).normalized();
+  const Vec2 e1 = (chain[(k + 1) % n] - chain[k]).normalized();
+  const Vec2 n0(e0.y(), -e0.x()), n1(e1.y(), -e1.x());  // right of a CCW edge = outside
+  return chain[k] + d * (n0 + n1).normalized();
+}
+
+}  // namespace
+
+TEST(RvePolygon, EncompassingFollowsTheChainOfANonStarShapedRve) {
+  // A U whose centroid (1.5, 1.357) lies in the notch, outside the polygon: ordering the contact
+  // points by angle about the centroid would make a self-crossing polygon.
+  const std::vector<Vec2> chain{{0, 0}, {3, 0}, {3, 3}, {2, 3}, {2, 1}, {1, 1}, {1, 3}, {0, 3}};
+  ASSERT_GT(polygon_area(chain), 0.0);
+  std::vector<std::vector<Vec2>> outside(chain.size());
+  std::vector<Vec2> expected;
+  for (std::size_t k = 0; k < chain.size(); ++k) {
+    outside[k].push_back(outward_offset(chain, k, 0.25));
+    expected.push_back(outside[k].back());
+  }
+  const std::vector<Vec2> poly = encompassing_polygon(chain, outside);
+  ASSERT_EQ(poly.size(), expected.size());
+  for (std::size_t k = 0; k < poly.size(); ++k) EXPECT_LT((poly[k] - expected[k]).norm(), 1e-12) << k;
+  EXPECT_GT(polygon_area(poly), polygon_area(chain));
+
+  // The old rule, by angle about the centroid, gives a different (wrong) polygon here.
+  const Vec2 centroid = polygon_moments(chain).centroid;
+  std::vector<Vec2> by_angle = expected;
+  std::sort(by_angle.begin(), by_angle.end(), [&](const Vec2& a, const Vec2& b) {
+    return std::atan2(a.y() - centroid.y(), a.x() - centroid.x()) < std::atan2(b.y() - centroid.y(), b.x() - centroid.x());
+  });
+  EXPECT_GT(std::abs(std::abs(polygon_area(by_angle)) - polygon_area(poly)), 0.1);
+}
+
+TEST(RvePolygon, ContactsOfOneParticleGoRoundItsOuterSide) {
+  // A square chain; each corner has two outside contacts, one beyond each adjacent edge. Walking
+  // CCW, the contact beyond the incoming edge comes first.
+  const std::vector<Vec2> chain{{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  std::vector<std::vector<Vec2>> outside(4);
+  std::vector<Vec2> expected;
+  for (std::size_t k = 0; k < 4; ++k) {
+    const Vec2 e_in = chain[k] - chain[(k + 3) % 4], e_out = chain[(k + 1) % 4] - chain[k];
+    const Vec2 first = chain[k] + 0.2 * Vec2(e_in.y(), -e_in.x());
+    const Vec2 second = chain[k] + 0.2 * Vec2(e_out.y(), -e_out.x());
+    outside[k] = {second, first};  // given in the wrong order
+    expected.push_back(first);
+    expected.push_back(second);
+  }
+  const std::vector<Vec2> poly = encompassing_polygon(chain, outside);
+  ASSERT_EQ(poly.size(), 8u);
+  for (std::size_t k = 0; k < 8; ++k) EXPECT_LT((poly[k] - expected[k]).norm(), 1e-12) << k;
+  // The octagon of the square grown by 0.2 with its corners cut: 1 + 4 * 0.2 + 4 * 0.02.
+  EXPECT_NEAR(polygon_area(poly), 1.0 + 0.8 + 0.08, 1e-12);
 }
