@@ -1,5 +1,6 @@
 #include "experiment.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -112,15 +113,84 @@ class FrameClock {
   std::uint64_t last_ = 0;
 };
 
+// The live hooks' side of a member (null hooks: does nothing and costs nothing).
+class LiveTracker {
+ public:
+  LiveTracker(const LiveHooks* hooks, const Preset& preset, std::uint64_t seed)
+      : hooks_(hooks), seed_(seed), count_(member_stage_count(preset)) {}
+  bool on() const { return hooks_ != nullptr; }
+  const LiveHooks* hooks() const { return hooks_; }
+  std::uint64_t seed() const { return seed_; }
+
+  // A stage begins on state w; `tolerance` > 0: a relaxation to force_ratio < tolerance (progress
+  // from the residual), else the caller gives the progress.
+  void begin(const std::string& name, double strain, const World& w, const FlexibleBoundary* b = nullptr,
+             const Rve* rve = nullptr, const Configuration* ref = nullptr, double tolerance = 0.0) {
+    if (!on()) return;
+    stage_ = LiveStage{name, strain, index_++, count_};
+    base_steps_ = member_steps_;
+    step0_ = w.step_count;
+    tolerance_ = tolerance;
+    first_residual_ = -1.0;
+    progress_ = tolerance > 0.0 ? 0.0 : -1.0;
+    last_residual_ = {};
+    if (hooks_->stage) hooks_->stage(stage_);
+    check(w, b, rve, ref, tolerance > 0.0 ? -2.0 : 0.0);
+  }
+
+  // At an observer point. progress >= 0 or -1 (unknown): given; -2: from the residual.
+  void check(const World& w, const FlexibleBoundary* b = nullptr, const Rve* rve = nullptr,
+             const Configuration* ref = nullptr, double progress = -2.0) {
+    if (!on()) return;
+    member_steps_ = base_steps_ + (w.step_count - step0_);
+    const auto now = std::chrono::steady_clock::now();
+    if ((hooks_->residual || (progress == -2.0 && tolerance_ > 0.0)) &&
+        (last_residual_ == std::chrono::steady_clock::time_point{} ||
+         std::chrono::duration<double>(now - last_residual_).count() >= hooks_->residual_interval_seconds)) {
+      last_residual_ = now;
+      const EquilibriumMeasure m = measure_equilibrium(w);
+      if (hooks_->residual) hooks_->residual({seed_, member_steps_, stage_.name, m.force_ratio, m.moment_ratio});
+      if (tolerance_ > 0.0 && m.force_ratio > 0.0) {
+        // Relaxation progress on a log scale, from the stage's first residual down to the tolerance.
+        if (first_residual_ < 0.0) first_residual_ = std::max(m.force_ratio, tolerance_ * 1.0001);
+        const double p = std::log(first_residual_ / m.force_ratio) / std::log(first_residual_ / tolerance_);
+        progress_ = std::max(progress_, std::clamp(p, 0.0, 1.0));
+      }
+    }
+    if (progress != -2.0) progress_ = progress;
+    if (hooks_->check) hooks_->check(LiveCheck{w, b, rve, ref, seed_, stage_, member_steps_, progress_});
+  }
+
+  void curve(const LiveCurvePoint& p) const {
+    if (on() && hooks_->curve) hooks_->curve(p);
+  }
+  void probe(double strain, const std::string& kind, const json& record) const {
+    if (on() && hooks_->probe) hooks_->probe({seed_, strain, kind, record});
+  }
+  int stages_begun() const { return index_; }
+
+ private:
+  const LiveHooks* hooks_;
+  std::uint64_t seed_;
+  int count_;
+  int index_ = 0;
+  LiveStage stage_;
+  std::uint64_t member_steps_ = 0, base_steps_ = 0, step0_ = 0;
+  double tolerance_ = 0.0, first_residual_ = -1.0, progress_ = -1.0;
+  std::chrono::steady_clock::time_point last_residual_{};
+};
+
 // Conversion to flexible boundaries, relaxation, RVE, probes: one saved state.
 json probe_state(const Preset& preset, const World& periodic_state, double strain, const ProgressFn& progress,
-                 const std::string& tag, std::uint64_t seed, const FrameSink& frames) {
+                 const std::string& tag, std::uint64_t seed, const FrameSink& frames, LiveTracker& live) {
   World world = periodic_state;
   ConversionReport conversion;
   FlexibleBoundary boundary = convert_to_flexible(world, preset.biaxial.pressure, &conversion);
   FrameClock clock(frames, preset.frames.every_steps);
+  live.begin("flexible", strain, world, &boundary, nullptr, nullptr, preset.flexible_relax.force_ratio);
   const RelaxResult settle = relax_flexible(world, boundary, preset.flexible_relax, [&](const World& w) {
     if (clock.due(w)) frames({w, &boundary, nullptr, nullptr, seed, "flexible", strain});
+    live.check(w, &boundary);
     return true;
   });
   const Rve rve = define_rve(world, boundary);
@@ -150,13 +220,16 @@ json probe_state(const Preset& preset, const World& periodic_state, double strai
     World w = world;
     FlexibleBoundary b = boundary;
     const Configuration reference = snapshot_configuration(w);
+    live.begin(to_string(kind), strain, w, &b, &rve, &reference, preset.probe.relax.force_ratio);
     const ProbeResult r = run_probe(w, b, rve, kind, preset.probe, [&](const World& now) {
       if (clock.due(now)) frames({now, &b, &rve, &reference, seed, to_string(kind), strain});
+      live.check(now, &b, &rve, &reference);
       return true;
     });
     if (frames) frames({w, &b, &rve, &reference, seed, to_string(kind), strain});
     worst = std::max(worst, r.max_mismatch());
     state["probes"][to_string(kind)] = probe_json(r);
+    live.probe(strain, to_string(kind), state["probes"][to_string(kind)]);
     progress(tag + ": " + strain_tag(strain) + " % " + to_string(kind) + " probe done (" + std::to_string(r.steps) +
              " steps" + (r.relax.converged ? "" : ", NOT relaxed") + ")");
   }
@@ -166,8 +239,20 @@ json probe_state(const Preset& preset, const World& periodic_state, double strai
 
 }  // namespace
 
+int member_stage_count(const Preset& preset) {
+  int n = 1;  // packing (or import)
+  if (preset.biaxial_enabled) {
+    const int saves = static_cast<int>(preset.biaxial.save_strains.size());
+    const int per_state = preset.probes_enabled ? 1 + static_cast<int>(preset.probe_kinds.size()) : 0;
+    n += std::max(1, saves) + saves * per_state;
+  }
+  if (preset.dynamics_steps > 0) ++n;
+  return n;
+}
+
 json run_member(const Preset& preset, std::uint64_t seed, const std::string& out_dir, const ProgressFn& progress,
-                const FrameSink& frames) {
+                const FrameSink& frames, const LiveHooks* live_hooks) {
+  LiveTracker live(live_hooks, preset, seed);
   const fs::path out(out_dir);
   json member{{"seed", seed}};
   const std::string tag = "seed " + std::to_string(seed);
@@ -183,7 +268,16 @@ json run_member(const Preset& preset, std::uint64_t seed, const std::string& out
     progress(tag + ": generating " + std::to_string(pp.count) + " " + std::string(to_string(pp.shape.kind)) +
              " particles");
     PackingReport report;
-    world = make_isotropic_packing(pp, preset.world, &report);
+    StepObserver packing_observer;
+    if (live.on()) {
+      // No World exists before the packing; the stage begins at its first observer point.
+      packing_observer = [&](const World& w) {
+        if (live.stages_begun() == 0) live.begin("packing", -1.0, w);
+        live.check(w, nullptr, nullptr, nullptr, -1.0);
+        return true;
+      };
+    }
+    world = make_isotropic_packing(pp, preset.world, &report, packing_observer);
     member["assembly"] = {{"particles", world.particles.count()},
                           {"shape", to_string(pp.shape.kind)},
                           {"steps", report.steps},
@@ -193,14 +287,29 @@ json run_member(const Preset& preset, std::uint64_t seed, const std::string& out
                           {"pressure", pressure(cell_stress(world))}};
   }
   if (frames) frames({world, nullptr, nullptr, nullptr, seed, "packed", -1.0});
+  if (live.on() && live.stages_begun() == 0) live.begin("packing", -1.0, world);  // imported, or no check
   json states = json::array();
   if (preset.biaxial_enabled && world.cell.periodic) {
     progress(tag + ": biaxial compression");
     const std::string stem = "seed" + std::to_string(seed);
     if (preset.save_states) fs::create_directories(out / "states");
     FrameClock clock(frames, preset.frames.every_steps);
+    // The curve's reference lengths, taken where run_biaxial_loading takes them.
+    const double lx0 = world.cell.lx, area0 = world.cell.area();
+    const double final_strain = preset.biaxial.save_strains.empty() ? 0.0 : preset.biaxial.save_strains.back();
+    std::size_t saves_done = 0;
+    live.begin("biaxial", -1.0, world, nullptr, nullptr, nullptr);
     const StepObserver observer = [&](const World& w) {
       if (clock.due(w)) frames({w, nullptr, nullptr, nullptr, seed, "biaxial", -1.0});
+      if (live.on()) {
+        // The record just taken by run_biaxial_loading (BiaxialRecord: strains from the stage's
+        // start, compression positive; stress ratio sigma_11 / sigma_22).
+        const Mat2 sigma = cell_stress(w);
+        const double strain_11 = (lx0 - w.cell.lx) / lx0;
+        live.curve({seed, strain_11, sigma(1, 1) != 0.0 ? sigma(0, 0) / sigma(1, 1) : 0.0,
+                    (area0 - w.cell.area()) / area0, false});
+        live.check(w, nullptr, nullptr, nullptr, final_strain > 0.0 ? std::clamp(strain_11 / final_strain, 0.0, 1.0) : -1.0);
+      }
       return true;
     };
     const BiaxialResult result = run_biaxial_loading(world, preset.biaxial, [&](double strain, const World& state) {
@@ -217,9 +326,13 @@ json run_member(const Preset& preset, std::uint64_t seed, const std::string& out
       progress(tag + ": state at " + strain_tag(strain) + " %, sigma11/sigma22 = " +
                std::to_string(sigma(0, 0) / sigma(1, 1)));
       if (frames) frames({state, nullptr, nullptr, nullptr, seed, "biaxial", strain});
-      if (preset.probes_enabled) s["flexible"] = probe_state(preset, state, strain, progress, tag, seed, frames);
+      if (preset.probes_enabled) s["flexible"] = probe_state(preset, state, strain, progress, tag, seed, frames, live);
       states.push_back(s);
+      if (++saves_done < preset.biaxial.save_strains.size()) live.begin("biaxial", -1.0, state);
     }, observer);
+    if (live.on())
+      for (const BiaxialRecord& r : result.curve)
+        live.curve({seed, r.strain_11, r.stress_ratio, r.volumetric_strain, true});
     const fs::path curve = out / ("initial_loading_" + stem + ".csv");
     write_curve_csv(result.curve, curve.string());
     const BiaxialRecord& last = result.curve.back();
@@ -235,7 +348,20 @@ json run_member(const Preset& preset, std::uint64_t seed, const std::string& out
   member["states"] = states;
   if (preset.dynamics_steps > 0) {
     progress(tag + ": plain dynamics, " + std::to_string(preset.dynamics_steps) + " steps");
-    run(world, preset.dynamics_steps);
+    if (live.on()) {
+      // The same steps in chunks, with a check after each (run() is a loop of step()).
+      live.begin("dynamics", -1.0, world);
+      const std::uint64_t chunk = std::max<std::uint64_t>(1, live.hooks()->dynamics_chunk);
+      for (std::uint64_t done = 0; done < preset.dynamics_steps;) {
+        const std::uint64_t n = std::min(chunk, preset.dynamics_steps - done);
+        run(world, n);
+        done += n;
+        live.check(world, nullptr, nullptr, nullptr,
+                   static_cast<double>(done) / static_cast<double>(preset.dynamics_steps));
+      }
+    } else {
+      run(world, preset.dynamics_steps);
+    }
     const EnergyMeasure e = measure_energy(world);
     member["dynamics"] = {{"steps", preset.dynamics_steps}, {"kinetic_energy", e.kinetic}, {"elastic_energy", e.elastic}};
   }
