@@ -17,6 +17,8 @@
 #include <vtkSmartPointer.h>
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
+#include <vtkTextRenderer.h>
+#include <vtkNew.h>
 #include <vtkUnsignedCharArray.h>
 
 #include <algorithm>
@@ -277,8 +279,11 @@ struct Scene::Impl {
 
   double pixel_scale() const { return std::max(1.0, std::min(width, height) / 512.0); }
   int font_size() const { return std::clamp(static_cast<int>(std::lround(0.023 * std::min(width, height))), 12, 32); }
-  int key_panel_width() const { return std::max(150, static_cast<int>(std::lround(0.25 * width))); }
-  int text_strip_height() const { return static_cast<int>(std::lround(font_size() * 3.2)); }
+  // The key strip's font size and width, chosen by layout_keys() so that the widest label and
+  // the whole column fit (shrinking the font down to kMinKeyFont on small frames).
+  int key_font = 12;
+  int key_width = 150;
+  int key_panel_width() const { return key_width; }
 
   void drop(std::optional<Mesh>& m) {
     if (m) renderer->RemoveActor(m->actor);
@@ -317,6 +322,68 @@ struct Scene::Impl {
   }
 
   // ---- camera --------------------------------------------------------------------------------
+
+  // ---- key layout ---------------------------------------------------------------------------
+
+  static constexpr int kMinKeyFont = 8;
+
+  // Width of `text` in pixels at font size `size` (FreeType, the renderer's 72 dpi), or an
+  // estimate when FreeType cannot tell.
+  static double text_width(const std::string& text, int size, bool bold) {
+    vtkNew<vtkTextProperty> tp;
+    tp->SetFontFamilyToArial();
+    tp->SetFontSize(size);
+    tp->SetBold(bold);
+    int bbox[4] = {0, 0, 0, 0};
+    vtkTextRenderer* tr = vtkTextRenderer::GetInstance();
+    if (tr != nullptr && tr->GetBoundingBox(tp, text, bbox, 72)) return bbox[1] - bbox[0] + 1;
+    return 0.6 * size * static_cast<double>(text.size());
+  }
+
+  // Column width and height at font size f (the geometry of update_keys()).
+  struct KeyExtent {
+    double width = 0.0, height = 0.0;
+  };
+  static KeyExtent key_extent(const std::vector<KeyBlock>& blocks, int f) {
+    KeyExtent e;
+    const double row = 1.45 * f, gap = 0.9 * f;
+    double inner = 0.0;
+    e.height = 0.6 * f;
+    for (const KeyBlock& b : blocks) {
+      inner = std::max(inner, text_width(b.title, f, true));
+      e.height += row + gap + row * static_cast<double>(b.entries.size());
+      if (b.bar) {
+        e.height += 0.6 * f + 3.0 * f;  // the smallest bar update_keys() draws
+        const double labels = std::max({text_width(format_number(b.hi), f, false), text_width(format_number(b.lo), f, false),
+                                        text_width(format_number(b.diverging ? 0.0 : 0.5 * (b.lo + b.hi)), f, false)});
+        inner = std::max(inner, 1.1 * f + 0.5 * f + labels);
+      }
+      for (const KeyEntry& k : b.entries) inner = std::max(inner, 0.8 * f * 1.4 + 0.5 * f + text_width(k.label, f, false));
+    }
+    e.width = 0.4 * f + inner + 0.6 * f;  // left inset, content, right margin
+    return e;
+  }
+
+  // The largest font (up to font_size()) at which the keys fit in at most 35 % of the width and
+  // the full height; the strip is then as wide as its widest line.
+  std::string layout_signature;
+  void layout_keys(const std::vector<KeyBlock>& blocks) {
+    std::string sig = signature(blocks, width, height);
+    if (sig == layout_signature) return;  // text measurement is not free: only when the keys change
+    layout_signature = std::move(sig);
+    key_font = font_size();
+    if (blocks.empty()) {
+      key_width = 0;
+      return;
+    }
+    const double max_w = 0.35 * width;
+    KeyExtent e = key_extent(blocks, key_font);
+    while (key_font > kMinKeyFont && (e.width > max_w || e.height > height)) {
+      --key_font;
+      e = key_extent(blocks, key_font);
+    }
+    key_width = static_cast<int>(std::ceil(std::min(e.width, max_w)));
+  }
 
   void fit_camera(const Snapshot& s, bool keys_shown, bool text_shown, double margin) {
     Box b = s.bounds;
@@ -666,22 +733,55 @@ struct Scene::Impl {
 
   // ---- text ----------------------------------------------------------------------------------
 
-  void update_text(const Snapshot& s) {
-    std::string line1, line2;
-    auto add = [](std::string& line, const std::string& item) {
-      if (!line.empty()) line += "      ";
-      line += item;
-    };
-    if (!s.text.preset.empty()) add(line1, "preset: " + s.text.preset);
-    if (!s.text.stage.empty()) add(line1, "stage: " + s.text.stage);
+  // The text overlay's lines and font: items packed greedily into lines that fit left of the key
+  // strip (preset and stage first, then the counters), at font_size() unless one item alone is
+  // too wide. Runs before the camera fit, which leaves text_strip_height() free at the top.
+  std::vector<std::string> text_lines;
+  int text_font = 12;
+
+  void layout_text(const Snapshot& s) {
+    std::vector<std::vector<std::string>> groups(2);
+    if (!s.text.preset.empty()) groups[0].push_back("preset: " + s.text.preset);
+    if (!s.text.stage.empty()) groups[0].push_back("stage: " + s.text.stage);
     if (s.text.strain) {
       char buf[48];
-      std::snprintf(buf, sizeof buf, "strain: %.3e", *s.text.strain);
-      add(line2, buf);
+      std::snprintf(buf, sizeof buf, "strain: %.3f %%", 100.0 * *s.text.strain);
+      groups[1].push_back(buf);
     }
-    if (s.text.step) add(line2, "step: " + std::to_string(*s.text.step));
-    add(line2, "particles: " + std::to_string(s.count()) + "   contacts: " + std::to_string(s.contacts.size()));
-    const std::string all = line1.empty() ? line2 : line1 + "\n" + line2;
+    if (s.text.step) groups[1].push_back("step: " + std::to_string(*s.text.step));
+    groups[1].push_back("particles: " + std::to_string(s.count()));
+    groups[1].push_back("contacts: " + std::to_string(s.contacts.size()));
+    static const std::string kGap = "     ";
+    text_font = font_size();
+    const auto avail = [&](int f) { return width - key_panel_width() - 1.2 * f; };
+    double widest_item = 0.0;
+    for (const auto& g : groups)
+      for (const auto& item : g) widest_item = std::max(widest_item, text_width(item, text_font, false));
+    if (widest_item > avail(text_font) && avail(text_font) > 0.0)
+      text_font = std::max(kMinKeyFont, static_cast<int>(std::floor(text_font * avail(text_font) / widest_item)));
+    text_lines.clear();
+    for (const auto& g : groups) {
+      std::string line;
+      for (const auto& item : g) {
+        const std::string longer = line.empty() ? item : line + kGap + item;
+        if (!line.empty() && text_width(longer, text_font, false) > avail(text_font)) {
+          text_lines.push_back(line);
+          line = item;
+        } else {
+          line = longer;
+        }
+      }
+      if (!line.empty()) text_lines.push_back(line);
+    }
+  }
+
+  int text_strip_height() const {
+    return static_cast<int>(std::lround(text_font * (0.95 + 1.15 * static_cast<double>(std::max<std::size_t>(text_lines.size(), 1)))));
+  }
+
+  void update_text() {
+    std::string all;
+    for (const std::string& line : text_lines) all += (all.empty() ? "" : "\n") + line;
     if (!text) {
       text = vtkSmartPointer<vtkTextActor>::New();
       text->PickableOff();
@@ -693,14 +793,14 @@ struct Scene::Impl {
     text->SetInput(all.c_str());
     vtkTextProperty* tp = text->GetTextProperty();
     tp->SetFontFamilyToArial();
-    tp->SetFontSize(font_size());
+    tp->SetFontSize(text_font);
     tp->SetColor(palette::text.r / 255.0, palette::text.g / 255.0, palette::text.b / 255.0);
     tp->SetJustificationToLeft();
     tp->SetVerticalJustificationToTop();
     tp->SetLineSpacing(1.15);
     tp->ShadowOff();
     tp->BoldOff();
-    text->SetPosition(0.6 * font_size(), height - 0.5 * font_size());
+    text->SetPosition(0.6 * text_font, height - 0.5 * text_font);
   }
 
   // ---- keys ----------------------------------------------------------------------------------
@@ -739,7 +839,7 @@ struct Scene::Impl {
     key_signature = sig;
     if (blocks.empty()) return;
 
-    const int f = font_size();
+    const int f = key_font;
     const double ps = pixel_scale();
     const double x0 = width - key_panel_width() + 0.4 * f;
     const double row = 1.45 * f;
@@ -981,6 +1081,8 @@ struct Scene::Impl {
       if (!b.entries.empty()) blocks.push_back(std::move(b));
     }
     if (!o.keys) blocks.clear();
+    layout_keys(blocks);
+    if (on(Layer::Text)) layout_text(s);
 
     // Camera, then geometry (the force bands' thinnest width is one pixel).
     if (o.fit_camera) {
@@ -1006,7 +1108,7 @@ struct Scene::Impl {
     if (on(Layer::RveThroughCentres)) {
       update_loop(rve_tc, Layer::RveThroughCentres, s.rve_through_centres, palette::rve_through_centres, 3.0 * ps, kZRveTc);
     }
-    if (on(Layer::Text)) update_text(s);
+    if (on(Layer::Text)) update_text();
     update_keys(blocks);
   }
 };
@@ -1035,6 +1137,8 @@ bool Scene::is_built(Layer layer) const { return impl_->built(layer); }
 LayerStats Scene::stats(Layer layer) const { return impl_->stats[static_cast<int>(layer)]; }
 vtkPolyData* Scene::layer_geometry(Layer layer) const { return impl_->geometry(layer); }
 int Scene::key_items() const { return impl_->key_item_count; }
+int Scene::key_strip_width() const { return impl_->key_panel_width(); }
+int Scene::text_strip_height() const { return impl_->text != nullptr ? impl_->text_strip_height() : 0; }
 double Scene::world_per_pixel() const { return 1.0 / impl_->ppu; }
 
 Vec2 Scene::world_to_pixel(const Vec2& w) const {

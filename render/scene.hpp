@@ -119,6 +119,10 @@ class Scene {
   vtkPolyData* layer_geometry(Layer layer) const;
   /// Number of 2D key items (legend entries and colour bars) currently shown.
   int key_items() const;
+  /// Pixels reserved on the right for the keys (0 without keys) and at the top for the text
+  /// (0 without text), as laid out by the last update().
+  int key_strip_width() const;
+  int text_strip_height() const;
 
   /// World units per pixel after the last camera fit.
   double world_per_pixel() const;

@@ -186,6 +186,7 @@ TEST(Scene, FrameIsNotBlank) {
   gr::SceneOptions o;
   o.text = true;
   const gr::RgbaImage image = gr::render_frame(s, o, 300, 240);
+  write_png(image, output_dir / "scene_not_blank_300x240.png");
   ASSERT_EQ(image.width, 300);
   ASSERT_EQ(image.height, 240);
   std::set<std::uint32_t> colours;
@@ -303,11 +304,30 @@ TEST(Scene, CameraFitsTheAssemblyWithAMargin) {
     EXPECT_LE(x1, w - 1.0);
     EXPECT_LE(y1, h - 1.0);
     // Fills the free region (left of the keys, below the text) in one direction, with a margin.
-    const double free_w = w - std::max(150.0, 0.25 * w);
-    const double used = std::max((x1 - x0) / free_w, (y1 - y0) / (h - 3.2 * std::clamp(0.023 * std::min(w, h), 12.0, 32.0)));
+    const double free_w = w - scene.key_strip_width();
+    EXPECT_GT(scene.key_strip_width(), 0);
+    EXPECT_GT(scene.text_strip_height(), 0);
+    const double used = std::max((x1 - x0) / free_w, (y1 - y0) / (h - scene.text_strip_height()));
     EXPECT_GT(used, 0.85);
     EXPECT_LT(used, 1.0);
     EXPECT_LE(x1, free_w + 1.0);  // clear of the keys
+  }
+}
+
+TEST(Scene, KeysAndTextFitSmallFrames) {
+  // Labels used to run off the right edge at 640 pixels and below: the key strip is now as wide
+  // as its widest label (fonts shrink on small frames), so the last columns stay background.
+  const gr::Snapshot s = bending_snapshot();
+  for (auto [w, h] : {std::pair{300, 240}, {480, 400}, {640, 640}}) {
+    SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h));
+    const gr::RgbaImage image = gr::render_frame(s, everything(), w, h);
+    std::size_t edge = 0, key_ink = 0;
+    for (int y = 0; y < h; ++y) {
+      for (int x = w - 3; x < w; ++x) edge += gt::near_rgb(image.at(x, y), gr::palette::background, 8) ? 0 : 1;
+      for (int x = w / 2; x < w - 3; ++x) key_ink += gt::near_rgb(image.at(x, y), gr::palette::text, 60) ? 1 : 0;
+    }
+    EXPECT_EQ(edge, 0u);
+    EXPECT_GT(key_ink, 100u);  // the keys are there
   }
 }
 
