@@ -38,8 +38,16 @@ double parse_number(const std::string& text, const std::string& where, const cha
 }  // namespace
 
 World import_assembly_csv(const std::string& path, const WorldParams& params, const ShapeLibrary& shapes) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the assembly file");
+  std::ifstream file(path);
+  if (!file) throw InputError(path + ": cannot open the assembly file");
+  std::ostringstream text;
+  text << file.rdbuf();
+  return parse_assembly_csv(text.str(), path, params, shapes);
+}
+
+World parse_assembly_csv(const std::string& text, const std::string& path, const WorldParams& params,
+                         const ShapeLibrary& shapes) {
+  std::istringstream in(text);
   check_params(params);
   World world;
   world.params = params;
@@ -90,7 +98,12 @@ World import_assembly_csv(const std::string& path, const WorldParams& params, co
     if (!(size > 0)) throw InputError(where + ", column 'size': expected a positive size, got '" + f[1] + "'");
     const Vec2 pos{parse_number(f[2], where, "x"), parse_number(f[3], where, "y")};
     const double angle = parse_number(f[4], where, "angle");
-    const std::uint32_t k = add_particle(world, find_or_add_shape(world, *spec), size, pos, angle);
+    std::uint32_t k = 0;
+    try {
+      k = add_particle(world, find_or_add_shape(world, *spec), size, pos, angle);
+    } catch (const std::invalid_argument& e) {  // e.g. a size whose mass under- or overflows
+      throw InputError(where + ": cannot add the particle: " + e.what());
+    }
     if (f.size() == 8) {
       world.particles.vx[k] = parse_number(f[5], where, "vx");
       world.particles.vy[k] = parse_number(f[6], where, "vy");

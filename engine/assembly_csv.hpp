@@ -24,6 +24,9 @@ struct ShapeLibrary {  // the specs used for each shape name
 
 // Throws InputError naming the file, line and column on bad input.
 World import_assembly_csv(const std::string& path, const WorldParams& params, const ShapeLibrary& shapes = {});
+// The same from the file's text; `path` names it in errors (the fuzz target's entry).
+World parse_assembly_csv(const std::string& text, const std::string& path, const WorldParams& params,
+                         const ShapeLibrary& shapes = {});
 void export_assembly_csv(const World& world, const std::string& path);
 // i,j,group_i,group_j,x,y,nx,ny,overlap,fn,ft,sliding for the last force evaluation.
 void export_contacts_csv(const World& world, const std::string& path);

@@ -80,8 +80,20 @@ void rebuild_pairs(World& world) {
     wx = std::max(x1 - x0, range) * (1.0 + 1e-9);
     wy = std::max(y1 - y0, range) * (1.0 + 1e-9);
   }
-  const int nbx = std::max(1, static_cast<int>(wx / range));
-  const int nby = std::max(1, static_cast<int>(wy / range));
+  // A particle far away (a blow-up, or far-flung input) must neither overflow
+  // the bin counts nor allocate a bin per `range` of empty space: the grid
+  // keeps at most about 4 bins per particle (wider bins stay correct).
+  if (!(std::isfinite(wx) && std::isfinite(wy)))
+    throw NumericalBlowup(world.step_count, -1, "particle positions beyond floating-point range");
+  const double max_bins = 4.0 * static_cast<double>(n) + 16.0;
+  double fbx = std::clamp(std::floor(wx / range), 1.0, max_bins), fby = std::clamp(std::floor(wy / range), 1.0, max_bins);
+  if (fbx * fby > max_bins) {
+    const double shrink = std::sqrt(fbx * fby / max_bins);
+    fby = std::max(1.0, std::floor(fby / shrink));
+    fbx = std::max(1.0, std::floor(std::min(fbx / shrink, max_bins / fby)));
+  }
+  const int nbx = static_cast<int>(fbx);
+  const int nby = static_cast<int>(fby);
   const double bw = wx / nbx, bh = wy / nby;
   std::vector<std::uint32_t> bin_of(n), bin_start(static_cast<std::size_t>(nbx) * nby + 1, 0), order(n);
   for (std::size_t i = 0; i < n; ++i) {

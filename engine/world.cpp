@@ -84,6 +84,10 @@ std::uint32_t add_particle(World& world, int shape_index, double size, Vec2 posi
   const double rho = world.params.density;
   const double mass = rho * shape.area * size * size;                       // m = rho A s^2
   const double inertia = rho * shape.polar_moment * size * size * size * size;  // I = rho J s^4
+  // 1/m and 1/I must be finite too, or the integrator silently produces inf/NaN.
+  if (!(std::isnormal(mass) && std::isnormal(inertia) && std::isnormal(1.0 / mass) && std::isnormal(1.0 / inertia)))
+    throw std::invalid_argument("add_particle: size " + std::to_string(size) +
+                                " gives a mass or moment of inertia out of floating-point range");
   p.shape.push_back(static_cast<std::uint8_t>(shape_index));
   p.size.push_back(size);
   p.mass.push_back(mass);

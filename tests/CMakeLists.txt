@@ -7,3 +7,7 @@ target_compile_definitions(granbend_tests PRIVATE GRANBEND_SOURCE_DIR="${PROJECT
                                                  GRANBEND_GUI_PATH="$<TARGET_FILE:granbend-gui>")
 add_dependencies(granbend_tests granbend-gui)
 gtest_discover_tests(granbend_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# Fuzz targets and their corpus replay (docs/stability.md).
+option(GRANBEND_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
+add_subdirectory(fuzz)
