@@ -36,7 +36,19 @@ struct CollideContext {
   const ContactLaw& law;
   double dt, erx, ery;
   bool damped;
+  // Energy bookkeeping (energy_budget.hpp), summed here and stored at the end.
+  double friction = 0.0, dashpot = 0.0, opened = 0.0, sum_fl_x = 0.0, sum_fl_y = 0.0;
+  double half_inv_kt = 0.0;  // 1/(2 kt), 0 when kt = 0 (no spring, no spring energy)
 };
+
+// A pair whose contacts all opened: their tangential springs go, and with
+// them their energy (1/2 s^2 / kt); usually ~0, as the Coulomb cap has
+// already drained a spring whose normal force vanished.
+inline void forget_slots(CollideContext& ctx, NeighborPair& pair) {
+  for (int s = 0; s < pair.slot_count; ++s)
+    ctx.opened += ctx.half_inv_kt * pair.slots[s].tangential_spring * pair.slots[s].tangential_spring;
+  pair.slot_count = 0;
+}
 
 // Is the world direction (nx, ny) on one of the circle's arcs? Arcs hold their
 // mid-direction in the body frame; rotate the direction into it.
@@ -100,7 +112,8 @@ inline bool circle_can_reach(const Circles& c, const Arcs& arcs, std::uint32_t k
   const double tx = -t.ny, ty = t.nx;
   const double vn = vrx * t.nx + vry * t.ny;
   const double vt = vrx * tx + vry * ty;
-  double fn = law.kn * t.overlap;  // f_n = kn * overlap
+  const double fn_spring = law.kn * t.overlap;  // f_n = kn * overlap
+  double fn = fn_spring;
   double ft_damp = 0.0;
   if (ctx.damped) {
     const double m_eff = ctx.mass[i] * ctx.mass[j] / (ctx.mass[i] + ctx.mass[j]);
@@ -108,16 +121,26 @@ inline bool circle_can_reach(const Circles& c, const Arcs& arcs, std::uint32_t k
     ft_damp = -2.0 * law.tangential_damping_ratio * std::sqrt(m_eff * law.kt) * vt;
   }
   fn = std::max(fn, 0.0);      // contacts carry no tension
+  const double spring_old = spring;
   spring -= law.kt * vt * ctx.dt;  // incremental tangential spring
   double ft = spring + ft_damp;
   const double limit = law.mu * fn;  // Coulomb: |ft| <= mu fn
   bool sliding = false;
   if (std::abs(ft) > limit) {
     ft = std::copysign(limit, ft);
+    // Coulomb sliding work |Ft| * slip: slip (s_trial - s) / kt at the step's
+    // mean force (s_old + s) / 2, the trapezoid that closes the budget with
+    // the spring's energy change (energy_budget.hpp).
+    ctx.friction += ctx.half_inv_kt * (spring - ft) * (spring_old + ft);
     spring = ft;
     sliding = true;
+  } else if (ctx.damped) {
+    ctx.dashpot -= ft_damp * vt * ctx.dt;  // tangential dashpot power -F_d v_t
   }
+  if (ctx.damped) ctx.dashpot -= (fn - fn_spring) * vn * ctx.dt;  // normal dashpot (and no-tension clamp)
   const double fx = fn * t.nx + ft * tx, fy = fn * t.ny + ft * ty;  // on j by i
+  ctx.sum_fl_x += fx * dx;  // for the cell's work, -sum F . (D l) dt
+  ctx.sum_fl_y += fy * dy;
   ctx.fx[j] += fx;
   ctx.fy[j] += fy;
   ctx.tz[j] += rjx * fy - rjy * fx;
@@ -171,6 +194,7 @@ void collide(World& world) {
                      cell.periodic ? cell.strain_rate_x() : 0.0,
                      cell.periodic ? cell.strain_rate_y() : 0.0,
                      law.normal_damping_ratio > 0.0 || law.tangential_damping_ratio > 0.0};
+  ctx.half_inv_kt = law.kt > 0.0 ? 0.5 / law.kt : 0.0;
 
   const double* __restrict px = p.x.data();
   const double* __restrict py = p.y.data();
@@ -183,7 +207,7 @@ void collide(World& world) {
     const double reach = bound[i] + bound[j];
     const double d2 = dx * dx + dy * dy;
     if (d2 >= reach * reach) {
-      pair.slot_count = 0;
+      if (pair.slot_count) forget_slots(ctx, pair);
       continue;
     }
     const std::uint32_t ci0 = p.circle_begin[i], cj0 = p.circle_begin[j];
@@ -211,7 +235,7 @@ void collide(World& world) {
     for (std::uint32_t k = ci0; k < ci0 + p.circle_count[i]; ++k)
       if (circle_can_reach(c, arcs, k, p.cos_theta[i], p.sin_theta[i], px[j] + ox, py[j] + oy, bound[j])) near_i[ni++] = k;
     if (ni == 0) {
-      pair.slot_count = 0;
+      if (pair.slot_count) forget_slots(ctx, pair);
       continue;
     }
     for (std::uint32_t k = cj0; k < cj0 + p.circle_count[j]; ++k)
@@ -265,18 +289,31 @@ void collide(World& world) {
       }
     }
     ContactSlot slots[kMaxContactsPerPair];
+    unsigned carried = 0;  // old slots that continue as a touch
     for (int k = 0; k < touches; ++k) {
       const Touch& t = touch[k];
       double spring = 0.0;  // a new contact starts with a relaxed tangential spring
       for (int s = 0; s < pair.slot_count; ++s)
-        if (pair.slots[s].group_i == t.gi && pair.slots[s].group_j == t.gj) spring = pair.slots[s].tangential_spring;
+        if (pair.slots[s].group_i == t.gi && pair.slots[s].group_j == t.gj) {
+          spring = pair.slots[s].tangential_spring;
+          carried |= 1u << s;
+        }
       apply_contact(ctx, pair, t, dx, dy, ox, oy, spring);
       slots[k] = ContactSlot{t.gi, t.gj, spring};
     }
+    for (int s = 0; s < pair.slot_count; ++s)
+      if (!(carried & (1u << s)))
+        ctx.opened += ctx.half_inv_kt * pair.slots[s].tangential_spring * pair.slots[s].tangential_spring;
     pair.slot_count = static_cast<std::uint8_t>(touches);
     for (int k = 0; k < touches; ++k) pair.slots[k] = slots[k];
   }
   world.contacts.resize(ctx.count);  // no reallocation: shrinking keeps the capacity
+  EnergyAccumulators& e = world.energy;
+  e.friction += ctx.friction;
+  e.contact_damping += ctx.dashpot;
+  e.opened += ctx.opened;
+  e.sum_fl_x = ctx.sum_fl_x;
+  e.sum_fl_y = ctx.sum_fl_y;
 }
 
 }  // namespace granbend

@@ -142,6 +142,7 @@ std::uint32_t add_particle(World& world, int shape_index, double size, Vec2 posi
     c.wy.push_back(wc.y());
   }
   world.pair_list.valid = false;
+  reset_energy_budget(world);  // a new body brings energy no boundary put in
   return index;
 }
 
@@ -216,6 +217,7 @@ std::vector<std::int64_t> remove_particles(World& world, const std::vector<bool>
   world.pair_list.pairs = std::move(kept);
   world.pair_list.valid = false;
   world.contacts.clear();
+  reset_energy_budget(world);  // the removed bodies take their energy along
   return map;
 }
 
@@ -252,7 +254,11 @@ void step(World& world) {
   { StageTimer t(on, prof.integrate); integrate(world); }
   ++world.step_count;
   world.time += world.dt;
-  { StageTimer t(on, prof.checks); check_state(world); }
+  {
+    StageTimer t(on, prof.checks);
+    check_state(world);
+    if (world.step_count % kEnergyCheckInterval == 0) check_energy_growth(world);
+  }
   ++prof.steps;
 }
 
@@ -282,7 +288,10 @@ void update_geometry(World& world) {
   }
 }
 
-void integrate(World& world) {
+namespace {
+// The leapfrog update, with (kEnergy) or without the energy bookkeeping.
+template <bool kEnergy>
+void integrate_impl(World& world) {
   Particles& p = world.particles;
   Cell& cell = world.cell;
   const double dt = world.dt;
@@ -292,33 +301,90 @@ void integrate(World& world) {
   // The cell maps centres affinely: x <- x * L(t+dt)/L(t).
   const double sx = cell.periodic ? (cell.lx + cell.lx_rate * dt) / cell.lx : 1.0;
   const double sy = cell.periodic ? (cell.ly + cell.ly_rate * dt) / cell.ly : 1.0;
+  // Energy: K~ = 1/2 m v_old v_new; boundary and damping power against v_old
+  // (backward half of a trapezoid) and v_new (forward half), see energy_budget.hpp.
+  double kin = 0.0, bnd_old = 0.0, bnd_new = 0.0, dmp_old = 0.0, dmp_new = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    double fx = p.fx[i] + p.fx_ext[i];
-    double fy = p.fy[i] + p.fy_ext[i];
-    double tz = p.tz[i] + p.tz_ext[i];
+    const double fcx = p.fx[i], fcy = p.fy[i], tcz = p.tz[i];
+    const double fex = p.fx_ext[i], fey = p.fy_ext[i], tez = p.tz_ext[i];
+    const double fx = fcx + fex, fy = fcy + fey, tz = tcz + tez;
+    double dx = 0.0, dy = 0.0, dz = 0.0;  // damping forces
     if (style == DampingStyle::CundallLocal) {
       // F <- F - alpha |F| sign(v), per degree of freedom (Cundall 1987).
-      fx -= alpha * std::abs(fx) * ((p.vx[i] > 0.0) - (p.vx[i] < 0.0));
-      fy -= alpha * std::abs(fy) * ((p.vy[i] > 0.0) - (p.vy[i] < 0.0));
-      tz -= alpha * std::abs(tz) * ((p.w[i] > 0.0) - (p.w[i] < 0.0));
+      dx = -alpha * std::abs(fx) * ((p.vx[i] > 0.0) - (p.vx[i] < 0.0));
+      dy = -alpha * std::abs(fy) * ((p.vy[i] > 0.0) - (p.vy[i] < 0.0));
+      dz = -alpha * std::abs(tz) * ((p.w[i] > 0.0) - (p.w[i] < 0.0));
     } else if (style == DampingStyle::GlobalViscous) {
-      fx -= alpha * p.mass[i] * p.vx[i];
-      fy -= alpha * p.mass[i] * p.vy[i];
-      tz -= alpha * p.inertia[i] * p.w[i];
+      dx = -alpha * p.mass[i] * p.vx[i];
+      dy = -alpha * p.mass[i] * p.vy[i];
+      dz = -alpha * p.inertia[i] * p.w[i];
     }
     const std::uint8_t dof = p.dof[i];
+    const double vx0 = p.vx[i], vy0 = p.vy[i], w0 = p.w[i];
     // Leapfrog: v(t+dt/2) = v(t-dt/2) + a(t) dt, x(t+dt) = x(t) + v(t+dt/2) dt.
-    if (!(dof & kPrescribedX)) p.vx[i] += fx * p.inv_mass[i] * dt;
-    if (!(dof & kPrescribedY)) p.vy[i] += fy * p.inv_mass[i] * dt;
-    if (!(dof & kPrescribedRotation)) p.w[i] += tz * p.inv_inertia[i] * dt;
+    if (!(dof & kPrescribedX)) p.vx[i] += (fx + dx) * p.inv_mass[i] * dt;
+    if (!(dof & kPrescribedY)) p.vy[i] += (fy + dy) * p.inv_mass[i] * dt;
+    if (!(dof & kPrescribedRotation)) p.w[i] += (tz + dz) * p.inv_inertia[i] * dt;
     p.x[i] = p.x[i] * sx + p.vx[i] * dt;
     p.y[i] = p.y[i] * sy + p.vy[i] * dt;
     p.theta[i] += p.w[i] * dt;
+    if constexpr (kEnergy) {
+      if (dof == kDofFree) {
+        kin += p.mass[i] * (vx0 * p.vx[i] + vy0 * p.vy[i]) + p.inertia[i] * w0 * p.w[i];
+        bnd_old += fex * vx0 + fey * vy0 + tez * w0;
+        bnd_new += fex * p.vx[i] + fey * p.vy[i] + tez * p.w[i];
+        dmp_old += dx * vx0 + dy * vy0 + dz * w0;
+        dmp_new += dx * p.vx[i] + dy * p.vy[i] + dz * p.w[i];
+      } else {
+        // A prescribed DOF: its kinetic energy is the boundary's; the reaction
+        // -(contact + external) does the boundary work at the prescribed velocity.
+        const bool px = dof & kPrescribedX, py = dof & kPrescribedY, pr = dof & kPrescribedRotation;
+        kin += (px ? 0.0 : p.mass[i] * vx0 * p.vx[i]) + (py ? 0.0 : p.mass[i] * vy0 * p.vy[i]) +
+               (pr ? 0.0 : p.inertia[i] * w0 * p.w[i]);
+        const double bx = px ? -fcx : fex, by = py ? -fcy : fey, bz = pr ? -tcz : tez;
+        bnd_old += bx * vx0 + by * vy0 + bz * w0;
+        bnd_new += bx * p.vx[i] + by * p.vy[i] + bz * p.w[i];
+        dmp_old += (px ? 0.0 : dx * vx0) + (py ? 0.0 : dy * vy0) + (pr ? 0.0 : dz * w0);
+        dmp_new += (px ? 0.0 : dx * p.vx[i]) + (py ? 0.0 : dy * p.vy[i]) + (pr ? 0.0 : dz * p.w[i]);
+      }
+    }
+  }
+  if constexpr (kEnergy) {
+    EnergyAccumulators& e = world.energy;
+    // Cell: W = -sum_c F . (D l) dt (energy_budget.hpp), the affine
+    // displacement of the last step (backward half) and of this one (forward).
+    const double rx = cell.periodic ? cell.strain_rate_x() : 0.0, ry = cell.periodic ? cell.strain_rate_y() : 0.0;
+    const double cell_old = -0.5 * (e.sum_fl_x * e.last_rate_x + e.sum_fl_y * e.last_rate_y) * dt;
+    const double cell_new = -0.5 * (e.sum_fl_x * rx + e.sum_fl_y * ry) * dt;
+    e.kinetic = 0.5 * kin;
+    if (!e.started) {
+      double en = 0.0, et = 0.0;
+      contact_elastic_energy(world, en, et);
+      e.started = true;
+      e.start_step = world.step_count;
+      e.initial = e.kinetic + en + et;
+      e.boundary_work = e.body_damping = e.friction = e.contact_damping = e.opened = 0.0;
+    } else {
+      e.boundary_work += e.pending_boundary + 0.5 * dt * bnd_old + cell_old;
+      e.body_damping -= e.pending_damping + 0.5 * dt * dmp_old;
+    }
+    e.pending_boundary = 0.5 * dt * bnd_new + cell_new;
+    e.pending_damping = 0.5 * dt * dmp_new;
+    e.last_rate_x = rx;
+    e.last_rate_y = ry;
   }
   if (cell.periodic) {
     cell.lx *= sx;
     cell.ly *= sy;
   }
+}
+}  // namespace
+
+void integrate(World& world) {
+  if (world.energy.enabled)
+    integrate_impl<true>(world);
+  else
+    integrate_impl<false>(world);
 }
 
 void check_state(const World& world) {

@@ -11,6 +11,7 @@
 #include "cell.hpp"
 #include "contact.hpp"
 #include "contact_law.hpp"
+#include "energy_budget.hpp"
 #include "pair_list.hpp"
 #include "particles.hpp"
 #include "shape.hpp"
@@ -70,6 +71,7 @@ struct World {
   std::uint64_t step_count = 0;
   bool profile_enabled = true;
   Profile profile;
+  EnergyAccumulators energy;      // energy_budget.hpp (energy.enabled switches it)
 };
 
 // Validates parameters; throws std::invalid_argument naming the bad one.
