@@ -1,4 +1,5 @@
-// granbend-gui: the workbench. `--headless` runs a preset without any display.
+// granbend-gui: the workbench. Without --headless it opens the Qt6 GUI (app/gui/, when the build
+// has Qt6); `--headless` runs a preset without any display.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <cstdlib>
@@ -6,6 +7,9 @@
 #include "headless.hpp"
 #ifdef GRANBEND_HAVE_RENDER
 #include "frame_writer.hpp"
+#endif
+#ifdef GRANBEND_HAVE_GUI
+#include "gui/gui_app.hpp"
 #endif
 
 int main(int argc, char** argv) {
@@ -36,9 +40,25 @@ int main(int argc, char** argv) {
   app.add_option("--size", size, "Frame size WxH (default: the preset's, 1024x1024)");
   bool vtk = false;
   app.add_flag("--vtk", vtk, "Write VTK XML (.vtp per stage end, .pvd series per member) to OUT/vtk for ParaView");
+  // The GUI's own options (ignored with --headless).
+  bool gui_run = false;
+  std::string screenshot, window_size;
+  double screenshot_after = 5.0, bench_view = 0.0, bench_warmup = 10.0;
+  app.add_flag("--run", gui_run, "GUI: start running the preset at once");
+  app.add_option("--screenshot", screenshot, "GUI: save a PNG of the window after --screenshot-after seconds, then quit");
+  app.add_option("--screenshot-after", screenshot_after, "GUI: seconds before --screenshot (sooner when the run ends)")
+      ->capture_default_str();
+  app.add_option("--window", window_size, "GUI: window size WxH (default 1600x1000)");
+  app.add_option("--bench-view", bench_view,
+                 "GUI: measure the view's frame rate for this many seconds while the engine runs, print it, quit");
+  app.add_option("--bench-warmup", bench_warmup, "GUI: seconds of running before --bench-view measures")
+      ->capture_default_str();
   app.footer(
-      "Exit codes: 0 success, 1 bad command line, 2 bad preset or input file,\n"
+      "Without --headless (and without --merge) granbend-gui opens the workbench window; it needs a display\n"
+      "(DISPLAY), e.g. xvfb-run -s '-screen 0 1600x1000x24' granbend-gui --preset P.\n"
+      "Exit codes: 0 success, 1 bad command line (or no display for the GUI), 2 bad preset or input file,\n"
       "3 numerical blow-up (step and particle reported), 4 other runtime error.");
+  int window_w = 1600, window_h = 1000;
   try {
     app.parse(argc, argv);
     if (!shard.empty()) {
@@ -61,13 +81,35 @@ int main(int argc, char** argv) {
           options.frame_height > 8192)
         throw CLI::ValidationError("--size", "expected 16..8192 pixels each way");
     }
+    if (!window_size.empty()) {
+      const auto x = window_size.find('x');
+      if (x == std::string::npos) throw CLI::ValidationError("--window", "expected WxH, e.g. 1280x800");
+      window_w = std::stoi(window_size.substr(0, x));
+      window_h = std::stoi(window_size.substr(x + 1));
+      if (window_w < 320 || window_h < 240 || window_w > 8192 || window_h > 8192)
+        throw CLI::ValidationError("--window", "expected 320..8192 x 240..8192 pixels");
+    }
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? 0 : granbend::kExitUsage;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "granbend-gui: --shard/--size: bad value (%s)\n", e.what());
+    std::fprintf(stderr, "granbend-gui: --shard/--size/--window: bad value (%s)\n", e.what());
     return granbend::kExitUsage;
   }
+#ifdef GRANBEND_HAVE_GUI
+  if (!headless && merge.empty()) {
+    granbend::gui::GuiOptions gui;
+    gui.preset_path = options.preset_path;
+    gui.run = gui_run;
+    gui.screenshot = screenshot;
+    gui.screenshot_after = screenshot_after;
+    gui.bench_view = bench_view;
+    gui.bench_warmup = bench_warmup;
+    gui.width = window_w;
+    gui.height = window_h;
+    return granbend::gui::run_gui(argc, argv, gui);
+  }
+#endif
   if (options.preset_path.empty()) {
     std::fprintf(stderr, "granbend-gui: --preset is required (see --help)\n");
     return granbend::kExitUsage;

@@ -1,0 +1,310 @@
+#include "engine_worker.hpp"
+
+#include <algorithm>
+
+#include "engine/input_error.hpp"
+#include "engine/world.hpp"
+
+namespace granbend::gui {
+
+using json = nlohmann::json;
+
+double EngineStatus::ensemble_fraction() const {
+  if (member_count <= 0) return 0.0;
+  if (finished) return 1.0;
+  const double stage_part =
+      stage.count > 0 ? (stage.index + std::clamp(stage_progress, 0.0, 1.0)) / static_cast<double>(stage.count) : 0.0;
+  const double done = std::max(0, member_index - 1) + (member_index > 0 ? stage_part : 0.0);
+  return std::clamp(done / member_count, 0.0, 1.0);
+}
+
+json assemble_results(const Preset& preset, const json& members) {
+  // The same fields as the headless run's results.json (app/headless.cpp).
+  json r = aggregate_members(members);
+  r["format"] = "granbend-results 1";
+  r["preset"] = preset.name;
+  r["preset_file"] = preset.source;
+  r["shape"] = std::string(to_string(preset.packing.shape.kind));
+  r["particles"] = preset.packing.count;
+  r["members"] = members;
+  return r;
+}
+
+EngineWorker::EngineWorker() = default;
+
+EngineWorker::~EngineWorker() { reset(); }
+
+void EngineWorker::start(const Preset& preset, const std::string& out_dir, bool paused) {
+  reset();
+  const std::lock_guard<std::mutex> lock(mutex_);
+  cancel_ = false;
+  paused_ = paused;
+  pause_at_stage_ = false;
+  step_budget_ = 0;
+  events_.clear();
+  snapshot_.reset();
+  snapshot_waiting_ = false;
+  last_snapshot_ = {};
+  status_ = EngineStatus{};
+  status_.active = true;
+  status_.member_count = static_cast<int>(preset.seeds.size());
+  elapsed_before_ = 0;
+  run_clock_ = std::chrono::steady_clock::now();
+  preset_name_ = preset.name;
+  thread_ = std::thread(&EngineWorker::thread_main, this, preset, out_dir);
+}
+
+void EngineWorker::pause() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  paused_ = true;
+}
+
+void EngineWorker::resume() {
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    paused_ = false;
+    pause_at_stage_ = false;
+    step_budget_ = 0;
+  }
+  wake_.notify_all();
+}
+
+void EngineWorker::step_once() {
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    paused_ = true;
+    ++step_budget_;
+  }
+  wake_.notify_all();
+}
+
+void EngineWorker::run_to_stage_end() {
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    pause_at_stage_ = true;
+    paused_ = false;
+    step_budget_ = 0;
+  }
+  wake_.notify_all();
+}
+
+void EngineWorker::reset() {
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    cancel_ = true;
+  }
+  wake_.notify_all();
+  if (thread_.joinable()) thread_.join();
+  const std::lock_guard<std::mutex> lock(mutex_);
+  status_.active = false;
+  status_.paused = false;
+}
+
+bool EngineWorker::active() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return status_.active;
+}
+
+EngineStatus EngineWorker::status() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  EngineStatus s = status_;
+  if (s.active && !s.paused)
+    s.elapsed_seconds = elapsed_before_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - run_clock_).count();
+  else
+    s.elapsed_seconds = elapsed_before_;
+  return s;
+}
+
+std::vector<EngineEvent> EngineWorker::take_events() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<EngineEvent> out;
+  out.swap(events_);
+  return out;
+}
+
+std::shared_ptr<const render::Snapshot> EngineWorker::take_snapshot() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  snapshot_waiting_ = false;
+  return std::exchange(snapshot_, nullptr);
+}
+
+void EngineWorker::set_view_pixels(int pixels) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  view_pixels_ = std::max(64, pixels);
+}
+
+void EngineWorker::push(EngineEvent e) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  events_.push_back(std::move(e));
+}
+
+void EngineWorker::publish_snapshot(const LiveCheck& c) {
+  int pixels = 800;
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    pixels = view_pixels_;
+  }
+  render::SnapshotText text{preset_name_ + ", seed " + std::to_string(c.seed), c.stage.name, std::nullopt, std::nullopt};
+  if (c.stage.strain >= 0.0) text.strain = c.stage.strain;
+  // The copy is made here, on the engine thread, while the World cannot change.
+  auto snap = std::make_shared<const render::Snapshot>(render::make_snapshot(
+      c.world, c.boundary, c.rve, c.reference, text, render::outline_points_per_radian_for(c.world, pixels)));
+  const std::lock_guard<std::mutex> lock(mutex_);
+  snapshot_ = std::move(snap);
+  snapshot_waiting_ = true;
+  last_snapshot_ = std::chrono::steady_clock::now();
+}
+
+void EngineWorker::on_check(const LiveCheck& c) {
+  bool want_snapshot = false;
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (cancel_) throw Cancelled{};
+    status_.seed = c.seed;
+    status_.stage = c.stage;
+    status_.stage_progress = c.stage_progress;
+    status_.step = c.world.step_count;
+    status_.member_steps = c.member_steps;
+    if (c.stage.strain >= 0.0) status_.strain = c.stage.strain;
+    const auto now = std::chrono::steady_clock::now();
+    want_snapshot = !snapshot_waiting_ && now - last_snapshot_ >= snapshot_interval;
+  }
+  if (want_snapshot) publish_snapshot(c);
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (!paused_) return;
+  if (step_budget_ > 0) {
+    --step_budget_;
+    return;
+  }
+  // Paused: the GUI gets this very state, then the thread waits.
+  lock.unlock();
+  publish_snapshot(c);
+  lock.lock();
+  status_.paused = true;
+  elapsed_before_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - run_clock_).count();
+  wake_.wait(lock, [&] { return cancel_ || !paused_ || step_budget_ > 0; });
+  status_.paused = false;
+  run_clock_ = std::chrono::steady_clock::now();
+  if (cancel_) throw Cancelled{};
+  if (step_budget_ > 0) --step_budget_;
+}
+
+void EngineWorker::thread_main(Preset preset, std::string out_dir) {
+  LiveHooks hooks;
+  hooks.stage = [&](const LiveStage& s) {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      if (cancel_) throw Cancelled{};
+      if (pause_at_stage_ && s.index > 0) {  // the previous stage has ended
+        pause_at_stage_ = false;
+        paused_ = true;
+        step_budget_ = 0;
+      }
+    }
+    EngineEvent e;
+    e.kind = EngineEvent::Kind::Stage;
+    e.seed = status().seed;
+    e.stage = s;
+    push(std::move(e));
+  };
+  hooks.check = [&](const LiveCheck& c) { on_check(c); };
+  hooks.curve = [&](const LiveCurvePoint& p) {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      if (!p.final_curve) status_.strain = p.strain_11;
+    }
+    EngineEvent e;
+    e.kind = EngineEvent::Kind::Curve;
+    e.seed = p.seed;
+    e.curve = p;
+    push(std::move(e));
+  };
+  hooks.residual = [&](const LiveResidual& r) {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      status_.residual = r.force_ratio;
+    }
+    EngineEvent e;
+    e.kind = EngineEvent::Kind::Residual;
+    e.seed = r.seed;
+    e.residual = r;
+    push(std::move(e));
+  };
+  hooks.probe = [&](const LiveProbe& p) {
+    EngineEvent e;
+    e.kind = EngineEvent::Kind::Probe;
+    e.seed = p.seed;
+    e.probe = p;
+    push(std::move(e));
+  };
+  json members = json::array();
+  for (std::size_t k = 0; k < preset.seeds.size(); ++k) {
+    const std::uint64_t seed = preset.seeds[k];
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      if (cancel_) break;
+      status_.member_index = static_cast<int>(k) + 1;
+      status_.seed = seed;
+      status_.strain = -1;
+      status_.stage = LiveStage{};
+    }
+    EngineEvent begin;
+    begin.kind = EngineEvent::Kind::MemberBegin;
+    begin.seed = seed;
+    push(std::move(begin));
+    const auto say = [&](const std::string& line) {
+      EngineEvent e;
+      e.kind = EngineEvent::Kind::Message;
+      e.seed = seed;
+      e.message = line;
+      push(std::move(e));
+    };
+    EngineEvent done;
+    done.seed = seed;
+    try {
+      done.member = run_member(preset, seed, out_dir, say, {}, &hooks);
+      done.kind = EngineEvent::Kind::MemberDone;
+    } catch (const Cancelled&) {
+      EngineEvent e;
+      e.kind = EngineEvent::Kind::Cancelled;
+      push(std::move(e));
+      const std::lock_guard<std::mutex> lock(mutex_);
+      status_.active = false;
+      return;
+    } catch (const NumericalBlowup& e) {
+      // As the headless run records it (app/headless.cpp); the ensemble goes on.
+      done.kind = EngineEvent::Kind::MemberFailed;
+      done.blowup = true;
+      done.step = e.step;
+      done.particle = e.particle;
+      done.message = e.what();
+      done.member = {{"seed", seed},
+                     {"error", {{"kind", "numerical_blowup"}, {"step", e.step}, {"particle", e.particle}, {"message", e.what()}}}};
+    } catch (const InputError& e) {
+      EngineEvent err;
+      err.kind = EngineEvent::Kind::Error;
+      err.message = e.what();
+      push(std::move(err));
+      break;
+    } catch (const std::exception& e) {
+      done.kind = EngineEvent::Kind::MemberFailed;
+      done.message = e.what();
+      done.member = {{"seed", seed}, {"error", {{"kind", "runtime_error"}, {"message", e.what()}}}};
+    }
+    members.push_back(done.member);
+    done.results = assemble_results(preset, members);
+    push(std::move(done));
+  }
+  EngineEvent fin;
+  fin.kind = EngineEvent::Kind::Finished;
+  fin.results = assemble_results(preset, members);
+  push(std::move(fin));
+  const std::lock_guard<std::mutex> lock(mutex_);
+  status_.finished = true;
+  status_.paused = false;
+  elapsed_before_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - run_clock_).count();
+  run_clock_ = std::chrono::steady_clock::now();
+  status_.active = false;
+}
+
+}  // namespace granbend::gui

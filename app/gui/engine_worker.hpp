@@ -1,0 +1,126 @@
+#pragma once
+// The engine thread of the workbench: runs the preset's ensemble members one after another
+// through run_member (app/experiment.hpp) with live hooks, and hands the GUI
+//   - immutable render::Snapshot objects (made on the engine thread, at most one every
+//     `snapshot_interval` and only when the GUI has taken the previous one),
+//   - events (stage starts, curve points, residuals, finished probes and members, errors),
+//   - a status (stage, step, strain, residual, progress),
+// all behind one mutex; the GUI polls them from a timer, so nothing here blocks the GUI and no
+// engine data is shared. Pause, single-step (to the next observer point: one check of a
+// relaxation, one curve record of the biaxial stage), run to the end of the current stage and
+// reset are requests that the engine thread honours at its next observer point; reset unwinds
+// the member by an exception.
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "app/experiment.hpp"
+#include "app/preset.hpp"
+#include "render/snapshot.hpp"
+
+namespace granbend::gui {
+
+struct EngineEvent {
+  enum class Kind {
+    MemberBegin,  // seed
+    Stage,        // stage
+    Curve,        // curve
+    Residual,     // residual
+    Probe,        // probe
+    MemberDone,   // seed, member (its record), results (the ensemble so far, results.json layout)
+    MemberFailed, // seed, message, member (record with "error"); blow-ups: step, particle
+    Message,      // message (the progress lines of the headless run)
+    Finished,     // results (all members)
+    Cancelled,    // reset
+    Error,        // message (bad input: the run stops)
+  };
+  Kind kind = Kind::Message;
+  std::uint64_t seed = 0;
+  LiveStage stage;
+  LiveCurvePoint curve;
+  LiveResidual residual;
+  LiveProbe probe;
+  nlohmann::json member, results;
+  std::string message;
+  bool blowup = false;
+  std::uint64_t step = 0;
+  std::int64_t particle = -1;
+};
+
+struct EngineStatus {
+  bool active = false;  // a run exists (running or paused)
+  bool paused = false;  // the engine thread is waiting at an observer point
+  bool finished = false;
+  std::uint64_t seed = 0;
+  int member_index = 0, member_count = 0;  // members begun so far (1-based while running), of
+  LiveStage stage;
+  double stage_progress = -1;  // [0, 1], < 0 unknown
+  std::uint64_t step = 0;      // World::step_count
+  std::uint64_t member_steps = 0;
+  double strain = -1;          // biaxial: current eps_11; probes: the saved state's strain
+  double residual = -1;        // last force ratio
+  double elapsed_seconds = 0;  // while not paused
+  /// Fraction of the ensemble done, from the stages done (each member's stages weigh equally).
+  double ensemble_fraction() const;
+};
+
+class EngineWorker {
+ public:
+  EngineWorker();
+  ~EngineWorker();
+  EngineWorker(const EngineWorker&) = delete;
+  EngineWorker& operator=(const EngineWorker&) = delete;
+
+  /// Starts a run of `preset` (any previous run is reset first); member files go to out_dir.
+  void start(const Preset& preset, const std::string& out_dir, bool paused = false);
+  void pause();
+  void resume();
+  /// Runs to the next observer point, then pauses.
+  void step_once();
+  /// Runs until the next stage begins, then pauses on its first state.
+  void run_to_stage_end();
+  /// Abandons the run (the engine thread unwinds at its next observer point) and joins it.
+  void reset();
+
+  bool active() const;
+  EngineStatus status() const;
+  std::vector<EngineEvent> take_events();
+  /// The newest snapshot not yet taken, or null.
+  std::shared_ptr<const render::Snapshot> take_snapshot();
+  /// The view's smaller side in pixels (outline sampling of the snapshots).
+  void set_view_pixels(int pixels);
+  std::chrono::milliseconds snapshot_interval{30};
+
+ private:
+  struct Cancelled {};
+  void thread_main(Preset preset, std::string out_dir);
+  void on_check(const LiveCheck& c);
+  void publish_snapshot(const LiveCheck& c);
+  void push(EngineEvent e);
+
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::thread thread_;
+  bool cancel_ = false, paused_ = false, pause_at_stage_ = false;
+  int step_budget_ = 0;
+  int view_pixels_ = 800;
+  EngineStatus status_;
+  std::vector<EngineEvent> events_;
+  std::shared_ptr<const render::Snapshot> snapshot_;
+  bool snapshot_waiting_ = false;  // made and not yet taken
+  std::chrono::steady_clock::time_point last_snapshot_{};
+  std::chrono::steady_clock::time_point run_clock_{};
+  double elapsed_before_ = 0;  // seconds of earlier running stretches
+  std::string preset_name_;
+};
+
+/// results.json of the members so far (the layout of the headless run).
+nlohmann::json assemble_results(const Preset& preset, const nlohmann::json& members);
+
+}  // namespace granbend::gui

@@ -1,0 +1,364 @@
+#include "plots_panel.hpp"
+
+#include <QChart>
+#include <QChartView>
+#include <QGridLayout>
+#include <QLegendMarker>
+#include <QLineSeries>
+#include <QLogValueAxis>
+#include <QScatterSeries>
+#include <QValueAxis>
+#include <algorithm>
+#include <cmath>
+
+#include "paper_values.hpp"
+
+namespace granbend::gui {
+
+namespace {
+
+const QColor kLoad(31, 119, 180), kUnload(255, 127, 14), kPsi(44, 160, 44), kTheta(148, 103, 189);
+const QColor kRatio(31, 119, 180), kVolumetric(214, 39, 40);
+
+QChartView* make_view(QChart* chart, QWidget* parent) {
+  chart->setMargins(QMargins(4, 4, 4, 4));
+  chart->legend()->setAlignment(Qt::AlignBottom);
+  QFont f = chart->legend()->font();
+  f.setPointSizeF(f.pointSizeF() * 0.85);
+  chart->legend()->setFont(f);
+  auto* view = new QChartView(chart, parent);
+  view->setRenderHint(QPainter::Antialiasing);
+  view->setMinimumSize(260, 200);
+  return view;
+}
+
+QValueAxis* value_axis(const QString& title) {
+  auto* a = new QValueAxis;
+  a->setTitleText(title);
+  a->setLabelFormat("%.3g");
+  QFont f = a->titleFont();
+  f.setPointSizeF(f.pointSizeF() * 0.85);
+  a->setTitleFont(f);
+  return a;
+}
+
+QScatterSeries* scatter(QChart* chart, QValueAxis* x, QValueAxis* y, const QString& name, QColor colour, double size,
+                        QScatterSeries::MarkerShape shape, bool hollow) {
+  auto* s = new QScatterSeries;
+  s->setName(name);
+  s->setMarkerShape(shape);
+  s->setMarkerSize(size);
+  if (hollow) {
+    s->setColor(Qt::transparent);
+    s->setBorderColor(colour);
+    QPen pen(colour);
+    pen.setWidthF(2.0);
+    s->setPen(pen);
+  } else {
+    s->setColor(colour);
+    s->setBorderColor(colour.darker(130));
+  }
+  chart->addSeries(s);
+  s->attachAxis(x);
+  s->attachAxis(y);
+  return s;
+}
+
+}  // namespace
+
+void PlotsPanel::Axes::grow(double px, double py) {
+  if (!std::isfinite(px) || !std::isfinite(py)) return;
+  if (empty) {
+    x0 = x1 = px;
+    y0 = y1 = py;
+    empty = false;
+  }
+  x0 = std::min(x0, px), x1 = std::max(x1, px), y0 = std::min(y0, py), y1 = std::max(y1, py);
+}
+
+void PlotsPanel::Axes::apply(double pad) {
+  if (empty) return;
+  const double dx = std::max(x1 - x0, 1e-3), dy = std::max(y1 - y0, 1e-3 * std::max(1.0, std::abs(y1)));
+  x->setRange(x0 - pad * dx, x1 + pad * dx);
+  y->setRange(y0 - pad * dy, y1 + pad * dy);
+}
+
+PlotsPanel::PlotsPanel(QWidget* parent) : QWidget(parent) {
+  auto* grid = new QGridLayout(this);
+  grid->setContentsMargins(0, 0, 0, 0);
+  grid->setSpacing(2);
+
+  // Initial loading.
+  auto* loading = new QChart;
+  loading->setTitle("Initial loading");
+  loading_axes_.x = value_axis("compressive strain eps_11 [%]");
+  loading_axes_.y = value_axis("stress ratio sigma_11 / sigma_22");
+  volumetric_axis_ = value_axis("volumetric strain [%] (contraction +)");
+  volumetric_axis_->setLinePenColor(kVolumetric);
+  volumetric_axis_->setLabelsColor(kVolumetric);
+  loading->addAxis(loading_axes_.x, Qt::AlignBottom);
+  loading->addAxis(loading_axes_.y, Qt::AlignLeft);
+  loading->addAxis(volumetric_axis_, Qt::AlignRight);
+  loading_view_ = make_view(loading, this);
+
+  // K_eps.
+  auto* keps = new QChart;
+  keps->setTitle("K_eps (Eq. 9), through-centres RVE");
+  keps_axes_.x = value_axis("saved state's strain [%]");
+  keps_axes_.y = value_axis("K_eps / k");
+  keps->addAxis(keps_axes_.x, Qt::AlignBottom);
+  keps->addAxis(keps_axes_.y, Qt::AlignLeft);
+  dots_["K_eps_load"] = scatter(keps, keps_axes_.x, keps_axes_.y, "load (members)", kLoad.lighter(140), 6,
+                                QScatterSeries::MarkerShapeCircle, false);
+  dots_["K_eps_unload"] = scatter(keps, keps_axes_.x, keps_axes_.y, "unload (members)", kUnload.lighter(140), 6,
+                                  QScatterSeries::MarkerShapeCircle, false);
+  means_["K_eps_load"] = scatter(keps, keps_axes_.x, keps_axes_.y, "load mean +- s.e.", kLoad, 11,
+                                 QScatterSeries::MarkerShapeRectangle, false);
+  means_["K_eps_unload"] = scatter(keps, keps_axes_.x, keps_axes_.y, "unload mean +- s.e.", kUnload, 11,
+                                   QScatterSeries::MarkerShapeRectangle, false);
+  reference_["K_eps_load"] = scatter(keps, keps_axes_.x, keps_axes_.y, "paper load", kLoad, 14,
+                                     QScatterSeries::MarkerShapeTriangle, true);
+  reference_["K_eps_unload"] = scatter(keps, keps_axes_.x, keps_axes_.y, "paper unload", kUnload, 14,
+                                       QScatterSeries::MarkerShapeTriangle, true);
+  keps_view_ = make_view(keps, this);
+
+  // K_psi and K_theta.
+  auto* kpsi = new QChart;
+  kpsi->setTitle("K_psi, K_theta (Eqs. 10-11), through-centres RVE");
+  kpsi_axes_.x = value_axis("saved state's strain [%]");
+  kpsi_axes_.y = value_axis("modulus / k");
+  kpsi->addAxis(kpsi_axes_.x, Qt::AlignBottom);
+  kpsi->addAxis(kpsi_axes_.y, Qt::AlignLeft);
+  dots_["K_psi"] = scatter(kpsi, kpsi_axes_.x, kpsi_axes_.y, "K_psi (members)", kPsi.lighter(140), 6,
+                           QScatterSeries::MarkerShapeCircle, false);
+  dots_["K_theta"] = scatter(kpsi, kpsi_axes_.x, kpsi_axes_.y, "K_theta (members)", kTheta.lighter(140), 6,
+                             QScatterSeries::MarkerShapeCircle, false);
+  means_["K_psi"] = scatter(kpsi, kpsi_axes_.x, kpsi_axes_.y, "K_psi mean +- s.e.", kPsi, 11,
+                            QScatterSeries::MarkerShapeRectangle, false);
+  means_["K_theta"] = scatter(kpsi, kpsi_axes_.x, kpsi_axes_.y, "K_theta mean +- s.e.", kTheta, 11,
+                              QScatterSeries::MarkerShapeRectangle, false);
+  reference_["K_psi"] = scatter(kpsi, kpsi_axes_.x, kpsi_axes_.y, "paper K_psi", kPsi, 14,
+                                QScatterSeries::MarkerShapeTriangle, true);
+  reference_["K_theta"] = scatter(kpsi, kpsi_axes_.x, kpsi_axes_.y, "paper K_theta (< 0.001)", kTheta, 14,
+                                  QScatterSeries::MarkerShapeTriangle, true);
+  kpsi_view_ = make_view(kpsi, this);
+
+  // Residual.
+  auto* residual = new QChart;
+  residual->setTitle("Equilibrium residual (current member)");
+  residual_x_ = value_axis("steps of the member");
+  residual_y_ = new QLogValueAxis;
+  residual_y_->setTitleText("ratio (log)");
+  residual_y_->setLabelFormat("%.0e");
+  residual_y_->setBase(10.0);
+  residual->addAxis(residual_x_, Qt::AlignBottom);
+  residual->addAxis(residual_y_, Qt::AlignLeft);
+  force_residual_ = new QLineSeries;
+  force_residual_->setName("force ratio");
+  moment_residual_ = new QLineSeries;
+  moment_residual_->setName("moment ratio");
+  for (QLineSeries* s : {force_residual_, moment_residual_}) {
+    residual->addSeries(s);
+    s->attachAxis(residual_x_);
+    s->attachAxis(residual_y_);
+  }
+  residual_view_ = make_view(residual, this);
+
+  grid->addWidget(loading_view_, 0, 0);
+  grid->addWidget(residual_view_, 0, 1);
+  grid->addWidget(keps_view_, 1, 0);
+  grid->addWidget(kpsi_view_, 1, 1);
+  reset("circle", 256);
+}
+
+void PlotsPanel::reset(const std::string& shape, std::size_t particles) {
+  QChart* loading = loading_view_->chart();
+  for (auto* map : {&ratio_series_, &volumetric_series_})
+    for (auto& [seed, s] : *map) {
+      loading->removeSeries(s);
+      delete s;
+    }
+  ratio_series_.clear();
+  volumetric_series_.clear();
+  loading_axes_.empty = true;
+  loading_axes_.x->setRange(0, 1);
+  loading_axes_.y->setRange(0, 2);
+  vol0_ = vol1_ = 0;
+  volumetric_axis_->setRange(-0.5, 0.5);
+  for (auto* map : {&dots_, &means_, &reference_})
+    for (auto& [k, s] : *map) s->clear();
+  for (QLineSeries* bar : error_bars_) {
+    bar->chart()->removeSeries(bar);
+    delete bar;
+  }
+  error_bars_.clear();
+  keps_axes_.empty = kpsi_axes_.empty = true;
+  force_residual_->clear();
+  moment_residual_->clear();
+  residual_min_ = 1e300, residual_max_ = 0, residual_steps_ = 0;
+  residual_seed_ = ~0ull;
+  counts_ = {{"loading", 0}, {"K_eps", 0}, {"K_psi", 0}, {"residual", 0}};
+  // The paper's values for this shape and (nearest) size.
+  for (const PaperModuli& m : paper_moduli_for(shape, particles)) {
+    const double x = 100.0 * m.strain;
+    reference_["K_eps_load"]->append(x, m.k_load);
+    reference_["K_eps_unload"]->append(x, m.k_unload);
+    reference_["K_psi"]->append(x, m.k_psi);
+    reference_["K_theta"]->append(x, 0.0);
+    keps_axes_.grow(x, m.k_load);
+    keps_axes_.grow(x, m.k_unload);
+    kpsi_axes_.grow(x, m.k_psi);
+    kpsi_axes_.grow(x, 0.0);
+  }
+  keps_axes_.apply(0.1);
+  kpsi_axes_.apply(0.1);
+}
+
+QLineSeries* PlotsPanel::member_series(std::map<std::uint64_t, QLineSeries*>& map, std::uint64_t seed, QChart* chart,
+                                       QValueAxis* x, QAbstractSeries*, const QString& prefix, bool volumetric) {
+  auto it = map.find(seed);
+  if (it != map.end()) return it->second;
+  auto* s = new QLineSeries;
+  s->setName(prefix);
+  QPen pen(volumetric ? kVolumetric : kRatio);
+  pen.setWidthF(1.5);
+  if (volumetric) pen.setStyle(Qt::DashLine);
+  s->setPen(pen);
+  chart->addSeries(s);
+  s->attachAxis(x);
+  s->attachAxis(volumetric ? volumetric_axis_ : loading_axes_.y);
+  // One legend entry per quantity, not per member.
+  if (!map.empty())
+    for (QLegendMarker* m : chart->legend()->markers(s)) m->setVisible(false);
+  map[seed] = s;
+  return s;
+}
+
+void PlotsPanel::member_begins(std::uint64_t seed) {
+  residual_seed_ = seed;
+  force_residual_->clear();
+  moment_residual_->clear();
+  residual_min_ = 1e300, residual_max_ = 0, residual_steps_ = 0;
+}
+
+void PlotsPanel::add_curve_point(const LiveCurvePoint& p) {
+  QChart* chart = loading_view_->chart();
+  QLineSeries* ratio = member_series(ratio_series_, p.seed, chart, loading_axes_.x, nullptr, "stress ratio", false);
+  QLineSeries* vol =
+      member_series(volumetric_series_, p.seed, chart, loading_axes_.x, nullptr, "volumetric strain", true);
+  if (p.final_curve && !ratio->property("final").toBool()) {
+    // The stage's own record replaces the live points (same quantities, every record).
+    ratio->clear();
+    vol->clear();
+    ratio->setProperty("final", true);
+  }
+  const double x = 100.0 * p.strain_11, v = 100.0 * p.volumetric_strain;
+  ratio->append(x, p.stress_ratio);
+  vol->append(x, v);
+  loading_axes_.grow(x, p.stress_ratio);
+  loading_axes_.grow(x, 0.0);
+  vol0_ = std::min(vol0_, v), vol1_ = std::max(vol1_, v);
+  loading_axes_.apply();
+  const double dv = std::max(vol1_ - vol0_, 0.05);
+  volumetric_axis_->setRange(vol0_ - 0.05 * dv, vol1_ + 0.05 * dv);
+  ++counts_["loading"];
+}
+
+void PlotsPanel::add_residual(const LiveResidual& r) {
+  if (r.seed != residual_seed_) member_begins(r.seed);
+  const double x = static_cast<double>(r.member_steps);
+  bool any = false;
+  for (auto [series, value] : {std::pair{force_residual_, r.force_ratio}, std::pair{moment_residual_, r.moment_ratio}}) {
+    if (!(value > 0.0) || !std::isfinite(value)) continue;
+    series->append(x, value);
+    residual_min_ = std::min(residual_min_, value);
+    residual_max_ = std::max(residual_max_, value);
+    any = true;
+    // Bounded memory and drawing time over long relaxations: keep every other point.
+    if (series->count() > 3000) {
+      QList<QPointF> pts = series->points();
+      QList<QPointF> kept;
+      for (qsizetype i = 0; i < pts.size(); i += 2) kept.push_back(pts[i]);
+      series->replace(kept);
+    }
+  }
+  if (!any) return;
+  residual_steps_ = std::max(residual_steps_, x);
+  residual_x_->setRange(0, std::max(1.0, residual_steps_));
+  residual_y_->setRange(std::pow(10.0, std::floor(std::log10(residual_min_))),
+                        std::pow(10.0, std::ceil(std::log10(residual_max_ * 1.0001))));
+  ++counts_["residual"];
+}
+
+void PlotsPanel::add_modulus_dot(const std::string& which, double x, double value) {
+  if (!std::isfinite(value)) return;
+  dots_[which]->append(x, value);
+  Axes& axes = which.rfind("K_eps", 0) == 0 ? keps_axes_ : kpsi_axes_;
+  axes.grow(x, value);
+  axes.apply(0.1);
+  ++counts_[which.rfind("K_eps", 0) == 0 ? "K_eps" : "K_psi"];
+}
+
+void PlotsPanel::add_probe(const LiveProbe& p) {
+  const double x = 100.0 * p.strain;
+  const nlohmann::json& v = p.record["variants"]["through_centers"];
+  auto value = [](const nlohmann::json& j) { return j.is_number() ? j.get<double>() : std::nan(""); };
+  if (p.kind == "compression") add_modulus_dot("K_eps_load", x, value(v["K_eps"]["imposed"]));
+  if (p.kind == "extension") add_modulus_dot("K_eps_unload", x, value(v["K_eps"]["imposed"]));
+  if (p.kind == "bending") {
+    add_modulus_dot("K_psi", x, value(v["K_psi"]["imposed"]));
+    add_modulus_dot("K_theta", x, value(v["K_theta"]["imposed"]));
+  }
+}
+
+void PlotsPanel::set_results(const nlohmann::json& results) {
+  for (auto& [k, s] : means_) s->clear();
+  for (QLineSeries* bar : error_bars_) {
+    bar->chart()->removeSeries(bar);
+    delete bar;
+  }
+  error_bars_.clear();
+  if (!results.contains("by_state")) return;
+  for (const nlohmann::json& state : results["by_state"]) {
+    const double x = 100.0 * state["strain"].get<double>();
+    for (auto& [key, series] : means_) {
+      const nlohmann::json& m = state["moduli"].value(key, nlohmann::json::object());
+      if (!m.contains("mean") || !m["mean"].is_number()) continue;
+      const double mean = m["mean"].get<double>(), se = m["stderr"].is_number() ? m["stderr"].get<double>() : 0.0;
+      series->append(x, mean);
+      // The error bar: a vertical segment mean +- stderr with short caps.
+      QChart* chart = series->chart();
+      auto* bar = new QLineSeries;
+      const double cap = 0.03 * std::max(0.5, (key.rfind("K_eps", 0) == 0 ? keps_axes_ : kpsi_axes_).x1);
+      bar->append(x - cap, mean - se);
+      bar->append(x + cap, mean - se);
+      bar->append(x, mean - se);
+      bar->append(x, mean + se);
+      bar->append(x - cap, mean + se);
+      bar->append(x + cap, mean + se);
+      QPen pen(series->color().darker(110));
+      pen.setWidthF(1.5);
+      bar->setPen(pen);
+      chart->addSeries(bar);
+      for (QAbstractAxis* a : series->attachedAxes()) bar->attachAxis(a);
+      for (QLegendMarker* marker : chart->legend()->markers(bar)) marker->setVisible(false);
+      error_bars_.push_back(bar);
+      Axes& axes = key.rfind("K_eps", 0) == 0 ? keps_axes_ : kpsi_axes_;
+      axes.grow(x, mean - se);
+      axes.grow(x, mean + se);
+      axes.apply(0.1);
+    }
+  }
+}
+
+std::map<std::string, int> PlotsPanel::point_counts() const { return counts_; }
+
+QChartView* PlotsPanel::chart_view(const std::string& name) const {
+  if (name == "loading") return loading_view_;
+  if (name == "K_eps") return keps_view_;
+  if (name == "K_psi") return kpsi_view_;
+  if (name == "residual") return residual_view_;
+  return nullptr;
+}
+
+}  // namespace granbend::gui
