@@ -43,7 +43,7 @@ Preset parse_preset(const std::string& text, const std::string& source) {
   nlohmann::json doc;
   try {
     doc = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for a number like 1e999
     throw InputError(source + ": not valid JSON: " + e.what());
   }
   Preset p;
@@ -53,6 +53,9 @@ Preset parse_preset(const std::string& text, const std::string& source) {
   const std::int64_t seed = root.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max());
   const std::int64_t members = root.integer("ensemble", 1, 1, 100000);
   p.threads = static_cast<int>(root.integer("threads", 0, 0, 1024));
+  // Seeds seed .. seed + ensemble - 1 must stay representable (fuzz-found overflow).
+  if (seed > std::numeric_limits<std::int64_t>::max() - (members - 1))
+    root.fail("seed", "a seed such that seed + ensemble - 1 <= " + std::to_string(std::numeric_limits<std::int64_t>::max()));
   p.seeds.clear();
   for (std::int64_t k = 0; k < members; ++k) p.seeds.push_back(static_cast<std::uint64_t>(seed + k));
 
