@@ -272,8 +272,10 @@ json run_member(const Preset& preset, std::uint64_t seed, const std::string& out
     if (live.on()) {
       // No World exists before the packing; the stage begins at its first observer point.
       packing_observer = [&](const World& w) {
-        if (live.stages_begun() == 0) live.begin("packing", -1.0, w);
-        live.check(w, nullptr, nullptr, nullptr, -1.0);
+        if (live.stages_begun() == 0)
+          live.begin("packing", -1.0, w);  // includes the check of this state
+        else
+          live.check(w, nullptr, nullptr, nullptr, -1.0);
         return true;
       };
     }

@@ -11,3 +11,4 @@ gtest_discover_tests(granbend_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 # Fuzz targets and their corpus replay (docs/stability.md).
 option(GRANBEND_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
 add_subdirectory(fuzz)
+add_subdirectory(gui)  # the Qt6 workbench (QTest under Xvfb)

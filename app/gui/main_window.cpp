@@ -88,8 +88,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   plots_ = new PlotsPanel;
   split->addWidget(view_);
   split->addWidget(plots_);
-  split->setStretchFactor(0, 3);
-  split->setStretchFactor(1, 2);
+  split->setStretchFactor(0, 1);
+  split->setStretchFactor(1, 1);
   box->addWidget(split, 1);
   setCentralWidget(centre);
 
@@ -129,6 +129,7 @@ void MainWindow::build_docks() {
   preset_dock->setObjectName("preset_dock");
   preset_dock->setWidget(form_);
   addDockWidget(Qt::LeftDockWidgetArea, preset_dock);
+  resizeDocks({preset_dock}, {470}, Qt::Horizontal);
   connect(form_, &PresetForm::validated, this, [this](bool ok, const QString& message) {
     if (ok) {
       if (banner_label_->property("kind").toString() == "preset") banner_->hide();

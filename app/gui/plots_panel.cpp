@@ -10,6 +10,7 @@
 #include <QValueAxis>
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 
 #include "paper_values.hpp"
 
@@ -35,7 +36,8 @@ QChartView* make_view(QChart* chart, QWidget* parent) {
 QValueAxis* value_axis(const QString& title) {
   auto* a = new QValueAxis;
   a->setTitleText(title);
-  a->setLabelFormat("%.3g");
+  a->setLabelFormat("%.2g");
+  a->setTickCount(5);
   QFont f = a->titleFont();
   f.setPointSizeF(f.pointSizeF() * 0.85);
   a->setTitleFont(f);
@@ -64,6 +66,12 @@ QScatterSeries* scatter(QChart* chart, QValueAxis* x, QValueAxis* y, const QStri
   return s;
 }
 
+// Compact legends: the means carry the names; the members' dots and the second reference do not.
+void hide_legend(QChart* chart, std::initializer_list<QAbstractSeries*> series) {
+  for (QAbstractSeries* s : series)
+    for (QLegendMarker* m : chart->legend()->markers(s)) m->setVisible(false);
+}
+
 }  // namespace
 
 void PlotsPanel::Axes::grow(double px, double py) {
@@ -81,6 +89,8 @@ void PlotsPanel::Axes::apply(double pad) {
   const double dx = std::max(x1 - x0, 1e-3), dy = std::max(y1 - y0, 1e-3 * std::max(1.0, std::abs(y1)));
   x->setRange(x0 - pad * dx, x1 + pad * dx);
   y->setRange(y0 - pad * dy, y1 + pad * dy);
+  x->applyNiceNumbers();
+  y->applyNiceNumbers();
 }
 
 PlotsPanel::PlotsPanel(QWidget* parent) : QWidget(parent) {
@@ -91,9 +101,9 @@ PlotsPanel::PlotsPanel(QWidget* parent) : QWidget(parent) {
   // Initial loading.
   auto* loading = new QChart;
   loading->setTitle("Initial loading");
-  loading_axes_.x = value_axis("compressive strain eps_11 [%]");
-  loading_axes_.y = value_axis("stress ratio sigma_11 / sigma_22");
-  volumetric_axis_ = value_axis("volumetric strain [%] (contraction +)");
+  loading_axes_.x = value_axis("strain eps_11 [%]");
+  loading_axes_.y = value_axis("sigma_11 / sigma_22");
+  volumetric_axis_ = value_axis("vol. strain [%]");
   volumetric_axis_->setLinePenColor(kVolumetric);
   volumetric_axis_->setLabelsColor(kVolumetric);
   loading->addAxis(loading_axes_.x, Qt::AlignBottom);
@@ -103,8 +113,8 @@ PlotsPanel::PlotsPanel(QWidget* parent) : QWidget(parent) {
 
   // K_eps.
   auto* keps = new QChart;
-  keps->setTitle("K_eps (Eq. 9), through-centres RVE");
-  keps_axes_.x = value_axis("saved state's strain [%]");
+  keps->setTitle("K_eps (Eq. 9)");
+  keps_axes_.x = value_axis("state strain [%]");
   keps_axes_.y = value_axis("K_eps / k");
   keps->addAxis(keps_axes_.x, Qt::AlignBottom);
   keps->addAxis(keps_axes_.y, Qt::AlignLeft);
@@ -112,20 +122,21 @@ PlotsPanel::PlotsPanel(QWidget* parent) : QWidget(parent) {
                                 QScatterSeries::MarkerShapeCircle, false);
   dots_["K_eps_unload"] = scatter(keps, keps_axes_.x, keps_axes_.y, "unload (members)", kUnload.lighter(140), 6,
                                   QScatterSeries::MarkerShapeCircle, false);
-  means_["K_eps_load"] = scatter(keps, keps_axes_.x, keps_axes_.y, "load mean +- s.e.", kLoad, 11,
+  means_["K_eps_load"] = scatter(keps, keps_axes_.x, keps_axes_.y, "load", kLoad, 11,
                                  QScatterSeries::MarkerShapeRectangle, false);
-  means_["K_eps_unload"] = scatter(keps, keps_axes_.x, keps_axes_.y, "unload mean +- s.e.", kUnload, 11,
+  means_["K_eps_unload"] = scatter(keps, keps_axes_.x, keps_axes_.y, "unload", kUnload, 11,
                                    QScatterSeries::MarkerShapeRectangle, false);
-  reference_["K_eps_load"] = scatter(keps, keps_axes_.x, keps_axes_.y, "paper load", kLoad, 14,
+  reference_["K_eps_load"] = scatter(keps, keps_axes_.x, keps_axes_.y, "paper", kLoad, 14,
                                      QScatterSeries::MarkerShapeTriangle, true);
   reference_["K_eps_unload"] = scatter(keps, keps_axes_.x, keps_axes_.y, "paper unload", kUnload, 14,
                                        QScatterSeries::MarkerShapeTriangle, true);
   keps_view_ = make_view(keps, this);
+  hide_legend(keps, {dots_["K_eps_load"], dots_["K_eps_unload"], reference_["K_eps_unload"]});
 
   // K_psi and K_theta.
   auto* kpsi = new QChart;
-  kpsi->setTitle("K_psi, K_theta (Eqs. 10-11), through-centres RVE");
-  kpsi_axes_.x = value_axis("saved state's strain [%]");
+  kpsi->setTitle("K_psi, K_theta (Eqs. 10-11)");
+  kpsi_axes_.x = value_axis("state strain [%]");
   kpsi_axes_.y = value_axis("modulus / k");
   kpsi->addAxis(kpsi_axes_.x, Qt::AlignBottom);
   kpsi->addAxis(kpsi_axes_.y, Qt::AlignLeft);
@@ -133,23 +144,27 @@ PlotsPanel::PlotsPanel(QWidget* parent) : QWidget(parent) {
                            QScatterSeries::MarkerShapeCircle, false);
   dots_["K_theta"] = scatter(kpsi, kpsi_axes_.x, kpsi_axes_.y, "K_theta (members)", kTheta.lighter(140), 6,
                              QScatterSeries::MarkerShapeCircle, false);
-  means_["K_psi"] = scatter(kpsi, kpsi_axes_.x, kpsi_axes_.y, "K_psi mean +- s.e.", kPsi, 11,
+  means_["K_psi"] = scatter(kpsi, kpsi_axes_.x, kpsi_axes_.y, "K_psi", kPsi, 11,
                             QScatterSeries::MarkerShapeRectangle, false);
-  means_["K_theta"] = scatter(kpsi, kpsi_axes_.x, kpsi_axes_.y, "K_theta mean +- s.e.", kTheta, 11,
+  means_["K_theta"] = scatter(kpsi, kpsi_axes_.x, kpsi_axes_.y, "K_theta", kTheta, 11,
                               QScatterSeries::MarkerShapeRectangle, false);
-  reference_["K_psi"] = scatter(kpsi, kpsi_axes_.x, kpsi_axes_.y, "paper K_psi", kPsi, 14,
+  reference_["K_psi"] = scatter(kpsi, kpsi_axes_.x, kpsi_axes_.y, "paper", kPsi, 14,
                                 QScatterSeries::MarkerShapeTriangle, true);
   reference_["K_theta"] = scatter(kpsi, kpsi_axes_.x, kpsi_axes_.y, "paper K_theta (< 0.001)", kTheta, 14,
                                   QScatterSeries::MarkerShapeTriangle, true);
   kpsi_view_ = make_view(kpsi, this);
+  hide_legend(kpsi, {dots_["K_psi"], dots_["K_theta"], reference_["K_theta"]});
 
   // Residual.
   auto* residual = new QChart;
-  residual->setTitle("Equilibrium residual (current member)");
-  residual_x_ = value_axis("steps of the member");
+  residual->setTitle("Equilibrium residual");
+  residual_x_ = value_axis("steps (current member)");
+  residual_x_->setLabelFormat("%.0f");
+  residual_x_->setTickCount(3);
   residual_y_ = new QLogValueAxis;
-  residual_y_->setTitleText("ratio (log)");
-  residual_y_->setLabelFormat("%.0e");
+  residual_y_->setTitleText("force / moment ratio");
+  residual_y_->setLabelFormat("%g");
+  residual_y_->setMinorTickCount(0);
   residual_y_->setBase(10.0);
   residual->addAxis(residual_x_, Qt::AlignBottom);
   residual->addAxis(residual_y_, Qt::AlignLeft);
@@ -261,6 +276,7 @@ void PlotsPanel::add_curve_point(const LiveCurvePoint& p) {
   loading_axes_.apply();
   const double dv = std::max(vol1_ - vol0_, 0.05);
   volumetric_axis_->setRange(vol0_ - 0.05 * dv, vol1_ + 0.05 * dv);
+  volumetric_axis_->applyNiceNumbers();
   ++counts_["loading"];
 }
 

@@ -162,8 +162,10 @@ PresetForm::PresetForm(QWidget* parent) : QWidget(parent) {
   raw_box->addWidget(raw_error_);
   split->addWidget(scroll);
   split->addWidget(raw_host);
+  scroll->setMinimumWidth(250);
   split->setStretchFactor(0, 3);
   split->setStretchFactor(1, 2);
+  split->setSizes({280, 190});
   auto* outer = new QVBoxLayout(this);
   outer->setContentsMargins(0, 0, 0, 0);
   outer->addWidget(split);
