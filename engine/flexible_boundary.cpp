@@ -56,6 +56,13 @@ FlexibleBoundary convert_to_flexible(World& world, double pressure, ConversionRe
   update_geometry(world);
   collide(world);
   const double lx = world.cell.lx, ly = world.cell.ly;
+  // The particles that carried force across the left and right edges: the horizontal stress
+  // reached the rest of the assembly through them, so they become side particles (prescribed x
+  // and rotation) and are never removed; otherwise their load path is lost and the sample
+  // unloads horizontally (seen: a 256-circle state at 15 % lost half of sigma_11 - sigma_22).
+  std::vector<bool> x_crossing(world.particles.count(), false);
+  for (const Contact& c : world.contacts)
+    if (c.shift_x != 0) x_crossing[c.i] = x_crossing[c.j] = true;
   // Drop every pair that reached across the cell's edges, with its history.
   std::vector<NeighborPair> kept;
   for (const NeighborPair& pr : world.pair_list.pairs) {
@@ -77,9 +84,12 @@ FlexibleBoundary convert_to_flexible(World& world, double pressure, ConversionRe
   std::vector<bool> keep(world.particles.count(), false);
   for (std::uint32_t k : chain) keep[k] = true;
   for (std::size_t k = 0; k < world.particles.count(); ++k)
-    if (!keep[k]) keep[k] = polygon_contains(poly, {world.particles.x[k], world.particles.y[k]});
+    if (!keep[k]) keep[k] = x_crossing[k] || polygon_contains(poly, {world.particles.x[k], world.particles.y[k]});
   const auto map = remove_particles(world, keep);
   for (std::uint32_t& k : chain) k = static_cast<std::uint32_t>(map[k]);
+  std::vector<std::uint32_t> extra_sides;  // x-crossing particles, new indices
+  for (std::size_t k = 0; k < keep.size(); ++k)
+    if (x_crossing[k]) extra_sides.push_back(static_cast<std::uint32_t>(map[k]));
   rep.removed_particles = static_cast<std::size_t>(std::count(keep.begin(), keep.end(), false));
   // Open space, origin at the former cell's centre.
   world.cell.periodic = false;
@@ -109,6 +119,15 @@ FlexibleBoundary convert_to_flexible(World& world, double pressure, ConversionRe
   b.left = chain_slice(chain, tl, bl);
   if (b.bottom.size() + b.right.size() + b.top.size() + b.left.size() != chain.size() + 4)
     throw std::runtime_error("convert_to_flexible: the corners are not in CCW order (assembly far from square?)");
+  // Then the other x-crossing particles, on the side of the centre they lie on.
+  std::vector<bool> on_side(p.count(), false);
+  for (const auto* side : {&b.left, &b.right})
+    for (std::uint32_t k : *side) on_side[k] = true;
+  for (std::uint32_t k : extra_sides) {
+    if (on_side[k]) continue;
+    on_side[k] = true;
+    (p.x[k] < 0.0 ? b.left : b.right).push_back(k);
+  }
   for (std::uint32_t k : b.left) p.dof[k] = kPrescribedX | kPrescribedRotation;
   for (std::uint32_t k : b.right) p.dof[k] = kPrescribedX | kPrescribedRotation;
   if (report) *report = rep;

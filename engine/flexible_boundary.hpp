@@ -28,9 +28,11 @@ struct FlexibleBoundary {
   double pressure = 0.0;              // p on the membrane (sigma_22 = -p)
   std::vector<std::uint32_t> chain;   // all peripheral particles, CCW
   std::vector<std::uint32_t> bottom;  // membrane, CCW: bottom-left corner ... bottom-right corner
-  std::vector<std::uint32_t> right;   // side: bottom-right corner ... top-right corner
+  // Sides: the chain from corner to corner, then every other particle that touched across that
+  // edge of the periodic cell (prescribed too; they carried the horizontal stress).
+  std::vector<std::uint32_t> right;   // side: bottom-right corner ... top-right corner, then the others
   std::vector<std::uint32_t> top;     // membrane: top-right corner ... top-left corner
-  std::vector<std::uint32_t> left;    // side: top-left corner ... bottom-left corner
+  std::vector<std::uint32_t> left;    // side: top-left corner ... bottom-left corner, then the others
   double eps_rate = 0.0, psi_rate = 0.0;  // current rates of Eqs. (1)-(2)
 };
 

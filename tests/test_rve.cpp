@@ -209,3 +209,47 @@ TEST(RvePolygon, ContactsOfOneParticleGoRoundItsOuterSide) {
   // The octagon of the square grown by 0.2 with its corners cut: 1 + 4 * 0.2 + 4 * 0.02.
   EXPECT_NEAR(polygon_area(poly), 1.0 + 0.8 + 0.08, 1e-12);
 }
+
+TEST(FlexibleBoundary, ParticlesThatCarriedTheHorizontalStressBecomeSideParticles) {
+  // The horizontal stress crossed the periodic cell's left and right edges through these
+  // particles; removing them or leaving them free unloads the sample horizontally.
+  PackingParams pp;
+  pp.count = 256;
+  pp.seed = 5;
+  pp.relax.force_ratio = 1e-3;
+  World periodic = make_isotropic_packing(pp, WorldParams{});
+  rebuild_pairs(periodic);
+  update_geometry(periodic);
+  collide(periodic);
+  const double lx = periodic.cell.lx, ly = periodic.cell.ly;
+  std::vector<Vec2> crossing;  // centred positions, as after the conversion
+  double transmitted = 0.0;
+  for (const Contact& c : periodic.contacts) {
+    if (c.shift_x == 0) continue;
+    transmitted += c.force_on_j().x() * c.shift_x;
+    for (std::uint32_t k : {c.i, c.j}) {
+      double x = periodic.particles.x[k], y = periodic.particles.y[k];
+      crossing.emplace_back(x - lx * std::floor(x / lx) - 0.5 * lx, y - ly * std::floor(y / ly) - 0.5 * ly);
+    }
+  }
+  ASSERT_GT(crossing.size(), 10u);
+  World w = periodic;
+  const FlexibleBoundary b = convert_to_flexible(w, pp.pressure);
+  const std::vector<ParticleRole> roles = particle_roles(w, b);
+  for (const Vec2& q : crossing) {
+    std::size_t found = w.particles.count();
+    for (std::size_t k = 0; k < w.particles.count(); ++k)
+      if ((Vec2(w.particles.x[k], w.particles.y[k]) - q).norm() < 1e-9) found = k;
+    ASSERT_LT(found, w.particles.count()) << "a particle that touched across a side edge was removed";
+    EXPECT_EQ(roles[found], ParticleRole::Side);
+  }
+  // The sides then hold what crossed the edges: reaction plus the membrane's horizontal load.
+  apply_flexible_boundary(w, b);
+  update_geometry(w);
+  rebuild_pairs(w);
+  collide(w);
+  const SideReactions r = side_reactions(w, b);
+  double membrane_left = 0.0;
+  for (std::uint32_t k : b.left) membrane_left += w.particles.fx_ext[k];
+  EXPECT_NEAR(r.force_left + membrane_left, std::abs(transmitted), 0.1 * std::abs(transmitted));
+}
