@@ -38,7 +38,11 @@ case "${1:-}" in
     out="${GRANBEND_OUT:-granbend-out}"
     # The GUI where a display is available, the headless run otherwise.
     mode=(--headless)
-    [ -n "${DISPLAY:-}" ] && mode=()
+    if [ -n "${DISPLAY:-}" ]; then
+      mode=()
+    else
+      echo "granbend: no DISPLAY, running headless (for the GUI: xvfb-run -s '-screen 0 1600x1000x24' $0 run)" >&2
+    fi
     exec ./build/release/app/granbend-gui "${mode[@]}" --preset presets/bend.json --out "$out"
     ;;
   test)

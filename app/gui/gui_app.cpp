@@ -107,6 +107,8 @@ int run_gui(int argc, char** argv, const GuiOptions& options) {
   if (options.bench_view > 0) {
     // Frame rate of the view while the engine steps: after the warm-up, the view repaints as
     // fast as it can (each paint takes the newest snapshot when there is one) for bench_view s.
+    // The view alone in the window (no preset dock, no plots), so that it has the window's size.
+    window.show_view_only();
     auto* clock = new QElapsedTimer;
     clock->start();
     auto* state = new BenchState;
@@ -130,8 +132,10 @@ int run_gui(int argc, char** argv, const GuiOptions& options) {
                     snap ? snap->count() : 0, snap ? snap->contacts.size() : 0,
                     window.worker().status().stage.name.c_str());
         std::fflush(stdout);
-        QApplication::quit();
-        return;
+        // Leave at once: quitting the event loop in the middle of this repaint storm crashed in
+        // Qt's xcb flush (QXcbWindow::needsSync) under Xvfb; the measurement is complete.
+        window.worker().reset();
+        std::_Exit(0);
       }
       QTimer::singleShot(0, view, [view] { view->update(); });
     });

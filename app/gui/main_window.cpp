@@ -487,6 +487,11 @@ void MainWindow::reset() {
 
 void MainWindow::fit() { view_->fit(); }
 
+void MainWindow::show_view_only() {
+  for (QDockWidget* d : findChildren<QDockWidget*>()) d->hide();
+  plots_->hide();
+}
+
 void MainWindow::update_controls() {
   const EngineStatus s = worker_.status();
   actions_["pause"]->setEnabled(s.active && !s.paused);

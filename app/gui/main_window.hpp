@@ -64,6 +64,8 @@ class MainWindow : public QMainWindow {
   /// Takes the engine's output now (the timer does this every 30 ms).
   void poll();
   bool run_finished() const { return finished_; }
+  /// Hides the docks and the plots (the view takes the window; --bench-view).
+  void show_view_only();
 
  protected:
   void closeEvent(QCloseEvent* event) override;
