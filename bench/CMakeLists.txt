@@ -30,3 +30,4 @@ if(GRANBEND_HAVE_RENDER)
   target_link_libraries(scene_layers_bench PRIVATE granbend_bench_support granbend::render benchmark::benchmark)
   target_compile_options(scene_layers_bench PRIVATE ${GRANBEND_WARNINGS})
 endif()
+add_subdirectory(stress)  # long stress runs, docs/stability.md
