@@ -44,9 +44,11 @@ struct CollideContext {
 // A pair whose contacts all opened: their tangential springs go, and with
 // them their energy (1/2 s^2 / kt); usually ~0, as the Coulomb cap has
 // already drained a spring whose normal force vanished.
+template <bool kEnergy>
 inline void forget_slots(CollideContext& ctx, NeighborPair& pair) {
-  for (int s = 0; s < pair.slot_count; ++s)
-    ctx.opened += ctx.half_inv_kt * pair.slots[s].tangential_spring * pair.slots[s].tangential_spring;
+  if constexpr (kEnergy)
+    for (int s = 0; s < pair.slot_count; ++s)
+      ctx.opened += ctx.half_inv_kt * pair.slots[s].tangential_spring * pair.slots[s].tangential_spring;
   pair.slot_count = 0;
 }
 
@@ -98,6 +100,7 @@ inline bool circle_can_reach(const Circles& c, const Arcs& arcs, std::uint32_t k
 
 // The linear-frictional law for one contact: forces and torques on both
 // particles, the updated tangential spring, and the contact record.
+template <bool kEnergy>
 [[gnu::always_inline]] inline void apply_contact(CollideContext& ctx, const NeighborPair& pair, const Touch& t, double dx, double dy,
                           double ox, double oy, double& spring) {
   const ContactLaw& law = ctx.law;
@@ -121,7 +124,7 @@ inline bool circle_can_reach(const Circles& c, const Arcs& arcs, std::uint32_t k
     ft_damp = -2.0 * law.tangential_damping_ratio * std::sqrt(m_eff * law.kt) * vt;
   }
   fn = std::max(fn, 0.0);      // contacts carry no tension
-  const double spring_old = spring;
+  [[maybe_unused]] const double spring_old = spring;
   spring -= law.kt * vt * ctx.dt;  // incremental tangential spring
   double ft = spring + ft_damp;
   const double limit = law.mu * fn;  // Coulomb: |ft| <= mu fn
@@ -131,16 +134,18 @@ inline bool circle_can_reach(const Circles& c, const Arcs& arcs, std::uint32_t k
     // Coulomb sliding work |Ft| * slip: slip (s_trial - s) / kt at the step's
     // mean force (s_old + s) / 2, the trapezoid that closes the budget with
     // the spring's energy change (energy_budget.hpp).
-    ctx.friction += ctx.half_inv_kt * (spring - ft) * (spring_old + ft);
+    if constexpr (kEnergy) ctx.friction += ctx.half_inv_kt * (spring - ft) * (spring_old + ft);
     spring = ft;
     sliding = true;
-  } else if (ctx.damped) {
+  } else if (kEnergy && ctx.damped) {
     ctx.dashpot -= ft_damp * vt * ctx.dt;  // tangential dashpot power -F_d v_t
   }
-  if (ctx.damped) ctx.dashpot -= (fn - fn_spring) * vn * ctx.dt;  // normal dashpot (and no-tension clamp)
+  if (kEnergy && ctx.damped) ctx.dashpot -= (fn - fn_spring) * vn * ctx.dt;  // normal dashpot (and no-tension clamp)
   const double fx = fn * t.nx + ft * tx, fy = fn * t.ny + ft * ty;  // on j by i
-  ctx.sum_fl_x += fx * dx;  // for the cell's work, -sum F . (D l) dt
-  ctx.sum_fl_y += fy * dy;
+  if constexpr (kEnergy) {
+    ctx.sum_fl_x += fx * dx;  // for the cell's work, -sum F . (D l) dt
+    ctx.sum_fl_y += fy * dy;
+  }
   ctx.fx[j] += fx;
   ctx.fy[j] += fy;
   ctx.tz[j] += rjx * fy - rjy * fx;
@@ -164,9 +169,8 @@ inline bool circle_can_reach(const Circles& c, const Arcs& arcs, std::uint32_t k
   c.sliding = sliding;
 }
 
-}  // namespace
-
-void collide(World& world) {
+template <bool kEnergy>
+void collide_impl(World& world) {
   Particles& p = world.particles;
   const Circles& c = world.circles;
   const Arcs& arcs = world.arcs;
@@ -207,7 +211,7 @@ void collide(World& world) {
     const double reach = bound[i] + bound[j];
     const double d2 = dx * dx + dy * dy;
     if (d2 >= reach * reach) {
-      if (pair.slot_count) forget_slots(ctx, pair);
+      if (pair.slot_count) forget_slots<kEnergy>(ctx, pair);
       continue;
     }
     const std::uint32_t ci0 = p.circle_begin[i], cj0 = p.circle_begin[j];
@@ -222,7 +226,7 @@ void collide(World& world) {
       const double reach_i = bound[i] - 0.5 * overlap;
       const Touch t{0, 0, nx, ny, overlap, px[i] + nx * reach_i, py[i] + ny * reach_i};
       double spring = pair.slot_count ? pair.slots[0].tangential_spring : 0.0;
-      apply_contact(ctx, pair, t, dx, dy, ox, oy, spring);
+      apply_contact<kEnergy>(ctx, pair, t, dx, dy, ox, oy, spring);
       pair.slot_count = 1;
       pair.slots[0] = ContactSlot{0, 0, spring};
       continue;
@@ -235,7 +239,7 @@ void collide(World& world) {
     for (std::uint32_t k = ci0; k < ci0 + p.circle_count[i]; ++k)
       if (circle_can_reach(c, arcs, k, p.cos_theta[i], p.sin_theta[i], px[j] + ox, py[j] + oy, bound[j])) near_i[ni++] = k;
     if (ni == 0) {
-      if (pair.slot_count) forget_slots(ctx, pair);
+      if (pair.slot_count) forget_slots<kEnergy>(ctx, pair);
       continue;
     }
     for (std::uint32_t k = cj0; k < cj0 + p.circle_count[j]; ++k)
@@ -298,22 +302,34 @@ void collide(World& world) {
           spring = pair.slots[s].tangential_spring;
           carried |= 1u << s;
         }
-      apply_contact(ctx, pair, t, dx, dy, ox, oy, spring);
+      apply_contact<kEnergy>(ctx, pair, t, dx, dy, ox, oy, spring);
       slots[k] = ContactSlot{t.gi, t.gj, spring};
     }
-    for (int s = 0; s < pair.slot_count; ++s)
-      if (!(carried & (1u << s)))
-        ctx.opened += ctx.half_inv_kt * pair.slots[s].tangential_spring * pair.slots[s].tangential_spring;
+    if constexpr (kEnergy)
+      for (int s = 0; s < pair.slot_count; ++s)
+        if (!(carried & (1u << s)))
+          ctx.opened += ctx.half_inv_kt * pair.slots[s].tangential_spring * pair.slots[s].tangential_spring;
     pair.slot_count = static_cast<std::uint8_t>(touches);
     for (int k = 0; k < touches; ++k) pair.slots[k] = slots[k];
   }
   world.contacts.resize(ctx.count);  // no reallocation: shrinking keeps the capacity
-  EnergyAccumulators& e = world.energy;
-  e.friction += ctx.friction;
-  e.contact_damping += ctx.dashpot;
-  e.opened += ctx.opened;
-  e.sum_fl_x = ctx.sum_fl_x;
-  e.sum_fl_y = ctx.sum_fl_y;
+  if constexpr (kEnergy) {
+    EnergyAccumulators& e = world.energy;
+    e.friction += ctx.friction;
+    e.contact_damping += ctx.dashpot;
+    e.opened += ctx.opened;
+    e.sum_fl_x = ctx.sum_fl_x;
+    e.sum_fl_y = ctx.sum_fl_y;
+  }
+}
+
+}  // namespace
+
+void collide(World& world) {
+  if (world.energy.enabled)
+    collide_impl<true>(world);
+  else
+    collide_impl<false>(world);
 }
 
 }  // namespace granbend

@@ -225,7 +225,7 @@ void case_overhead(std::uint64_t steps, int rounds) {
     std::sort(t_on.begin(), t_on.end());
     std::sort(t_off.begin(), t_off.end());
     const double mon = t_on[t_on.size() / 2], moff = t_off[t_off.size() / 2];
-    std::printf("%s,%zu,%.2f,%.2f,%.4f\n", to_string(kind), on.particles.count(), mon, moff, mon / moff);
+    std::printf("%s,%zu,%.2f,%.2f,%.4f\n", std::string(to_string(kind)).c_str(), on.particles.count(), mon, moff, mon / moff);
     std::fflush(stdout);
   }
 }
