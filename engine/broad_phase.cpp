@@ -62,6 +62,10 @@ void rebuild_pairs(World& world) {
     for (std::size_t i = 0; i < n; ++i) {
       p.x[i] -= std::floor(p.x[i] / cell.lx) * cell.lx;
       p.y[i] -= std::floor(p.y[i] / cell.ly) * cell.ly;
+      // A centre ~1e16 cells away cannot be wrapped (round-off exceeds the cell).
+      if (!(p.x[i] >= 0.0 && p.x[i] <= cell.lx && p.y[i] >= 0.0 && p.y[i] <= cell.ly))
+        throw NumericalBlowup(world.step_count, static_cast<std::int64_t>(i),
+                              "particle too far outside the periodic cell to wrap into it");
     }
   }
 
@@ -97,8 +101,9 @@ void rebuild_pairs(World& world) {
   const double bw = wx / nbx, bh = wy / nby;
   std::vector<std::uint32_t> bin_of(n), bin_start(static_cast<std::size_t>(nbx) * nby + 1, 0), order(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const int bx = std::clamp(static_cast<int>((p.x[i] - x0) / bw), 0, nbx - 1);
-    const int by = std::clamp(static_cast<int>((p.y[i] - y0) / bh), 0, nby - 1);
+    // Clamp before the conversion: a double beyond int's range is UB to convert.
+    const int bx = static_cast<int>(std::clamp((p.x[i] - x0) / bw, 0.0, static_cast<double>(nbx - 1)));
+    const int by = static_cast<int>(std::clamp((p.y[i] - y0) / bh, 0.0, static_cast<double>(nby - 1)));
     bin_of[i] = static_cast<std::uint32_t>(by * nbx + bx);
     ++bin_start[bin_of[i] + 1];
   }
