@@ -8,6 +8,7 @@
 #include <map>
 #include <sstream>
 
+#include "engine/energy_budget.hpp"
 #include "engine/equilibrium.hpp"
 #include "engine/state_file.hpp"
 #include "engine/stress.hpp"
@@ -45,6 +46,25 @@ void write_curve_csv(const std::vector<BiaxialRecord>& curve, const std::string&
     out << r.step << ',' << r.time << ',' << r.strain_11 << ',' << r.strain_22 << ',' << r.volumetric_strain << ','
         << r.sigma_11 << ',' << r.sigma_22 << ',' << r.stress_ratio << ',' << r.coordination << '\n';
   write_file_atomically(path, out.str());
+}
+
+// The energy budget of the stage that just ended (engine/energy_budget.hpp); null when the
+// bookkeeping is off or the stage took no step.
+json energy_json(const World& w) {
+  const EnergyBudget e = energy_budget(w);
+  if (!e.valid) return nullptr;
+  return {{"since_step", e.since_step},
+          {"initial", e.initial},
+          {"boundary_work", e.boundary_work},
+          {"kinetic", e.kinetic},
+          {"elastic_normal", e.elastic_normal},
+          {"elastic_tangential", e.elastic_tangential},
+          {"friction", e.friction},
+          {"contact_damping", e.contact_damping},
+          {"body_damping", e.body_damping},
+          {"opened", e.opened},
+          {"residual", e.residual()},
+          {"relative_error", e.relative_error()}};
 }
 
 json stress_json(const MacroStress& s) {
@@ -186,6 +206,7 @@ json probe_state(const Preset& preset, const World& periodic_state, double strai
   World world = periodic_state;
   ConversionReport conversion;
   FlexibleBoundary boundary = convert_to_flexible(world, preset.biaxial.pressure, &conversion);
+  reset_energy_budget(world);  // the conversion changed the world by hand
   FrameClock clock(frames, preset.frames.every_steps);
   live.begin("flexible", strain, world, &boundary, nullptr, nullptr, preset.flexible_relax.force_ratio);
   const RelaxResult settle = relax_flexible(world, boundary, preset.flexible_relax, [&](const World& w) {
@@ -207,7 +228,8 @@ json probe_state(const Preset& preset, const World& periodic_state, double strai
                {"boundary_particles", boundary.chain.size()},
                {"side_particles", boundary.left.size() + boundary.right.size()},
                {"relax_steps", settle.steps},
-               {"relaxed", settle.converged}}},
+               {"relaxed", settle.converged},
+               {"energy_budget", energy_json(world)}}},
              {"rve",
               {{"members", rve.members()},
                {"peripheral", rve.peripheral.size()},
@@ -219,6 +241,7 @@ json probe_state(const Preset& preset, const World& periodic_state, double strai
   for (ProbeKind kind : preset.probe_kinds) {
     World w = world;
     FlexibleBoundary b = boundary;
+    reset_energy_budget(w);
     const Configuration reference = snapshot_configuration(w);
     live.begin(to_string(kind), strain, w, &b, &rve, &reference, preset.probe.relax.force_ratio);
     const ProbeResult r = run_probe(w, b, rve, kind, preset.probe, [&](const World& now) {
@@ -229,6 +252,7 @@ json probe_state(const Preset& preset, const World& periodic_state, double strai
     if (frames) frames({w, &b, &rve, &reference, seed, to_string(kind), strain});
     worst = std::max(worst, r.max_mismatch());
     state["probes"][to_string(kind)] = probe_json(r);
+    state["probes"][to_string(kind)]["energy_budget"] = energy_json(w);
     live.probe(strain, to_string(kind), state["probes"][to_string(kind)]);
     progress(tag + ": " + strain_tag(strain) + " % " + to_string(kind) + " probe done (" + std::to_string(r.steps) +
              " steps" + (r.relax.converged ? "" : ", NOT relaxed") + ")");
@@ -286,7 +310,8 @@ json run_member(const Preset& preset, std::uint64_t seed, const std::string& out
                           {"converged", report.converged},
                           {"solid_fraction", report.solid_fraction},
                           {"coordination", report.coordination},
-                          {"pressure", pressure(cell_stress(world))}};
+                          {"pressure", pressure(cell_stress(world))},
+                          {"energy_budget", energy_json(world)}};
   }
   if (frames) frames({world, nullptr, nullptr, nullptr, seed, "packed", -1.0});
   if (live.on() && live.stages_begun() == 0) live.begin("packing", -1.0, world);  // imported, or no check
@@ -301,6 +326,7 @@ json run_member(const Preset& preset, std::uint64_t seed, const std::string& out
     const double final_strain = preset.biaxial.save_strains.empty() ? 0.0 : preset.biaxial.save_strains.back();
     std::size_t saves_done = 0;
     live.begin("biaxial", -1.0, world, nullptr, nullptr, nullptr);
+    reset_energy_budget(world);
     const StepObserver observer = [&](const World& w) {
       if (clock.due(w)) frames({w, nullptr, nullptr, nullptr, seed, "biaxial", -1.0});
       if (live.on()) {
@@ -325,6 +351,7 @@ json run_member(const Preset& preset, std::uint64_t seed, const std::string& out
       s["sigma_11"] = sigma(0, 0);
       s["sigma_22"] = sigma(1, 1);
       s["coordination"] = coordination_number(state);
+      s["energy_budget"] = energy_json(state);  // of the biaxial stage so far
       progress(tag + ": state at " + strain_tag(strain) + " %, sigma11/sigma22 = " +
                std::to_string(sigma(0, 0) / sigma(1, 1)));
       if (frames) frames({state, nullptr, nullptr, nullptr, seed, "biaxial", strain});
@@ -345,7 +372,8 @@ json run_member(const Preset& preset, std::uint64_t seed, const std::string& out
                            {"sigma_22", last.sigma_22},
                            {"stress_ratio", last.stress_ratio},
                            {"volumetric_strain", last.volumetric_strain},
-                           {"coordination", last.coordination}}}};
+                           {"coordination", last.coordination}}},
+                         {"energy_budget", energy_json(world)}};
   }
   member["states"] = states;
   if (preset.dynamics_steps > 0) {
@@ -403,11 +431,33 @@ struct Stat {
 
 }  // namespace
 
+namespace {
+
+// Every stage's energy_budget object in a member record.
+std::vector<const json*> energy_budgets(const json& m) {
+  std::vector<const json*> out;
+  auto take = [&](const json& parent) {
+    if (parent.is_object() && parent.contains("energy_budget") && parent["energy_budget"].is_object())
+      out.push_back(&parent["energy_budget"]);
+  };
+  if (m.contains("assembly")) take(m["assembly"]);
+  if (m.contains("biaxial")) take(m["biaxial"]);
+  if (m.contains("states"))
+    for (const json& s : m["states"]) {
+      if (!s.contains("flexible")) continue;
+      take(s["flexible"]["conversion"]);
+      for (const auto& [kind, probe] : s["flexible"]["probes"].items()) take(probe);
+    }
+  return out;
+}
+
+}  // namespace
+
 json aggregate_members(const json& members) {
   // Keyed by strain; the primary figures use the paper's reported variant
   // (through the peripheral centres, Fig. 4d) and the imposed strain measures.
   std::map<double, std::map<std::string, Stat>> stats;
-  double worst = 0.0;
+  double worst = 0.0, worst_energy = 0.0;
   double seconds = 0.0;
   std::size_t failed = 0;
   for (const json& m : members) {
@@ -416,6 +466,7 @@ json aggregate_members(const json& members) {
       continue;
     }
     seconds += m.value("wall_seconds", 0.0);
+    for (const json* e : energy_budgets(m)) worst_energy = std::max(worst_energy, num((*e)["relative_error"]));
     for (const json& s : m["states"]) {
       if (!s.contains("flexible")) continue;
       const json& f = s["flexible"];
@@ -454,7 +505,7 @@ json aggregate_members(const json& members) {
     by_state.push_back({{"strain", strain}, {"moduli", moduli}});
   }
   json out{{"by_state", by_state},
-           {"checks", {{"max_sum_mismatch", worst}}},
+           {"checks", {{"max_sum_mismatch", worst}, {"max_energy_budget_error", worst_energy}}},
            {"members_finished", members.size() - failed},
            {"members_failed", failed},
            {"member_wall_seconds", seconds},

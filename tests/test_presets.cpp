@@ -126,6 +126,27 @@ TEST(Headless, BendPresetGivesModuliWithErrorBars) {
   EXPECT_LT(std::abs(m0["K_theta"]["mean"].get<double>()), 0.1);
   EXPECT_LT(r["checks"]["max_sum_mismatch"].get<double>(), 1e-3);
   EXPECT_TRUE(fs::exists(out / "table_K_eps.csv"));
+  // The energy budget of every stage closes (docs/stability.md: better than 1e-3 of the boundary
+  // work for quasi-static runs at the default safety factor), and each stage reports one.
+  EXPECT_LT(r["checks"]["max_energy_budget_error"].get<double>(), 1e-3);
+  {
+    std::ifstream in(out / "members" / "seed11.json");
+    const auto m = nlohmann::json::parse(in);
+    const auto& flexible = m["states"][0]["flexible"];
+    for (const auto* e : {&m["assembly"]["energy_budget"], &m["biaxial"]["energy_budget"],
+                          &flexible["conversion"]["energy_budget"], &flexible["probes"]["bending"]["energy_budget"]}) {
+      ASSERT_TRUE(e->is_object());
+      EXPECT_GT((*e)["boundary_work"].get<double>() + (*e)["initial"].get<double>(), 0.0);
+      EXPECT_LT((*e)["relative_error"].get<double>(), 1e-3);
+      // Input = stored + dissipated + residual, term by term as written.
+      const double in_ = (*e)["initial"].get<double>() + (*e)["boundary_work"].get<double>();
+      double out_ = (*e)["residual"].get<double>();
+      for (const char* k : {"kinetic", "elastic_normal", "elastic_tangential", "friction", "contact_damping",
+                            "body_damping", "opened"})
+        out_ += (*e)[k].get<double>();
+      EXPECT_NEAR(in_, out_, 1e-12 * std::max(1.0, std::abs(in_)));
+    }
+  }
 
   // --shard 0/2 and 1/2 into two directories, merged, give the same statistics.
   const fs::path a = out.string() + "_a", b = out.string() + "_b", merged = out.string() + "_m";
