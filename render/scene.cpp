@@ -22,6 +22,7 @@
 #include <vtkUnsignedCharArray.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -160,10 +161,13 @@ struct KeyBlock {
   std::vector<KeyEntry> entries;
 };
 
-std::string signature(const std::vector<KeyBlock>& blocks, int w, int h) {
+// Everything the key strip shows; without the numbers, what its layout and actors depend on.
+std::string signature(const std::vector<KeyBlock>& blocks, int w, int h, bool with_numbers = true) {
   std::string s = std::to_string(w) + "x" + std::to_string(h) + ";";
   for (const KeyBlock& b : blocks) {
-    s += b.title + "|" + (b.bar ? std::to_string(static_cast<int>(*b.bar)) + format_number(b.lo) + "," + format_number(b.hi) : "-");
+    s += b.title + "|" +
+         (b.bar ? std::to_string(static_cast<int>(*b.bar)) + (with_numbers ? format_number(b.lo) + "," + format_number(b.hi) : "")
+                : "-");
     for (const KeyEntry& e : b.entries) {
       s += "|" + std::to_string(static_cast<int>(e.style)) + ":" + std::to_string(e.colour.r) + "," +
            std::to_string(e.colour.g) + "," + std::to_string(e.colour.b) + ":" + e.label;
@@ -247,6 +251,7 @@ struct Scene::Impl {
   int width = 800, height = 800;
   double ppu = 1.0;  // pixels per world unit
   std::array<LayerStats, kLayerCount> stats{};
+  SceneUpdateTimes times{};
 
   // Particles (fills + edges share the points) and the rotation cores.
   struct ParticleTopology {
@@ -261,7 +266,9 @@ struct Scene::Impl {
   std::optional<Mesh> marks;  // orientation
   std::size_t marks_count = 0;
   std::optional<Mesh> forces;
-  std::vector<std::uint64_t> forces_topology;
+  std::vector<std::uint64_t> forces_topology;  // the visible contacts of the last update
+  bool forces_built = false;                   // forces_topology is valid
+  std::size_t forces_cells = 0;                // bands the index list was written for
   std::optional<Mesh> chain, cell, rve_tc, rve_enc;
   std::vector<Vec2> rve_enc_source;  // what the dashes were built from
   double rve_enc_dash = 0.0;
@@ -596,10 +603,30 @@ struct Scene::Impl {
       contact_bands(s.contacts[k], 0.0, bands);
       nbands += bands.size();
     }
-    if (!forces || topo != forces_topology) {
-      drop(forces);
-      auto points = float_points(static_cast<vtkIdType>(4 * nbands));
-      vtkNew<vtkCellArray> quads;
+    // Two triangles per band; the connectivity depends only on the number of bands. A new set of
+    // contacts (every check of a packing or a relaxation) rewrites the arrays of the existing
+    // polydata in place: no new actor, mapper or buffers, only a new index list when the count
+    // changes.
+    const auto npoints = static_cast<vtkIdType>(4 * nbands);
+    if (!forces) {
+      forces = make_mesh(float_points(npoints), vtkNew<vtkCellArray>(), nullptr, true, kZForce);
+      forces_cells = 0;
+      renderer->AddActor(forces->actor);
+    }
+    if (!forces_built || topo != forces_topology) {
+      forces_topology = std::move(topo);
+      forces_built = true;
+      ++stats[static_cast<int>(Layer::ForceChains)].builds;
+    } else {
+      ++stats[static_cast<int>(Layer::ForceChains)].updates;
+    }
+    if (forces->points->GetNumberOfPoints() != npoints) {
+      forces->points->SetNumberOfPoints(npoints);
+      forces->colours->SetNumberOfTuples(npoints);
+    }
+    if (forces_cells != nbands) {
+      vtkCellArray* quads = forces->poly->GetPolys();
+      quads->Initialize();
       quads->AllocateExact(static_cast<vtkIdType>(2 * nbands), static_cast<vtkIdType>(6 * nbands));
       for (vtkIdType b = 0; b < static_cast<vtkIdType>(nbands); ++b) {
         const vtkIdType t0[3] = {4 * b, 4 * b + 1, 4 * b + 2};
@@ -607,12 +634,8 @@ struct Scene::Impl {
         quads->InsertNextCell(3, t0);
         quads->InsertNextCell(3, t1);
       }
-      forces = make_mesh(points, quads, nullptr, true, kZForce);
-      renderer->AddActor(forces->actor);
-      forces_topology = std::move(topo);
-      ++stats[static_cast<int>(Layer::ForceChains)].builds;
-    } else {
-      ++stats[static_cast<int>(Layer::ForceChains)].updates;
+      quads->Modified();
+      forces_cells = nbands;
     }
     const double base = o.force_width * s.mean_size;
     const double widest = std::max(o.force_width_max * s.mean_size, 1.0 / ppu);
@@ -808,6 +831,8 @@ struct Scene::Impl {
   void clear_keys() {
     for (auto& p : key_props) renderer->RemoveViewProp(p);
     key_props.clear();
+    bar_labels.clear();
+    key_shape.clear();
     key_item_count = 0;
   }
 
@@ -832,11 +857,34 @@ struct Scene::Impl {
     return t;
   }
 
+  // The colour bars' numbers (hi, middle, lo per bar), rewritten in place while the rest of the
+  // strip stays: the force bar's maximum changes with every snapshot of a running engine.
+  std::vector<vtkTextActor*> bar_labels;
+  std::string key_shape;
+
+  static std::array<std::string, 3> bar_texts(const KeyBlock& b) {
+    return {format_number(b.hi), format_number(b.diverging ? 0.0 : 0.5 * (b.lo + b.hi)), format_number(b.lo)};
+  }
+
   void update_keys(const std::vector<KeyBlock>& blocks) {
     const std::string sig = signature(blocks, width, height);
     if (sig == key_signature) return;
+    const std::string shape = signature(blocks, width, height, false) + std::to_string(key_font) + "/" + std::to_string(key_width);
+    if (shape == key_shape && !blocks.empty()) {
+      std::size_t k = 0;
+      for (const KeyBlock& b : blocks) {
+        if (!b.bar) continue;
+        for (const std::string& t : bar_texts(b)) {
+          if (k < bar_labels.size()) bar_labels[k]->SetInput(t.c_str());
+          ++k;
+        }
+      }
+      key_signature = sig;
+      return;
+    }
     clear_keys();
     key_signature = sig;
+    key_shape = shape;
     if (blocks.empty()) return;
 
     const int f = key_font;
@@ -892,10 +940,13 @@ struct Scene::Impl {
         }
         frame(x0, bottom, x0 + bar_w, top, 1.0, palette::particle_edge);
         const double lx = x0 + bar_w + 0.5 * f;
-        const double mid = b.diverging ? 0.0 : 0.5 * (b.lo + b.hi);
-        key_props.push_back(key_text(format_number(b.hi), lx, top, f, false, true));
-        key_props.push_back(key_text(format_number(mid), lx, 0.5 * (top + bottom), f, false, true));
-        key_props.push_back(key_text(format_number(b.lo), lx, bottom, f, false, true));
+        const std::array<std::string, 3> labels = bar_texts(b);
+        const double label_y[3] = {top, 0.5 * (top + bottom), bottom};
+        for (int k = 0; k < 3; ++k) {
+          auto t = key_text(labels[k], lx, label_y[k], f, false, true);
+          bar_labels.push_back(t);
+          key_props.push_back(t);
+        }
         ++key_item_count;
         y = bottom - 0.6 * f;
       }
@@ -943,7 +994,19 @@ struct Scene::Impl {
 
   // ---- the update ----------------------------------------------------------------------------
 
+  using Clock = std::chrono::steady_clock;
+  static double ms_since(Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  }
+  template <class F>
+  void timed(Layer layer, F&& f) {
+    const auto t0 = Clock::now();
+    f();
+    stats[static_cast<int>(layer)].milliseconds += ms_since(t0);
+  }
+
   void update(const Snapshot& s, const SceneOptions& o) {
+    const auto t_begin = Clock::now();
     renderer->SetBackground(o.background.r / 255.0, o.background.g / 255.0, o.background.b / 255.0);
     const bool has_particles = s.count() > 0;
     std::array<bool, kLayerCount> want{};
@@ -968,7 +1031,10 @@ struct Scene::Impl {
     }
     if (!on(Layer::Rotation)) drop(cores);
     if (!on(Layer::Orientation)) drop(marks);
-    if (!on(Layer::ForceChains)) drop(forces);
+    if (!on(Layer::ForceChains)) {
+      drop(forces);
+      forces_built = false;
+    }
     if (!on(Layer::FlexibleChain)) drop(chain);
     if (!on(Layer::PeriodicCell)) drop(cell);
     if (!on(Layer::RveEncompassing)) drop(rve_enc);
@@ -1091,25 +1157,41 @@ struct Scene::Impl {
       read_camera();
     }
     const double ps = pixel_scale();
+    times.prepare_ms += ms_since(t_begin);
 
-    if (on(Layer::Particles)) update_fills(s, fill_colour, o.particle_edges);
-    if (on(Layer::Rotation)) update_cores(s, core_colour, std::clamp(o.rotation_core, 0.05, 1.0));
-    if (on(Layer::Orientation)) update_marks(s);
-    if (on(Layer::ForceChains)) update_forces(s, o);
-    if (on(Layer::FlexibleChain)) update_loop(chain, Layer::FlexibleChain, s.flexible_chain, palette::flexible_chain, 2.5 * ps, kZChain);
+    if (on(Layer::Particles)) timed(Layer::Particles, [&] { update_fills(s, fill_colour, o.particle_edges); });
+    if (on(Layer::Rotation))
+      timed(Layer::Rotation, [&] { update_cores(s, core_colour, std::clamp(o.rotation_core, 0.05, 1.0)); });
+    if (on(Layer::Orientation)) timed(Layer::Orientation, [&] { update_marks(s); });
+    if (on(Layer::ForceChains)) timed(Layer::ForceChains, [&] { update_forces(s, o); });
+    if (on(Layer::FlexibleChain)) {
+      timed(Layer::FlexibleChain, [&] {
+        update_loop(chain, Layer::FlexibleChain, s.flexible_chain, palette::flexible_chain, 2.5 * ps, kZChain);
+      });
+    }
     if (on(Layer::PeriodicCell)) {
-      const std::vector<Vec2> rect{{s.cell.x0, s.cell.y0}, {s.cell.x1, s.cell.y0}, {s.cell.x1, s.cell.y1}, {s.cell.x0, s.cell.y1}};
-      update_loop(cell, Layer::PeriodicCell, rect, palette::periodic_cell, 2.0 * ps, kZCell);
+      timed(Layer::PeriodicCell, [&] {
+        const std::vector<Vec2> rect{{s.cell.x0, s.cell.y0}, {s.cell.x1, s.cell.y0}, {s.cell.x1, s.cell.y1}, {s.cell.x0, s.cell.y1}};
+        update_loop(cell, Layer::PeriodicCell, rect, palette::periodic_cell, 2.0 * ps, kZCell);
+      });
     }
     if (on(Layer::RveEncompassing)) {
-      update_dashed(rve_enc, Layer::RveEncompassing, s.rve_encompassing, palette::rve_encompassing, 3.0 * ps,
-                    10.0 * ps / ppu, 7.0 * ps / ppu, kZRveEnc);
+      timed(Layer::RveEncompassing, [&] {
+        update_dashed(rve_enc, Layer::RveEncompassing, s.rve_encompassing, palette::rve_encompassing, 3.0 * ps,
+                      10.0 * ps / ppu, 7.0 * ps / ppu, kZRveEnc);
+      });
     }
     if (on(Layer::RveThroughCentres)) {
-      update_loop(rve_tc, Layer::RveThroughCentres, s.rve_through_centres, palette::rve_through_centres, 3.0 * ps, kZRveTc);
+      timed(Layer::RveThroughCentres, [&] {
+        update_loop(rve_tc, Layer::RveThroughCentres, s.rve_through_centres, palette::rve_through_centres, 3.0 * ps, kZRveTc);
+      });
     }
-    if (on(Layer::Text)) update_text();
+    if (on(Layer::Text)) timed(Layer::Text, [&] { update_text(); });
+    const auto t_keys = Clock::now();
     update_keys(blocks);
+    times.keys_ms += ms_since(t_keys);
+    ++times.updates;
+    times.total_ms += ms_since(t_begin);
   }
 };
 
@@ -1135,6 +1217,7 @@ std::vector<Layer> Scene::built_layers() const {
 
 bool Scene::is_built(Layer layer) const { return impl_->built(layer); }
 LayerStats Scene::stats(Layer layer) const { return impl_->stats[static_cast<int>(layer)]; }
+SceneUpdateTimes Scene::update_times() const { return impl_->times; }
 vtkPolyData* Scene::layer_geometry(Layer layer) const { return impl_->geometry(layer); }
 int Scene::key_items() const { return impl_->key_item_count; }
 int Scene::key_strip_width() const { return impl_->key_panel_width(); }

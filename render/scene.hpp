@@ -89,10 +89,20 @@ struct SceneOptions {
   Rgb8 background = palette::background;
 };
 
-/// How often each layer's geometry was built from scratch or updated in place.
+/// How often each layer's geometry was built from scratch or updated in place, and the CPU time
+/// that took in Scene::update (VTK's upload of the buffers happens later, in the render).
 struct LayerStats {
   int builds = 0;
   int updates = 0;
+  double milliseconds = 0.0;  ///< summed over all builds and updates
+};
+
+/// Where Scene::update's time went, summed over all updates (milliseconds).
+struct SceneUpdateTimes {
+  int updates = 0;
+  double total_ms = 0.0;    ///< the whole of Scene::update
+  double prepare_ms = 0.0;  ///< colours, key and text layout, camera (before the layers)
+  double keys_ms = 0.0;     ///< building the key strip (only when the keys change)
 };
 
 class Scene {
@@ -115,6 +125,7 @@ class Scene {
   std::vector<Layer> built_layers() const;
   bool is_built(Layer layer) const;
   LayerStats stats(Layer layer) const;
+  SceneUpdateTimes update_times() const;
   /// The polydata of a built layer's main geometry (null if not built); for tests.
   vtkPolyData* layer_geometry(Layer layer) const;
   /// Number of 2D key items (legend entries and colour bars) currently shown.

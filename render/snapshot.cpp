@@ -137,7 +137,12 @@ double outline_points_per_radian_for(const World& world, int frame_pixels) {
   if (world.cell.periodic) extent = std::max(extent, std::max(world.cell.lx, world.cell.ly));
   const double pixels_per_unit = 0.8 * frame_pixels / extent;  // the keys and the text take the rest
   const double radius_px = 0.5 * mean * pixels_per_unit;
-  return std::clamp(0.5 * radius_px, 2.5, 8.0);
+  // A chord spanning the angle t of a circle of radius r misses the arc by the sagitta
+  // r (1 - cos(t/2)) ~ r t^2 / 8; at most kSagittaPx pixels means t = sqrt(8 kSagittaPx / r), i.e.
+  // 1 / t points per radian. Small particles need few points, and each point costs llvmpipe a
+  // triangle of the fill and a segment of the edge (the frame time is per primitive).
+  constexpr double kSagittaPx = 0.35;
+  return std::clamp(std::sqrt(radius_px / (8.0 * kSagittaPx)), kMinPointsPerRadian, 8.0);
 }
 
 Snapshot make_snapshot(const World& world, const FlexibleBoundary* boundary, const Rve* rve,

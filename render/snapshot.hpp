@@ -125,9 +125,11 @@ struct Snapshot {
 OutlineTemplate make_outline_template(const ShapeTemplate& shape, double points_per_radian = 8.0);
 
 /// An outline sampling for frames whose smaller side is `frame_pixels` showing the whole
-/// assembly: about one outline point per 2 pixels of a mean-size particle's perimeter, within
-/// [2.5, 8] points per radian (8: the default, smooth at any zoom; a 4096-particle assembly at
-/// 1024 px gets about 3.4, which halves the triangles and the frame time on llvmpipe).
+/// assembly: the fewest points for which a mean-size particle's outline stays within 0.35 px of
+/// the true arc (chord sagitta), within [kMinPointsPerRadian, 8] points per radian (8: the
+/// default, smooth at any zoom). A 4096-particle assembly at 1024 px gets about 1.4 (9 points
+/// per circle), at 685 px the floor (8 points); llvmpipe's frame time is per triangle and segment.
+inline constexpr double kMinPointsPerRadian = 1.25;
 double outline_points_per_radian_for(const World& world, int frame_pixels);
 
 /// Copies the state for drawing. `boundary` (flexible boundary: roles, chain), `rve` (roles, both

@@ -133,6 +133,16 @@ void EngineWorker::set_view_pixels(int pixels) {
   view_pixels_ = std::max(64, pixels);
 }
 
+void EngineWorker::set_snapshot_interval(std::chrono::milliseconds interval) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  snapshot_interval_ = std::max(interval, std::chrono::milliseconds(1));
+}
+
+EngineWorker::SnapshotTimes EngineWorker::snapshot_times() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return snapshot_times_;
+}
+
 void EngineWorker::push(EngineEvent e) {
   const std::lock_guard<std::mutex> lock(mutex_);
   events_.push_back(std::move(e));
@@ -147,12 +157,16 @@ void EngineWorker::publish_snapshot(const LiveCheck& c) {
   render::SnapshotText text{preset_name_ + ", seed " + std::to_string(c.seed), c.stage.name, std::nullopt, std::nullopt};
   if (c.stage.strain >= 0.0) text.strain = c.stage.strain;
   // The copy is made here, on the engine thread, while the World cannot change.
+  const auto t0 = std::chrono::steady_clock::now();
   auto snap = std::make_shared<const render::Snapshot>(render::make_snapshot(
       c.world, c.boundary, c.rve, c.reference, text, render::outline_points_per_radian_for(c.world, pixels)));
+  const auto t1 = std::chrono::steady_clock::now();
   const std::lock_guard<std::mutex> lock(mutex_);
   snapshot_ = std::move(snap);
   snapshot_waiting_ = true;
-  last_snapshot_ = std::chrono::steady_clock::now();
+  last_snapshot_ = t1;
+  ++snapshot_times_.made;
+  snapshot_times_.ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
 }
 
 void EngineWorker::on_check(const LiveCheck& c) {
@@ -167,7 +181,7 @@ void EngineWorker::on_check(const LiveCheck& c) {
     status_.member_steps = c.member_steps;
     if (c.stage.strain >= 0.0) status_.strain = c.stage.strain;
     const auto now = std::chrono::steady_clock::now();
-    want_snapshot = !snapshot_waiting_ && now - last_snapshot_ >= snapshot_interval;
+    want_snapshot = !snapshot_waiting_ && now - last_snapshot_ >= snapshot_interval_;
   }
   if (want_snapshot) publish_snapshot(c);
   std::unique_lock<std::mutex> lock(mutex_);

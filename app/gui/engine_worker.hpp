@@ -95,7 +95,14 @@ class EngineWorker {
   std::shared_ptr<const render::Snapshot> take_snapshot();
   /// The view's smaller side in pixels (outline sampling of the snapshots).
   void set_view_pixels(int pixels);
-  std::chrono::milliseconds snapshot_interval{30};
+  /// The shortest time between two snapshots (the view asks for fewer when its updates are slow).
+  void set_snapshot_interval(std::chrono::milliseconds interval);
+  /// Snapshots made so far and the engine thread's time in make_snapshot (milliseconds).
+  struct SnapshotTimes {
+    int made = 0;
+    double ms = 0.0;
+  };
+  SnapshotTimes snapshot_times() const;
 
  private:
   struct Cancelled {};
@@ -115,6 +122,8 @@ class EngineWorker {
   std::shared_ptr<const render::Snapshot> snapshot_;
   bool snapshot_waiting_ = false;  // made and not yet taken
   std::chrono::steady_clock::time_point last_snapshot_{};
+  std::chrono::milliseconds snapshot_interval_{30};
+  SnapshotTimes snapshot_times_;
   std::chrono::steady_clock::time_point run_clock_{};
   double elapsed_before_ = 0;  // seconds of earlier running stretches
   std::string preset_name_;

@@ -6,9 +6,14 @@
 #include <QFileInfo>
 #include <QSurfaceFormat>
 #include <QTimer>
+#include <algorithm>
+#include <array>
+#include <vector>
 #include <cstdio>
+#include <string>
 #include <cstdlib>
 
+#include "engine_worker.hpp"
 #include "main_window.hpp"
 #include "plots_panel.hpp"
 #include "vtk_view.hpp"
@@ -51,7 +56,109 @@ struct BenchState {
   int frames0 = -1;
   int updates0 = 0;
   double t0 = 0;
+  ViewTimes view0;
+  render::SceneUpdateTimes scene0;
+  std::array<render::LayerStats, render::kLayerCount> layers0{};
+  EngineWorker::SnapshotTimes snaps0;
+  double last_frame = -1, max_interval = 0;
+  bool done = false;  // the measurement is over (the layer costs repaint synchronously)
 };
+
+// The per-frame breakdown of the measurement window (differences of the running sums).
+void print_breakdown(const BenchState& b, VtkView& view, EngineWorker& worker, double seconds) {
+  const ViewTimes& v = view.times();
+  const int frames = v.frames - b.view0.frames, updates = v.updates - b.view0.updates;
+  const int plain = frames - updates;
+  auto per = [](double sum, int n) { return n > 0 ? sum / n : 0.0; };
+  const double paint = v.paint_ms - b.view0.paint_ms;
+  std::printf("bench-view breakdown (ms): paint %.1f per frame = %.1f %% of wall time (the rest: Qt compositing, "
+              "swap, event loop; longest frame interval %.0f ms)\n",
+              per(paint, frames), 100.0 * paint / (1000.0 * seconds), b.max_interval);
+  std::printf("  frames without a scene update (%d): render %.1f, blit %.1f\n", plain,
+              per(v.render_ms - b.view0.render_ms, plain), per(v.blit_ms - b.view0.blit_ms, frames));
+  std::printf("  frames with a scene update (%d): Scene::update %.1f + render (with buffer uploads) %.1f\n", updates,
+              per(v.update_ms - b.view0.update_ms, updates), per(v.render_updated_ms - b.view0.render_updated_ms, updates));
+  std::printf("  GUI thread CPU time: render %.1f without a scene update, Scene::update %.1f + render %.1f with one\n",
+              per(v.render_cpu_ms - b.view0.render_cpu_ms, plain), per(v.update_cpu_ms - b.view0.update_cpu_ms, updates),
+              per(v.render_updated_cpu_ms - b.view0.render_updated_cpu_ms, updates));
+  const render::SceneUpdateTimes st = view.scene().update_times();
+  const int su = st.updates - b.scene0.updates;
+  std::printf("  Scene::update by part, per update: prepare (colours, layout, camera) %.2f, keys %.2f",
+              per(st.prepare_ms - b.scene0.prepare_ms, su), per(st.keys_ms - b.scene0.keys_ms, su));
+  for (int k = 0; k < render::kLayerCount; ++k) {
+    const render::LayerStats l = view.scene().stats(static_cast<render::Layer>(k));
+    const int n = (l.builds + l.updates) - (b.layers0[k].builds + b.layers0[k].updates);
+    if (n <= 0) continue;
+    std::printf(", %s %.2f (%d builds)", std::string(render::to_string(static_cast<render::Layer>(k))).c_str(),
+                per(l.milliseconds - b.layers0[k].milliseconds, su), l.builds - b.layers0[k].builds);
+  }
+  std::printf("\n");
+  const EngineWorker::SnapshotTimes sn = worker.snapshot_times();
+  std::printf("  engine thread: %d snapshots, make_snapshot %.1f ms each (%.1f %% of the engine thread's time)\n",
+              sn.made - b.snaps0.made, per(sn.ms - b.snaps0.ms, sn.made - b.snaps0.made),
+              100.0 * (sn.ms - b.snaps0.ms) / (1000.0 * seconds));
+}
+
+// The render time of the scene as it is with one part left out at a time (the snapshot of the
+// last paint, the engine still stepping): which layer the rasteriser spends its time on.
+void print_layer_costs(VtkView& view) {
+  const render::SceneOptions all = view.options();
+  struct Variant {
+    const char* name;
+    render::SceneOptions options;
+  };
+  std::vector<Variant> variants{{"everything", all}};
+  auto add = [&](const char* name, auto change) {
+    render::SceneOptions o = all;
+    change(o);
+    variants.push_back({name, o});
+  };
+  add("no particle edges", [](render::SceneOptions& o) { o.particle_edges = false; });
+  add("no particles", [](render::SceneOptions& o) { o.particles = false; });
+  add("no force chains", [](render::SceneOptions& o) { o.force_chains = false; });
+  add("no text, no keys", [](render::SceneOptions& o) { o.text = o.keys = false; });
+  add("nothing", [](render::SceneOptions& o) {
+    o.particles = o.force_chains = o.text = o.keys = o.rotation = o.orientation = false;
+    o.flexible_chain = o.periodic_cell = o.rve_encompassing = o.rve_through_centres = false;
+  });
+  std::printf("  render alone (ms, median of 5, same snapshot; GUI thread CPU):");
+  for (const Variant& v : variants) {
+    view.set_options(v.options);
+    view.repaint();  // applies the options
+    std::vector<double> ms, cpu;
+    for (int k = 0; k < 5; ++k) {
+      const double before = view.times().render_ms, before_cpu = view.times().render_cpu_ms;
+      const int updates = view.times().updates;
+      view.repaint();
+      if (view.times().updates == updates) {
+        ms.push_back(view.times().render_ms - before);
+        cpu.push_back(view.times().render_cpu_ms - before_cpu);
+      }
+    }
+    std::vector<double> up;  // the same snapshot copied in again: render with the buffer uploads
+    for (int k = 0; k < 5; ++k) {
+      const double before = view.times().render_updated_ms;
+      view.set_options(v.options);
+      view.repaint();
+      up.push_back(view.times().render_updated_ms - before);
+    }
+    std::sort(ms.begin(), ms.end());
+    std::sort(up.begin(), up.end());
+    std::sort(cpu.begin(), cpu.end());
+    if (!ms.empty()) std::printf("\n    %s %.1f (after an update %.1f; CPU %.1f)", v.name, ms[ms.size() / 2], up[up.size() / 2], cpu[cpu.size() / 2]);
+  }
+  std::printf("\n");
+  view.set_options(all);
+}
+
+std::string load_average() {
+  std::FILE* f = std::fopen("/proc/loadavg", "r");
+  if (f == nullptr) return "?\n";
+  char buf[128] = {0};
+  const bool ok = std::fgets(buf, sizeof buf, f) != nullptr;
+  std::fclose(f);
+  return ok ? std::string(buf) : std::string("?\n");
+}
 
 QString default_preset() {
   const QString p = QDir(QStringLiteral(GRANBEND_PRESETS_DIR)).filePath("bend.json");
@@ -114,23 +221,38 @@ int run_gui(int argc, char** argv, const GuiOptions& options) {
     auto* state = new BenchState;
     VtkView* view = window.view();
     QObject::connect(view, &VtkView::frame_drawn, &window, [&, clock, state, view](double) {
+      if (state->done) return;
       const double now = static_cast<double>(clock->elapsed());
       if (now >= 1000.0 * options.bench_warmup && state->frames0 < 0) {
         state->frames0 = view->frames_drawn();
         state->updates0 = view->scene_updates();
         state->t0 = now;
+        state->view0 = view->times();
+        state->scene0 = view->scene().update_times();
+        for (int k = 0; k < render::kLayerCount; ++k) state->layers0[k] = view->scene().stats(static_cast<render::Layer>(k));
+        state->snaps0 = window.worker().snapshot_times();
+        state->last_frame = now;
+      } else if (state->frames0 >= 0) {
+        state->max_interval = std::max(state->max_interval, now - state->last_frame);
+        state->last_frame = now;
       }
       if (state->frames0 >= 0 && now - state->t0 >= 1000.0 * options.bench_view) {
         const double seconds = (now - state->t0) * 1e-3;
         const int frames = view->frames_drawn() - state->frames0;
         const auto snap = view->snapshot();
         std::printf("bench-view: %d frames in %.2f s = %.1f frames/s (%d with a new snapshot = %.1f/s); view %dx%d; "
-                    "mean paint %.1f ms; %zu particles, %zu contacts in the last snapshot; stage %s\n",
+                    "mean paint %.1f ms; %zu particles (%.1f outline points each), %zu contacts in the last snapshot; stage %s\n",
                     frames, seconds, frames / seconds, view->scene_updates() - state->updates0,
                     (view->scene_updates() - state->updates0) / seconds, view->width(), view->height(),
                     view->mean_paint_ms(),
-                    snap ? snap->count() : 0, snap ? snap->contacts.size() : 0,
+                    snap ? snap->count() : 0,
+                    snap && snap->count() > 0 ? static_cast<double>(snap->outline_points.size()) / static_cast<double>(snap->count()) : 0.0,
+                    snap ? snap->contacts.size() : 0,
                     window.worker().status().stage.name.c_str());
+        print_breakdown(*state, *view, window.worker(), seconds);
+        state->done = true;
+        print_layer_costs(*view);
+        std::printf("  load average at the end: %s", load_average().c_str());
         std::fflush(stdout);
         // Leave at once: quitting the event loop in the middle of this repaint storm crashed in
         // Qt's xcb flush (QXcbWindow::needsSync) under Xvfb; the measurement is complete.

@@ -440,7 +440,7 @@ bool MainWindow::start(bool paused) {
   finished_ = false;
   running_preset_ = preset;
   view_->fit();
-  worker_.set_view_pixels(std::min(view_->width(), view_->height()));
+  worker_.set_view_pixels(view_->outline_pixels());
   worker_.start(*preset, run_dir_.toStdString(), paused);
   log(QString("run of '%1': %2 member(s), files in %3")
           .arg(QString::fromStdString(preset->name))
@@ -550,8 +550,12 @@ void MainWindow::handle(const EngineEvent& e) {
 }
 
 void MainWindow::poll() {
-  worker_.set_view_pixels(std::min(view_->width(), view_->height()));
-  if (auto snap = worker_.take_snapshot()) view_->show_snapshot(std::move(snap));
+  worker_.set_view_pixels(view_->outline_pixels());
+  // The engine makes snapshots no faster than the view takes them into its scene.
+  worker_.set_snapshot_interval(std::chrono::milliseconds(view_->update_interval_ms()));
+  if (!view_->snapshot_waiting() || worker_.status().paused) {
+    if (auto snap = worker_.take_snapshot()) view_->show_snapshot(std::move(snap));
+  }
   for (const EngineEvent& e : worker_.take_events()) handle(e);
   const EngineStatus s = worker_.status();
   if (s.active || s.finished) {

@@ -2,8 +2,13 @@
 
 #include <QMouseEvent>
 #include <QOpenGLContext>
+#include <QTimer>
 #include <QWheelEvent>
+#include <algorithm>
 #include <cmath>
+#include <ctime>
+#include <cstdio>
+#include <cstdlib>
 
 #include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
@@ -14,6 +19,12 @@
 namespace granbend::gui {
 
 namespace {
+
+double thread_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
+}
 
 // GL enums used here; no GL header, because <GL/glew.h> (VTK) and Qt's qopengl.h do not mix.
 constexpr unsigned kGlDrawFramebuffer = 0x8CA9;  // GL_DRAW_FRAMEBUFFER
@@ -55,6 +66,10 @@ VtkView::VtkView(QWidget* parent) : QOpenGLWidget(parent) {
   window_->AddObserver(vtkCommand::WindowIsCurrentEvent, ic);
   setFocusPolicy(Qt::StrongFocus);
   setMinimumSize(200, 200);
+  clock_.start();
+  due_timer_ = new QTimer(this);
+  due_timer_->setSingleShot(true);
+  connect(due_timer_, &QTimer::timeout, this, [this] { update(); });
 }
 
 VtkView::~VtkView() {
@@ -75,9 +90,25 @@ int VtkView::device_height() const {
 }
 
 void VtkView::show_snapshot(std::shared_ptr<const render::Snapshot> snapshot) {
-  snapshot_ = std::move(snapshot);
-  scene_dirty_ = true;
-  update();
+  if (!snapshot) return;
+  pending_ = std::move(snapshot);
+  if (!snapshot_) {  // the first one is shown at once
+    scene_dirty_ = true;
+    update();
+  } else {
+    schedule_update();
+  }
+}
+
+int VtkView::update_interval_ms() const {
+  return std::clamp(static_cast<int>(std::ceil(2.0 * update_cost_ms_)), kMinUpdateIntervalMs, 2000);
+}
+
+void VtkView::schedule_update() {
+  if (!(pending_ || refresh_wanted_) || due_timer_->isActive()) return;
+  const qint64 due_ns = updated_once_ ? last_update_ns_ + qint64{update_interval_ms()} * 1000000 : 0;
+  const qint64 wait_ms = std::max<qint64>(0, (due_ns - clock_.nsecsElapsed() + 999999) / 1000000);
+  due_timer_->start(static_cast<int>(wait_ms));
 }
 
 void VtkView::set_options(const render::SceneOptions& options) {
@@ -88,8 +119,13 @@ void VtkView::set_options(const render::SceneOptions& options) {
   update();
 }
 
+int VtkView::outline_pixels() const {
+  return static_cast<int>(std::clamp(std::min(width(), height()) * zoom_, 64.0, 16384.0));
+}
+
 void VtkView::fit() {
   options_.fit_camera = true;
+  zoom_ = 1.0;
   scene_dirty_ = true;
   update();
 }
@@ -114,14 +150,30 @@ void VtkView::paintGL() {
   if (!gl_ready_) return;
   QElapsedTimer timer;
   timer.start();
+  const double cpu0 = thread_cpu_ms();
   const int w = device_width(), h = device_height();
   if (window_->GetSize()[0] != w || window_->GetSize()[1] != h) window_->SetSize(w, h);
+  // A waiting snapshot (or a refresh after a zoom) goes into the scene when it is due, or with
+  // an update that happens anyway.
+  const bool due = !updated_once_ || clock_.nsecsElapsed() >= last_update_ns_ + qint64{update_interval_ms()} * 1000000;
+  if (pending_ && (due || scene_dirty_ || !snapshot_)) {
+    snapshot_ = std::move(pending_);
+    scene_dirty_ = true;
+  }
+  if (refresh_wanted_ && due) scene_dirty_ = true;
+  bool updated = false;
   if (scene_dirty_ && snapshot_) {
+    refresh_wanted_ = false;
+    last_update_ns_ = clock_.nsecsElapsed();
+    updated_once_ = true;
     scene_.set_viewport_size(w, h);
     scene_.update(*snapshot_, options_);
     scene_dirty_ = false;
     ++scene_updates_;
+    updated = true;
   }
+  const qint64 t_update = timer.nsecsElapsed();
+  const double cpu1 = thread_cpu_ms();
   vtkOpenGLState* state = window_->GetState();
   state->Reset();
   state->Push();
@@ -130,15 +182,38 @@ void VtkView::paintGL() {
   window_->Render();
   window_->SetReadyForRendering(false);
   state->Pop();
+  const qint64 t_render = timer.nsecsElapsed();
+  const double cpu2 = thread_cpu_ms();
   // Rendering may have made another context current (progress widgets); blit with ours.
   makeCurrent();
   state->PushFramebufferBindings();
   state->vtkglBindFramebuffer(kGlDrawFramebuffer, defaultFramebufferObject());
   window_->BlitDisplayFramebuffer(0, 0, 0, w, h, 0, 0, w, h, kGlColorBufferBit, kGlNearest);
   state->PopFramebufferBindings();
-  const double ms = static_cast<double>(timer.nsecsElapsed()) * 1e-6;
+  const qint64 t_blit = timer.nsecsElapsed();
+  const double ms = static_cast<double>(t_blit) * 1e-6;
   ++frames_;
   mean_paint_ms_ = frames_ == 1 ? ms : 0.9 * mean_paint_ms_ + 0.1 * ms;
+  ++times_.frames;
+  times_.paint_ms += ms;
+  times_.blit_ms += static_cast<double>(t_blit - t_render) * 1e-6;
+  const double update_ms = static_cast<double>(t_update) * 1e-6, render_ms = static_cast<double>(t_render - t_update) * 1e-6;
+  if (updated) {
+    ++times_.updates;
+    times_.update_ms += update_ms;
+    times_.render_updated_ms += render_ms;
+    times_.update_cpu_ms += cpu1 - cpu0;
+    times_.render_updated_cpu_ms += cpu2 - cpu1;
+    // The update's cost: Scene::update plus what the render took beyond a plain render (VTK
+    // uploads the changed buffers then). Before any plain render, the whole render counts.
+    const double cost = update_ms + std::max(0.0, render_ms - std::max(0.0, render_ms_));
+    update_cost_ms_ = update_cost_ms_ <= 0.0 ? cost : 0.7 * update_cost_ms_ + 0.3 * cost;
+  } else {
+    times_.render_ms += render_ms;
+    times_.render_cpu_ms += cpu2 - cpu1;
+    render_ms_ = render_ms_ < 0.0 ? render_ms : 0.8 * render_ms_ + 0.2 * render_ms;
+  }
+  schedule_update();
   Q_EMIT frame_drawn(ms);
 }
 
@@ -152,8 +227,12 @@ void VtkView::zoom_at(double factor, double px, double py) {
   camera->SetFocalPoint(cx, cy, 0.0);
   camera->SetPosition(cx, cy, 10.0);
   camera->SetParallelScale(camera->GetParallelScale() / factor);
+  zoom_ *= factor;
   options_.fit_camera = false;
-  scene_dirty_ = true;  // band widths are in pixels
+  // Render now with the camera moved; the force bands' pixel widths (thinnest, widest) follow at
+  // the next due scene update, so that a zoom never waits for one.
+  refresh_wanted_ = true;
+  schedule_update();
   update();
 }
 

@@ -6,7 +6,13 @@
 // framebuffer over Qt's context, and paintGL blits it into the widget's framebuffer object.
 //
 // Snapshots come in as shared immutable objects (the engine thread made them); the scene copies
-// them into VTK on the GUI thread at the next paint, so the engine never waits for drawing.
+// them into VTK on the GUI thread, so the engine never waits for drawing. Copying a snapshot into
+// the scene (and VTK's upload of the new buffers in the next render) costs far more than a render
+// of the scene as it is, so the two are decoupled: every paint renders, but a new snapshot is
+// taken into the scene at most every update_interval_ms(), which adapts to the measured cost of
+// an update so that updates take at most about half of the GUI thread's time. Pans and zooms
+// only move the camera and render; they never wait for a snapshot. A change of the options (an
+// overlay toggled, a new colouring) or of the size is applied at the next paint.
 // Mouse: left or middle drag pans, the wheel zooms about the cursor, double-click fits.
 #include <QElapsedTimer>
 #include <QOpenGLWidget>
@@ -19,6 +25,20 @@ class vtkGenericOpenGLRenderWindow;
 
 namespace granbend::gui {
 
+/// Where the view's paints spent their time, summed since the view was made (milliseconds).
+struct ViewTimes {
+  int frames = 0;                 ///< paints
+  int updates = 0;                ///< paints that copied a snapshot (or options) into the scene
+  double paint_ms = 0;            ///< scene update + VTK render + blit
+  double update_ms = 0;           ///< Scene::update
+  double render_ms = 0;           ///< vtkRenderWindow::Render on paints without a scene update
+  double render_updated_ms = 0;   ///< ... on paints with one (includes VTK's buffer uploads)
+  double blit_ms = 0;             ///< VTK's framebuffer into Qt's
+  /// The GUI thread's CPU time in the same parts (llvmpipe rasterises in its own threads unless
+  /// LP_NUM_THREADS=0; with that, these are the work of a paint whatever the machine's load).
+  double update_cpu_ms = 0, render_cpu_ms = 0, render_updated_cpu_ms = 0;
+};
+
 class VtkView : public QOpenGLWidget {
   Q_OBJECT
 
@@ -26,9 +46,21 @@ class VtkView : public QOpenGLWidget {
   explicit VtkView(QWidget* parent = nullptr);
   ~VtkView() override;
 
-  /// Shows `snapshot` from the next paint on (schedules one).
+  /// Shows `snapshot` from the next due scene update on (schedules a paint then); a snapshot
+  /// still waiting is replaced.
   void show_snapshot(std::shared_ptr<const render::Snapshot> snapshot);
+  /// The snapshot the scene shows (the last one copied into it).
   std::shared_ptr<const render::Snapshot> snapshot() const { return snapshot_; }
+  /// True while a snapshot waits for its scene update (the engine need not make another).
+  bool snapshot_waiting() const { return pending_ != nullptr; }
+  /// The shortest time between two scene updates from snapshots: at least kMinUpdateIntervalMs,
+  /// and twice the measured cost of an update (Scene::update + the extra render time of the
+  /// paint that uploads it), so that updates take at most half of the time.
+  int update_interval_ms() const;
+  static constexpr int kMinUpdateIntervalMs = 30;
+  /// The frame size the snapshots' outlines should be sampled for: the view's smaller side times
+  /// the zoom since the last fit (particles drawn larger need more outline points).
+  int outline_pixels() const;
 
   void set_options(const render::SceneOptions& options);
   /// The options as the scene uses them (fit_camera off after a pan or zoom, until fit()).
@@ -44,6 +76,7 @@ class VtkView : public QOpenGLWidget {
   int scene_updates() const { return scene_updates_; }
   /// Mean time of the last paints (scene update + VTK render + blit), milliseconds.
   double mean_paint_ms() const { return mean_paint_ms_; }
+  const ViewTimes& times() const { return times_; }
 
  Q_SIGNALS:
   void frame_drawn(double milliseconds);
@@ -60,20 +93,32 @@ class VtkView : public QOpenGLWidget {
 
  private:
   void zoom_at(double factor, double px, double py);
+  /// Starts the timer for the next due scene update, when one is wanted and not yet scheduled.
+  void schedule_update();
   int device_width() const;
   int device_height() const;
 
   render::Scene scene_;
   vtkGenericOpenGLRenderWindow* window_ = nullptr;  // owned (VTK reference count)
-  std::shared_ptr<const render::Snapshot> snapshot_;
+  std::shared_ptr<const render::Snapshot> snapshot_;  // shown
+  std::shared_ptr<const render::Snapshot> pending_;   // arrived, not yet due
   render::SceneOptions options_;
-  bool scene_dirty_ = true;
+  bool scene_dirty_ = true;      // update the scene at the next paint (options, size, fit)
+  bool refresh_wanted_ = false;
+  double zoom_ = 1.0;            // magnification since the last fit  // update at the next due time (pixel widths after a zoom)
+  QElapsedTimer clock_;
+  qint64 last_update_ns_ = 0;
+  bool updated_once_ = false;
+  double update_cost_ms_ = 0.0;  // smoothed extra cost of a paint with a scene update
+  double render_ms_ = -1.0;      // smoothed render time of a paint without one (< 0: none yet)
+  class QTimer* due_timer_ = nullptr;
   bool gl_ready_ = false;
   bool dragging_ = false;
   QPoint last_mouse_;
   int frames_ = 0;
   int scene_updates_ = 0;
   double mean_paint_ms_ = 0.0;
+  ViewTimes times_;
 };
 
 }  // namespace granbend::gui
