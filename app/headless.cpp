@@ -104,6 +104,8 @@ void print_summary(const Preset& preset, const fs::path& out) {
   }
   if (r["checks"]["max_sum_mismatch"].get<double>() > 0.0)
     std::printf("  largest boundary/contact-sum mismatch: %.2e\n", r["checks"]["max_sum_mismatch"].get<double>());
+  if (r["checks"].contains("max_energy_budget_error") && r["checks"]["max_energy_budget_error"].get<double>() > 0.0)
+    std::printf("  largest energy-budget error: %.2e of the work done\n", r["checks"]["max_energy_budget_error"].get<double>());
 }
 
 }  // namespace
