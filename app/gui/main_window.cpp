@@ -102,10 +102,12 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   status_label_->setMinimumWidth(420);
   stage_bar_ = new QProgressBar;
   stage_bar_->setFormat("stage %p%");
+  stage_bar_->setMinimumWidth(150);  // room for its text ("ensemble 1/8 12%" was cut)
   stage_bar_->setMaximumWidth(200);
   ensemble_bar_ = new QProgressBar;
   ensemble_bar_->setFormat("ensemble %p%");
-  ensemble_bar_->setMaximumWidth(200);
+  ensemble_bar_->setMinimumWidth(170);
+  ensemble_bar_->setMaximumWidth(220);
   eta_label_ = new QLabel;
   statusBar()->addWidget(status_label_, 1);
   statusBar()->addPermanentWidget(stage_bar_);
@@ -129,7 +131,7 @@ void MainWindow::build_docks() {
   preset_dock->setObjectName("preset_dock");
   preset_dock->setWidget(form_);
   addDockWidget(Qt::LeftDockWidgetArea, preset_dock);
-  resizeDocks({preset_dock}, {470}, Qt::Horizontal);
+  resizeDocks({preset_dock}, {preset_dock->minimumSizeHint().width()}, Qt::Horizontal);
   connect(form_, &PresetForm::validated, this, [this](bool ok, const QString& message) {
     if (ok) {
       if (banner_label_->property("kind").toString() == "preset") banner_->hide();

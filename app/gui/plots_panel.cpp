@@ -163,7 +163,14 @@ PlotsPanel::PlotsPanel(QWidget* parent) : QWidget(parent) {
   residual_x_->setTickCount(3);
   residual_y_ = new QLogValueAxis;
   residual_y_->setTitleText("force / moment ratio");
-  residual_y_->setLabelFormat("%g");
+  // Short labels ("1e-04"): with "%g" and the title at full size the labels were elided ("...").
+  residual_y_->setLabelFormat("%.0e");
+  {
+    QFont f = residual_y_->titleFont();
+    f.setPointSizeF(f.pointSizeF() * 0.85);
+    f.setBold(false);
+    residual_y_->setTitleFont(f);
+  }
   residual_y_->setMinorTickCount(0);
   residual_y_->setBase(10.0);
   residual->addAxis(residual_x_, Qt::AlignBottom);
@@ -301,8 +308,13 @@ void PlotsPanel::add_residual(const LiveResidual& r) {
   if (!any) return;
   residual_steps_ = std::max(residual_steps_, x);
   residual_x_->setRange(0, std::max(1.0, residual_steps_));
-  residual_y_->setRange(std::pow(10.0, std::floor(std::log10(residual_min_))),
-                        std::pow(10.0, std::ceil(std::log10(residual_max_ * 1.0001))));
+  // At most ~4 labelled ticks: Qt Charts elides a log axis' labels to "..." when the ticks are
+  // closer than a label's height, so a wide range gets a tick every 2, 3, ... decades.
+  const double lo = std::floor(std::log10(residual_min_)), hi = std::ceil(std::log10(residual_max_ * 1.0001));
+  const double decades_per_tick = std::max(1.0, std::ceil((hi - lo) / 4.0));
+  residual_y_->setBase(std::pow(10.0, decades_per_tick));
+  residual_y_->setRange(std::pow(10.0, decades_per_tick * std::floor(lo / decades_per_tick)),
+                        std::pow(10.0, decades_per_tick * std::ceil(hi / decades_per_tick)));
   ++counts_["residual"];
 }
 

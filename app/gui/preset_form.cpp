@@ -10,7 +10,8 @@
 #include <QPlainTextEdit>
 #include <QRegularExpression>
 #include <QScrollArea>
-#include <QSplitter>
+#include <QScrollBar>
+#include <QTabWidget>
 #include <QTextBlock>
 #include <QTimer>
 #include <QVBoxLayout>
@@ -136,15 +137,17 @@ const char* kErrorStyle = "border: 2px solid #d62728; background: #fff0f0;";
 
 PresetForm::PresetForm(QWidget* parent) : QWidget(parent) {
   docs_ = parse_docs(read_resource(":/granbend/docs/presets.md"));
-  auto* split = new QSplitter(Qt::Horizontal, this);
-  auto* scroll = new QScrollArea(split);
+  // The form and the raw JSON are tabs of the dock: side by side, both were truncated in a dock
+  // of a sensible width (docs/images/gui.png at 1600 x 1000).
+  tabs_ = new QTabWidget(this);
+  auto* scroll = new QScrollArea;
   scroll->setWidgetResizable(true);
   auto* form_host = new QWidget;
   auto* form_box = new QVBoxLayout(form_host);
   form_box->setContentsMargins(4, 4, 4, 4);
   scroll->setWidget(form_host);
 
-  auto* raw_host = new QWidget(split);
+  auto* raw_host = new QWidget;
   auto* raw_box = new QVBoxLayout(raw_host);
   raw_box->setContentsMargins(0, 0, 0, 0);
   auto* raw_title = new QLabel("<b>Raw JSON</b> (kept in sync with the form)");
@@ -160,15 +163,11 @@ PresetForm::PresetForm(QWidget* parent) : QWidget(parent) {
   raw_box->addWidget(raw_title);
   raw_box->addWidget(raw_, 1);
   raw_box->addWidget(raw_error_);
-  split->addWidget(scroll);
-  split->addWidget(raw_host);
-  scroll->setMinimumWidth(250);
-  split->setStretchFactor(0, 3);
-  split->setStretchFactor(1, 2);
-  split->setSizes({280, 190});
+  tabs_->addTab(scroll, "Form");
+  tabs_->addTab(raw_host, "Raw JSON");
   auto* outer = new QVBoxLayout(this);
   outer->setContentsMargins(0, 0, 0, 0);
-  outer->addWidget(split);
+  outer->addWidget(tabs_);
 
   const json schema = json::parse(read_resource(":/granbend/presets/schema.json").toStdString(), nullptr, false);
   if (!schema.is_discarded()) {
@@ -195,6 +194,10 @@ PresetForm::PresetForm(QWidget* parent) : QWidget(parent) {
     nested(schema, "");
   }
   form_box->addStretch(1);
+  // Wide enough for every label and field without a horizontal scroll bar.
+  scroll->setMinimumWidth(form_host->sizeHint().width() + scroll->verticalScrollBar()->sizeHint().width() +
+                          2 * scroll->frameWidth());
+  scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
 
   raw_timer_ = new QTimer(this);
   raw_timer_->setSingleShot(true);
@@ -342,6 +345,8 @@ void PresetForm::raw_changed() {
                             .arg(source_).arg(line).arg(col).arg(QString::fromStdString(e.what()));
     raw_error_->setText(msg);
     raw_error_->show();
+    tabs_->setCurrentIndex(1);  // the marked line is in the raw text
+    tabs_->setTabText(1, "Raw JSON (error)");
     QTextEdit::ExtraSelection sel;
     sel.format.setBackground(QColor(255, 220, 220));
     sel.format.setProperty(QTextFormat::FullWidthSelection, true);
@@ -354,6 +359,7 @@ void PresetForm::raw_changed() {
   }
   raw_->setExtraSelections({});
   raw_error_->hide();
+  tabs_->setTabText(1, "Raw JSON");
   doc_ = v;
   sync_form_from_doc();
   validate();

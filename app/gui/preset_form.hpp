@@ -1,6 +1,6 @@
 #pragma once
 // The preset editor: a form built from presets/schema.json (typed fields with their ranges,
-// defaults, units and the meanings from docs/presets.md as tooltips) beside the raw JSON, kept in
+// defaults, units and the meanings from docs/presets.md as tooltips) in a tab beside the raw JSON, kept in
 // sync both ways. Validation is the real parser (app/preset.cpp, parse_preset): its message
 // "file: /json/path: expected ..." is shown at the field of that path (and its group), and JSON
 // syntax errors at their line in the raw text. Nothing typed is dropped: a value the form
@@ -18,6 +18,7 @@ class QLabel;
 class QTimer;
 class QFormLayout;
 class QGroupBox;
+class QTabWidget;
 
 namespace granbend::gui {
 
@@ -74,6 +75,7 @@ class PresetForm : public QWidget {
   std::map<std::string, QGroupBox*> groups_;
   std::map<std::string, std::pair<std::string, std::string>> docs_;  // path -> (default, meaning)
   QPlainTextEdit* raw_ = nullptr;
+  QTabWidget* tabs_ = nullptr;  // "Form" and "Raw JSON"
   QLabel* raw_error_ = nullptr;
   QTimer* raw_timer_ = nullptr;
   QTimer* validate_timer_ = nullptr;

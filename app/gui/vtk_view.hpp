@@ -22,6 +22,7 @@
 #include "render/snapshot.hpp"
 
 class vtkGenericOpenGLRenderWindow;
+class QTimer;
 
 namespace granbend::gui {
 
@@ -111,7 +112,7 @@ class VtkView : public QOpenGLWidget {
   bool updated_once_ = false;
   double update_cost_ms_ = 0.0;  // smoothed extra cost of a paint with a scene update
   double render_ms_ = -1.0;      // smoothed render time of a paint without one (< 0: none yet)
-  class QTimer* due_timer_ = nullptr;
+  QTimer* due_timer_ = nullptr;
   bool gl_ready_ = false;
   bool dragging_ = false;
   QPoint last_mouse_;
