@@ -58,6 +58,14 @@ def mean(values):
     return sum(v) / len(v) if v else float("nan")
 
 
+def median(values):
+    v = sorted(x for x in values if not math.isnan(x))
+    if not v:
+        return float("nan")
+    k = len(v) // 2
+    return v[k] if len(v) % 2 else 0.5 * (v[k - 1] + v[k])
+
+
 def load(path):
     with open(path) as f:
         rows = list(csv.DictReader(f))
@@ -76,6 +84,13 @@ def load(path):
 
 def errors(rows):
     """Adds err_<modulus> to every row that has a reference."""
+    # The default row of a state that also has a loading-rate axis is that axis's 2e-5 point,
+    # measured against the slowest rate's reference.
+    has_rate = {(r["assembly"], r["strain"]) for r in rows if r["axis"] == "rate_reference"}
+    for r in [r for r in rows if r["axis"] == "default" and (r["assembly"], r["strain"]) in has_rate]:
+        q = dict(r)
+        q["axis"], q["value"] = "rate", DEFAULT["rate"]
+        rows.append(q)
     ref = {}
     for r in rows:
         if r["axis"] in ("reference", "rate_reference") and r["ok"]:
@@ -99,10 +114,21 @@ def aggregate(rows, group, strain):
         s = {"n": len(rs), "ok": sum(r["ok"] for r in rs), "converged": sum(r["converged"] for r in rs),
              "cpu": mean([r["cpu"] for r in rs if r["ok"]]), "steps": mean([r["steps"] for r in rs if r["ok"]]),
              "mismatch": max([r["max_sum_mismatch"] for r in rs if r["ok"]] or [float("nan")]),
-             "err_max": rms([r["err_max"] for r in rs])}
+             "err_max": rms([r["err_max"] for r in rs]),
+             # The typical error: a member's bending or loading response can flip between two
+             # outcomes (a slip event or not) with any change of the numerical path, which
+             # dominates the RMS; the median |dK| is what most members see.
+             "med_max": median([r["err_max"] for r in rs])}
         for m in MODULI:
             s["err_" + m] = rms([r["err_" + m] for r in rs])
+            s["med_" + m] = median([abs(r["err_" + m]) for r in rs])
             s[m] = mean([r[m] for r in rs])
+            # Signed mean error over the assemblies and its standard error: the bias an ensemble
+            # average would carry (the scatter about it averages out like sampling noise).
+            d = [r["err_" + m] for r in rs if not math.isnan(r["err_" + m])]
+            s["bias_" + m] = mean(d)
+            s["bias_se_" + m] = (math.sqrt(sum((x - s["bias_" + m]) ** 2 for x in d) / (len(d) - 1) / len(d))
+                                 if len(d) > 1 else float("nan"))
         out[key] = s
     return out
 
@@ -111,8 +137,6 @@ def axis_points(agg, axis):
     """The axis's points in factor order, the default row included where it belongs."""
     pts = [(v, s) for (a, v), s in agg.items() if a == axis]
     if axis != "rate" and ("default", "default") in agg:
-        pts.append((DEFAULT[axis], agg[("default", "default")]))
-    elif axis == "rate" and ("default", "default") in agg:
         pts.append((DEFAULT[axis], agg[("default", "default")]))
 
     def order(p):
@@ -148,6 +172,13 @@ def fmt(x, digits=3):
     return str(x)
 
 
+def bias(s, m):
+    b, se = s["bias_" + m], s["bias_se_" + m]
+    if math.isnan(b):
+        return "-"
+    return f"{b:+.3f}" + ("" if math.isnan(se) else f" ± {se:.3f}")
+
+
 def plot_group(rows_agg, group, strain, out_png, floor):
     fig, axs = plt.subplots(2, 2, figsize=(11, 8.5), sharex=True)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
@@ -158,7 +189,7 @@ def plot_group(rows_agg, group, strain, out_png, floor):
             if axis == "rate" or not pts:
                 continue
             xs = [s["cpu"] for _, s in pts]
-            ys = [max(s["err_" + m], 1e-6) for _, s in pts]
+            ys = [max(s["med_" + m], 1e-6) for _, s in pts]
             if axis == "damping":
                 for style, marker in (("local", "o-"), ("viscous", "s--")):
                     sel = [(x, y, v) for (v, _), x, y in zip(pts, xs, ys) if v.startswith(style)]
@@ -172,12 +203,12 @@ def plot_group(rows_agg, group, strain, out_png, floor):
                 ax.annotate(v, (x, y), fontsize=6, color=colours[ai])
         d = rows_agg.get(("default", "default"))
         if d:
-            ax.plot([d["cpu"]], [max(d["err_" + m], 1e-6)], "k*", ms=12, label="preset default" if mi == 0 else None)
+            ax.plot([d["cpu"]], [max(d["med_" + m], 1e-6)], "k*", ms=12, label="preset default" if mi == 0 else None)
         if not math.isnan(floor.get(m, float("nan"))):
-            ax.axhline(max(floor[m], 1e-6), color="grey", ls=":", label="floor (two references)" if mi == 0 else None)
+            ax.axhline(max(floor[m], 1e-6), color="grey", ls=":", label="floor (median, two references)" if mi == 0 else None)
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_title(f"{LABEL[m]}: RMS error vs reference")
+        ax.set_title(f"{LABEL[m]}: median |dK| vs reference")
         ax.grid(True, which="both", alpha=0.3)
         if mi >= 2:
             ax.set_xlabel("CPU seconds per state (conversion + relaxation + 3 probes)")
@@ -191,12 +222,12 @@ def plot_group(rows_agg, group, strain, out_png, floor):
 
 def main(out):
     rows = load(os.path.join(out, "study.csv"))
-    errors(rows)
-    groups = sorted({(r["group"], r["strain"]) for r in rows})
     md = []
     md.append(f"Rows: {len(rows)}, failed: {sum(not r['ok'] for r in rows)}, "
               f"not converged: {sum(r['ok'] and not r['converged'] for r in rows)}; "
               f"total CPU {sum(r['cpu'] for r in rows):.0f} s of measured rows.\n")
+    errors(rows)
+    groups = sorted({(r["group"], r["strain"]) for r in rows})
     for group, strain in groups:
         agg = aggregate(rows, group, strain)
         n_asm = len({r["assembly"] for r in rows if r["group"] == group and abs(r["strain"] - strain) < 1e-9})
@@ -204,6 +235,7 @@ def main(out):
                       and r["axis"] == "reference_b"]
         floor = {m: rms([r["err_" + m] for r in floor_rows]) for m in MODULI}
         floor["err_max"] = rms([r["err_max"] for r in floor_rows])
+        floor_med = {m: median([abs(r["err_" + m]) for r in floor_rows]) for m in MODULI}
         ref = agg.get(("reference", "ref"))
         md.append(f"\n### {group}, {strain * 100:.0f} % strain ({n_asm} assemblies)\n")
         if ref:
@@ -211,10 +243,12 @@ def main(out):
                       f"{fmt(ref['K_eps_unload'])}, K_psi {fmt(ref['K_psi'])}, K_theta {fmt(ref['K_theta'])}; "
                       f"{fmt(ref['cpu'])} CPU s and {fmt(ref['steps'], 4)} steps per state. Floor (RMS difference of "
                       f"the two references): load {fmt(floor['K_eps_load'])}, unload {fmt(floor['K_eps_unload'])}, "
-                      f"K_psi {fmt(floor['K_psi'])}, K_theta {fmt(floor['K_theta'])}.\n")
+                      f"K_psi {fmt(floor['K_psi'])}, K_theta {fmt(floor['K_theta'])}; median |difference|: load "
+                      f"{fmt(floor_med['K_eps_load'])}, unload {fmt(floor_med['K_eps_unload'])}, K_psi "
+                      f"{fmt(floor_med['K_psi'])}, K_theta {fmt(floor_med['K_theta'])}.\n")
         md.append("| factor | value | CPU s/state | steps/state | RMS dK_load | RMS dK_unload | RMS dK_psi | "
-                  "RMS dK_theta | max sum mismatch | converged |")
-        md.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+                  "RMS dK_theta | median max(dK) | bias K_load | bias K_unload | bias K_psi | max sum mismatch | converged |")
+        md.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
         cand = []
         for axis in ["default"] + AXES + ["increment_rate", "increment_ref", "reference_b"]:
             if axis == "default":
@@ -223,19 +257,42 @@ def main(out):
                 pts = sorted([(v, s) for (a, v), s in agg.items() if a == axis], key=lambda p: float(p[0])
                              if axis != "reference_b" else 0)
             else:
-                pts = [(v, s) for v, s in axis_points(agg, axis) if not (v == DEFAULT[axis])]
+                pts = [(v, s) for v, s in axis_points(agg, axis) if axis == "rate" or v != DEFAULT[axis]]
             for v, s in pts:
                 md.append(f"| {axis} | {v} | {fmt(s['cpu'])} | {fmt(s['steps'], 4)} | {fmt(s['err_K_eps_load'])} | "
                           f"{fmt(s['err_K_eps_unload'])} | {fmt(s['err_K_psi'])} | {fmt(s['err_K_theta'])} | "
+                          f"{fmt(s['med_max'])} | {bias(s, 'K_eps_load')} | {bias(s, 'K_eps_unload')} | {bias(s, 'K_psi')} | "
                           f"{fmt(s['mismatch'])} | {s['converged']}/{s['n']} |")
                 if axis in ("default", "dt", "damping", "tolerance", "ramp"):
-                    cand.append((f"{axis} {v}", s["cpu"], s["err_max"]))
-        front = pareto(cand)
+                    cand.append((f"{axis} {v}", s["cpu"], s["err_max"], s["med_max"]))
+        # The compact table of docs/benchmarks.md: CPU relative to the default and the errors that
+        # matter (typical, RMS, ensemble bias).
+        d0 = agg.get(("default", "default"))
+        if d0:
+            cm = ["| factor | value | CPU / default | median max abs(dK) | RMS dK_load | RMS dK_psi | bias K_load | "
+                  "bias K_psi | sum mismatch | relaxed |", "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+            for axis in ["default", "dt", "damping", "tolerance", "ramp", "rate", "reference_b"]:
+                if axis == "default":
+                    pts = [("(0.1, local 0.7, 1e-5, 2000)", d0)]
+                elif axis == "reference_b":
+                    pts = [(v, x) for (a, v), x in agg.items() if a == axis]
+                else:
+                    pts = [(v, x) for v, x in axis_points(agg, axis) if axis == "rate" or v != DEFAULT[axis]]
+                for v, x in pts:
+                    cm.append(f"| {axis} | {v} | {x['cpu'] / d0['cpu']:.2f} | {fmt(x['med_max'])} | "
+                              f"{fmt(x['err_K_eps_load'])} | {fmt(x['err_K_psi'])} | {bias(x, 'K_eps_load')} | "
+                              f"{bias(x, 'K_psi')} | {fmt(x['mismatch'])} | {x['converged']}/{x['n']} |")
+            with open(os.path.join(out, f"compact_{group}_{strain * 100:.0f}pct.md"), "w") as f:
+                f.write(f"{n_asm} assemblies; default {fmt(d0['cpu'])} CPU s per state\n\n" + "\n".join(cm) + "\n")
+        front = pareto([(n, c, e) for n, c, e, _ in cand])
         md.append("\nPareto front (CPU against the largest RMS error of K_load, K_unload, K_psi): " +
+                  ", ".join(f"{name} ({fmt(c)} s, {fmt(e)})" for name, c, e in front) + "\n")
+        front = pareto([(n, c, e) for n, c, _, e in cand])
+        md.append("\nPareto front (CPU against the median over assemblies of the largest |dK|): " +
                   ", ".join(f"{name} ({fmt(c)} s, {fmt(e)})" for name, c, e in front) + "\n")
         if ("increment", "0.004") in agg or ("rate", "1e-05") in agg:
             pass
-        plot_group(agg, group, strain, os.path.join(out, f"accuracy_{group}_{strain * 100:.0f}pct.png"), floor)
+        plot_group(agg, group, strain, os.path.join(out, f"accuracy_{group}_{strain * 100:.0f}pct.png"), floor_med)
 
     # Moduli against the probe increment (docs/reproduction.md's open question at 15 %).
     circle = [(g, s) for g, s in groups if g.startswith("circle")]

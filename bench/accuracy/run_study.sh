@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Run time against error of the probe moduli, one command (docs/benchmarks.md):
 #   bench/accuracy/run_study.sh OUT [accuracy_study options, e.g. --assemblies circle256_s1 --jobs 2]
-# Builds accuracy_study in build/release (or $GRANBEND_BUILD), runs it at nice 10 (packings and biaxial states are
+# Builds accuracy_study in build/release (or $GRANBEND_BUILD), runs it at nice 10 (do not wrap the script
+# in nice as well: niceness adds up, and at 19 it barely runs on a busy machine; packings and biaxial states are
 # cached in OUT/cache, so a second run only re-measures), writes OUT/study.csv, OUT/meta.txt,
 # and the plots and tables of bench/accuracy/analyse.py (OUT/*.png, OUT/tables.md).
-# About 25 min of CPU on the 2-vCPU development machine with the default assemblies.
+# The default plan (14 assemblies, 828 rows) needs about 40 min of CPU; 2026-12-13 measured 611 rows in
+# 884 CPU s plus about 10 min of preparation (bench/accuracy/results/2026-12-13/meta.txt).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 out="${1:?usage: run_study.sh OUT [accuracy_study options]}"
