@@ -60,8 +60,16 @@ void check_energy_growth(World& world) {
   const double total = std::abs(b.stored()) + b.dissipated();
   const double created = -b.residual();  // energy present that no boundary put in
   const bool mostly_created = created > 0.5 * total && created > 0.0;
-  const bool growing = e.last_created > 0.0 && created > 2.0 * e.last_created;
-  e.last_created = mostly_created ? created : 0.0;
+  // Growth against the excess at the first check where it mattered (5 % of
+  // the total): a one-off kick jumps from ~0 and then stays; an instability
+  // keeps growing, geometrically, or linearly when the Coulomb cap saturates
+  // a rotation mode at the Nyquist frequency (seen in dense packings at safety 1).
+  if (!(created > 0.05 * total)) {
+    e.last_created = 0.0;
+    return;
+  }
+  if (e.last_created <= 0.0) e.last_created = created;
+  const bool growing = created > 2.0 * e.last_created;
   if (!(mostly_created && growing)) return;
   const Particles& p = world.particles;
   std::int64_t worst = -1;
@@ -76,8 +84,7 @@ void check_energy_growth(World& world) {
   std::ostringstream msg;
   msg << "kinetic energy growth: the assembly holds " << total << " (kinetic " << b.kinetic << ") but only "
       << b.initial + b.boundary_work << " was put in since step " << b.since_step
-      << "; the excess more than doubled in " << kEnergyCheckInterval
-      << " steps (time step above the critical one?); particle " << worst << " has the largest kinetic energy";
+      << "; the excess keeps growing (time step above the critical one?); particle " << worst << " has the largest kinetic energy";
   throw NumericalBlowup(world.step_count, worst, msg.str());
 }
 

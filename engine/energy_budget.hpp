@@ -47,7 +47,7 @@ struct EnergyAccumulators {
   double sum_fl_x = 0.0, sum_fl_y = 0.0;
   double last_rate_x = 0.0, last_rate_y = 0.0;  // cell strain rates of the last integrate
   // Blow-up detection (check_energy_growth).
-  double last_created = 0.0;
+  double last_created = 0.0;      // excess when it first exceeded 5 % (0: not yet)
 };
 
 // The budget's terms since the baseline [energy, units of k D^2].
@@ -79,10 +79,11 @@ void contact_elastic_energy(const World& world, double& normal, double& tangenti
 
 // Kinetic-energy blow-up: throws NumericalBlowup (naming the particle with the
 // largest kinetic energy) when more than half of the energy in the system was
-// never put in and that created energy at least doubled since the previous
-// call. A one-off change by hand does not trigger it; a leapfrog instability
-// (energy growing geometrically) does. step() calls it every
-// kEnergyCheckInterval steps.
+// never put in and that excess has more than doubled since it first exceeded
+// 5 % of the total. A one-off change by hand (a kick without a reset) does not
+// trigger it; a leapfrog instability, growing geometrically or (saturated by
+// the Coulomb cap) linearly, does. step() calls it every kEnergyCheckInterval
+// steps.
 inline constexpr std::uint64_t kEnergyCheckInterval = 100;
 void check_energy_growth(World& world);
 
