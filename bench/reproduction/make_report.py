@@ -140,12 +140,12 @@ def main():
     print(table_by_size(runs, PAPER_T4, ["K_eps_mean", "K_psi"],
                         "| shape | size | paper mean K_eps | granbend mean K_eps | paper K_psi | granbend K_psi | n |"))
     print()
-    print("| run | members | K_theta (through centres), by strain | largest sum mismatch | member CPU time |")
+    print("| run | members | K_theta (through centres), by strain | largest sum mismatch | wall time per member |")
     print("|---|---|---|---|---|")
     for (shape, n), r in sorted(runs.items()):
         kt = ", ".join(f"{100 * s['strain']:g} %: {stat(s['moduli'], 'K_theta')}" for s in r["by_state"])
         print(f"| {shape} {n} | {r['members_finished']} | {kt} | {r['checks']['max_sum_mismatch']:.1e} | "
-              f"{seconds(r):.0f} s |")
+              f"{seconds(r) / max(1, r['members_finished']):.0f} s |")
     print()
     print("| run | strain | K_psi / mean K_eps (through centres) | same, encompassing | K_mu (Eq. 7 as written) | "
           "measured theta_3,1 / imposed | RVE particles |")
