@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <string>
 #include <cstdlib>
+#include <ctime>
 
 #include "engine_worker.hpp"
 #include "main_window.hpp"
@@ -62,7 +63,14 @@ struct BenchState {
   EngineWorker::SnapshotTimes snaps0;
   double last_frame = -1, max_interval = 0;
   bool done = false;  // the measurement is over (the layer costs repaint synchronously)
+  double cpu0 = 0;    // the GUI thread's CPU time at the start, ms
 };
+
+double thread_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
+}
 
 // The per-frame breakdown of the measurement window (differences of the running sums).
 void print_breakdown(const BenchState& b, VtkView& view, EngineWorker& worker, double seconds) {
@@ -74,6 +82,9 @@ void print_breakdown(const BenchState& b, VtkView& view, EngineWorker& worker, d
   std::printf("bench-view breakdown (ms): paint %.1f per frame = %.1f %% of wall time (the rest: Qt compositing, "
               "swap, event loop; longest frame interval %.0f ms)\n",
               per(paint, frames), 100.0 * paint / (1000.0 * seconds), b.max_interval);
+  std::printf("  GUI thread CPU time per frame, all of it (paint, Qt compositing, event loop; with LP_NUM_THREADS=0 "
+              "also llvmpipe's rasterisation): %.1f ms\n",
+              per(thread_cpu_ms() - b.cpu0, frames));
   std::printf("  frames without a scene update (%d): render %.1f, blit %.1f\n", plain,
               per(v.render_ms - b.view0.render_ms, plain), per(v.blit_ms - b.view0.blit_ms, frames));
   std::printf("  frames with a scene update (%d): Scene::update %.1f + render (with buffer uploads) %.1f\n", updates,
@@ -214,8 +225,18 @@ int run_gui(int argc, char** argv, const GuiOptions& options) {
   if (options.bench_view > 0) {
     // Frame rate of the view while the engine steps: after the warm-up, the view repaints as
     // fast as it can (each paint takes the newest snapshot when there is one) for bench_view s.
-    // The view alone in the window (no preset dock, no plots), so that it has the window's size.
-    window.show_view_only();
+    // The view alone (no preset dock, no plots; the window grown so that the view itself has
+    // the --window size), or with GRANBEND_BENCH_FULL_WINDOW=1 the whole window at that size.
+    // Every frame pans the picture by a pixel, as a drag does (render only).
+    const char* full = std::getenv("GRANBEND_BENCH_FULL_WINDOW");
+    const bool view_only = full == nullptr || std::string(full) != "1";
+    if (view_only) {
+      window.show_view_only();
+      QTimer::singleShot(50, &window, [&window, &options] {
+        VtkView* v = window.view();
+        window.resize(options.width + window.width() - v->width(), options.height + window.height() - v->height());
+      });
+    }
     auto* clock = new QElapsedTimer;
     clock->start();
     auto* state = new BenchState;
@@ -232,6 +253,7 @@ int run_gui(int argc, char** argv, const GuiOptions& options) {
         for (int k = 0; k < render::kLayerCount; ++k) state->layers0[k] = view->scene().stats(static_cast<render::Layer>(k));
         state->snaps0 = window.worker().snapshot_times();
         state->last_frame = now;
+        state->cpu0 = thread_cpu_ms();
       } else if (state->frames0 >= 0) {
         state->max_interval = std::max(state->max_interval, now - state->last_frame);
         state->last_frame = now;
@@ -259,7 +281,12 @@ int run_gui(int argc, char** argv, const GuiOptions& options) {
         window.worker().reset();
         std::_Exit(0);
       }
-      QTimer::singleShot(0, view, [view] { view->update(); });
+      const int frame = view->frames_drawn();
+      const bool measuring = state->frames0 >= 0;
+      QTimer::singleShot(0, view, [view, frame, measuring] {
+        if (measuring) view->pan_pixels((frame / 20) % 2 == 0 ? 1.0 : -1.0, 0.0);
+        view->update();
+      });
     });
     QTimer::singleShot(100, view, [view] { view->update(); });
   }

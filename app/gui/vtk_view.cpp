@@ -247,14 +247,19 @@ void VtkView::mouseMoveEvent(QMouseEvent* event) {
   if (!dragging_ || !snapshot_) return;
   const QPoint now = event->position().toPoint();
   const double dpr = devicePixelRatioF();
+  pan_pixels((now.x() - last_mouse_.x()) * dpr, (now.y() - last_mouse_.y()) * dpr);
+  last_mouse_ = now;
+}
+
+void VtkView::pan_pixels(double px, double py) {
+  if (!snapshot_) return;
   vtkCamera* camera = scene_.renderer().GetActiveCamera();
   const double per_pixel = 2.0 * camera->GetParallelScale() / device_height();
-  const double dx = -(now.x() - last_mouse_.x()) * dpr * per_pixel, dy = (now.y() - last_mouse_.y()) * dpr * per_pixel;
+  const double dx = -px * per_pixel, dy = py * per_pixel;
   const double* f = camera->GetFocalPoint();
   camera->SetFocalPoint(f[0] + dx, f[1] + dy, 0.0);
   const double* p = camera->GetPosition();
   camera->SetPosition(p[0] + dx, p[1] + dy, p[2]);
-  last_mouse_ = now;
   options_.fit_camera = false;
   update();  // a pan changes no geometry: render only
 }

@@ -70,6 +70,8 @@ class VtkView : public QOpenGLWidget {
   void fit();
   /// Zooms by `factor` (> 1: closer) about the view's centre.
   void zoom(double factor);
+  /// Moves the picture by (dx, dy) device pixels (a drag): the camera only, render only.
+  void pan_pixels(double dx, double dy);
 
   render::Scene& scene() { return scene_; }
   int frames_drawn() const { return frames_; }
