@@ -1159,7 +1159,7 @@ struct Scene::Impl {
     const double ps = pixel_scale();
     times.prepare_ms += ms_since(t_begin);
 
-    if (on(Layer::Particles)) timed(Layer::Particles, [&] { update_fills(s, fill_colour, o.particle_edges); });
+    if (on(Layer::Particles)) timed(Layer::Particles, [&] { update_fills(s, fill_colour, o.particle_edges && s.mean_size * ppu >= o.particle_edges_min_pixels); });
     if (on(Layer::Rotation))
       timed(Layer::Rotation, [&] { update_cores(s, core_colour, std::clamp(o.rotation_core, 0.05, 1.0)); });
     if (on(Layer::Orientation)) timed(Layer::Orientation, [&] { update_marks(s); });

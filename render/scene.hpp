@@ -62,6 +62,10 @@ struct SceneOptions {
   ParticleColouring colour_by = ParticleColouring::Role;
   double scalar_min = 0.0, scalar_max = 0.0;  ///< colour range of a scalar; automatic unless min < max
   bool particle_edges = true;                 ///< a thin outline around each fill
+  /// ... drawn only while the mean particle is at least this many pixels across: below it the
+  /// 1-px edges mostly darken the picture, and they cost about a third of llvmpipe's frame
+  /// (4096 particles, docs/gui.md). 0: always.
+  double particle_edges_min_pixels = 12.0;
 
   bool orientation = false;
 

@@ -410,6 +410,23 @@ TEST(Scene, SeveralUpdatesAlongAProbeKeepTheLayers) {
   EXPECT_EQ(p.builds, 1);
 }
 
+TEST(Scene, ParticleEdgesOnlyWhenParticlesAreLargeEnoughOnScreen) {
+  const gr::Snapshot s = bending_snapshot();
+  gr::SceneOptions o;
+  o.force_chains = false;
+  o.rve_through_centres = o.rve_encompassing = o.flexible_chain = false;
+  o.keys = o.text = false;
+  auto edge_pixels = [&](int size, double min_pixels) {
+    o.particle_edges_min_pixels = min_pixels;
+    return gt::count_colour(gr::render_frame(s, o, size, size), gr::palette::particle_edge, 10);
+  };
+  // ~48 particles: about 6 px across at 64 x 64, about 50 px at 512 x 512.
+  EXPECT_EQ(edge_pixels(64, 12.0), 0u);
+  EXPECT_GT(edge_pixels(64, 0.0), 50u);
+  EXPECT_GT(edge_pixels(512, 12.0), 1000u);
+  EXPECT_EQ(edge_pixels(512, 1000.0), 0u);
+}
+
 TEST(Scene, EveryColouringDraws) {
   const gr::Snapshot s = bending_snapshot();
   gr::FrameRenderer frames(200, 200);
@@ -420,6 +437,7 @@ TEST(Scene, EveryColouringDraws) {
     gr::SceneOptions o;
     o.colour_by = c;
     o.force_chains = false;
+    o.particle_edges_min_pixels = 0.0;  // edges at any size (particles are ~10 px here)
     const gr::RgbaImage& image = frames.render(s, o);
     EXPECT_GT(frames.scene().key_items(), 0);
     std::size_t background = gt::count_colour(image, gr::palette::background, 0);
