@@ -535,6 +535,17 @@ std::string fmt(const json& stat) {
 }
 }  // namespace
 
+json assemble_results(const Preset& preset, const json& members) {
+  json r = aggregate_members(members);
+  r["format"] = "granbend-results 1";
+  r["preset"] = preset.name;
+  r["preset_file"] = preset.source;
+  r["shape"] = std::string(to_string(preset.packing.shape.kind));
+  r["particles"] = preset.packing.count;
+  r["members"] = members;
+  return r;
+}
+
 std::string table_keps_csv(const json& r) {
   std::ostringstream out;
   out << "shape,particles,strain_percent,K_eps_load,K_eps_load_stderr,K_eps_unload,K_eps_unload_stderr,n\n";

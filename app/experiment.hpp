@@ -87,6 +87,10 @@ int member_stage_count(const Preset& preset);
 // {mean, stderr, n} per strain state, the largest sum mismatch, run times.
 nlohmann::json aggregate_members(const nlohmann::json& members);
 
+// results.json of a preset's finished members: aggregate_members() plus the preset's identity
+// and the member records (the headless run and the GUI write the same file).
+nlohmann::json assemble_results(const Preset& preset, const nlohmann::json& members);
+
 // Tables in the layout of the paper's Tables 1 and 3 (CSV text).
 std::string table_keps_csv(const nlohmann::json& results);
 std::string table_kpsi_csv(const nlohmann::json& results);

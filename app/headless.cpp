@@ -57,17 +57,6 @@ json collect_members(const std::vector<fs::path>& dirs) {
   return members;
 }
 
-json assemble_results(const Preset& preset, const json& members) {
-  json r = aggregate_members(members);
-  r["format"] = "granbend-results 1";
-  r["preset"] = preset.name;
-  r["preset_file"] = preset.source;
-  r["shape"] = std::string(to_string(preset.packing.shape.kind));
-  r["particles"] = preset.packing.count;
-  r["members"] = members;
-  return r;
-}
-
 void write_results(const Preset& preset, const fs::path& out, const json& members) {
   const json r = assemble_results(preset, members);
   write_file_atomically((out / "results.json").string(), r.dump(2) + "\n");

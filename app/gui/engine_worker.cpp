@@ -18,18 +18,6 @@ double EngineStatus::ensemble_fraction() const {
   return std::clamp(done / member_count, 0.0, 1.0);
 }
 
-json assemble_results(const Preset& preset, const json& members) {
-  // The same fields as the headless run's results.json (app/headless.cpp).
-  json r = aggregate_members(members);
-  r["format"] = "granbend-results 1";
-  r["preset"] = preset.name;
-  r["preset_file"] = preset.source;
-  r["shape"] = std::string(to_string(preset.packing.shape.kind));
-  r["particles"] = preset.packing.count;
-  r["members"] = members;
-  return r;
-}
-
 EngineWorker::EngineWorker() = default;
 
 EngineWorker::~EngineWorker() { reset(); }

@@ -129,7 +129,4 @@ class EngineWorker {
   std::string preset_name_;
 };
 
-/// results.json of the members so far (the layout of the headless run).
-nlohmann::json assemble_results(const Preset& preset, const nlohmann::json& members);
-
 }  // namespace granbend::gui
