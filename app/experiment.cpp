@@ -458,6 +458,7 @@ json aggregate_members(const json& members) {
   // (through the peripheral centres, Fig. 4d) and the imposed strain measures.
   std::map<double, std::map<std::string, Stat>> stats;
   double worst = 0.0, worst_energy = 0.0;
+  std::size_t energy_not_finite = 0;
   double seconds = 0.0;
   std::size_t failed = 0;
   for (const json& m : members) {
@@ -466,7 +467,13 @@ json aggregate_members(const json& members) {
       continue;
     }
     seconds += m.value("wall_seconds", 0.0);
-    for (const json* e : energy_budgets(m)) worst_energy = std::max(worst_energy, num((*e)["relative_error"]));
+    for (const json* e : energy_budgets(m)) {
+      const double err = num((*e)["relative_error"]);
+      if (std::isfinite(err))
+        worst_energy = std::max(worst_energy, err);
+      else
+        ++energy_not_finite;  // never hidden: counted in checks
+    }
     for (const json& s : m["states"]) {
       if (!s.contains("flexible")) continue;
       const json& f = s["flexible"];
@@ -505,7 +512,10 @@ json aggregate_members(const json& members) {
     by_state.push_back({{"strain", strain}, {"moduli", moduli}});
   }
   json out{{"by_state", by_state},
-           {"checks", {{"max_sum_mismatch", worst}, {"max_energy_budget_error", worst_energy}}},
+           {"checks",
+            {{"max_sum_mismatch", worst},
+             {"max_energy_budget_error", worst_energy},
+             {"energy_budgets_not_finite", energy_not_finite}}},
            {"members_finished", members.size() - failed},
            {"members_failed", failed},
            {"member_wall_seconds", seconds},

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <string>
 
 #include "world.hpp"
 
@@ -59,6 +60,12 @@ void check_energy_growth(World& world) {
   const EnergyBudget b = energy_budget(world);
   const double total = std::abs(b.stored()) + b.dissipated();
   const double created = -b.residual();  // energy present that no boundary put in
+  // Energies beyond floating-point range while positions are still finite: a blow-up too (the
+  // comparisons below would pass on NaN).
+  if (!std::isfinite(total) || !std::isfinite(created))
+    throw NumericalBlowup(world.step_count, -1,
+                          "energy budget not finite (stored " + std::to_string(b.stored()) + ", put in " +
+                              std::to_string(b.initial + b.boundary_work) + ")");
   const bool mostly_created = created > 0.5 * total && created > 0.0;
   // Growth against the excess at the first check where it mattered (5 % of
   // the total): a one-off kick jumps from ~0 and then stays; an instability

@@ -136,8 +136,16 @@ std::vector<Vec2> rve_polygon(const World& world, const Rve& rve, RveBoundary va
   std::vector<std::vector<Vec2>> outside(chain.size());
   for (const Contact& c : world.contacts) {
     if (rve.member[c.i] == rve.member[c.j]) continue;
-    const std::uint32_t in = rve.member[c.i] ? c.i : c.j;
-    if (slot[in] == UINT32_MAX) throw std::logic_error("rve_polygon: an interior RVE particle touches an outside one");
+    std::uint32_t in = rve.member[c.i] ? c.i : c.j;
+    if (slot[in] == UINT32_MAX) {
+      // An interior member reached by an outside particle (a chain link opened during a probe;
+      // the RVE stays as defined): its point goes with the nearest peripheral centre.
+      const Vec2 q = c.point - rve.origin;
+      std::size_t best = 0;
+      for (std::size_t k = 1; k < chain.size(); ++k)
+        if ((chain[k] - q).squaredNorm() < (chain[best] - q).squaredNorm()) best = k;
+      in = rve.peripheral[best];
+    }
     outside[slot[in]].push_back(c.point - rve.origin);
   }
   return encompassing_polygon(chain, outside);

@@ -29,6 +29,7 @@ void EngineWorker::start(const Preset& preset, const std::string& out_dir, bool 
   paused_ = paused;
   pause_at_stage_ = false;
   step_budget_ = 0;
+  stages_begun_ = stage_mark_ = 0;
   events_.clear();
   snapshot_.reset();
   snapshot_waiting_ = false;
@@ -60,8 +61,9 @@ void EngineWorker::resume() {
 void EngineWorker::step_once() {
   {
     const std::lock_guard<std::mutex> lock(mutex_);
+    // Running: stop at the next check point. Paused: go on to the next one.
+    if (paused_) ++step_budget_;
     paused_ = true;
-    ++step_budget_;
   }
   wake_.notify_all();
 }
@@ -70,6 +72,7 @@ void EngineWorker::run_to_stage_end() {
   {
     const std::lock_guard<std::mutex> lock(mutex_);
     pause_at_stage_ = true;
+    stage_mark_ = stages_begun_;  // pause when the next stage begins, whichever member it is in
     paused_ = false;
     step_budget_ = 0;
   }
@@ -197,7 +200,10 @@ void EngineWorker::thread_main(Preset preset, std::string out_dir) {
     {
       const std::lock_guard<std::mutex> lock(mutex_);
       if (cancel_) throw Cancelled{};
-      if (pause_at_stage_ && s.index > 0) {  // the previous stage has ended
+      ++stages_begun_;
+      // The stage current at the request has ended (stage indices restart with each member, so
+      // count them; before the first stage of a run there is no current one to end).
+      if (pause_at_stage_ && stages_begun_ > std::max<std::uint64_t>(stage_mark_, 1)) {
         pause_at_stage_ = false;
         paused_ = true;
         step_budget_ = 0;

@@ -116,6 +116,7 @@ class EngineWorker {
   std::thread thread_;
   bool cancel_ = false, paused_ = false, pause_at_stage_ = false;
   int step_budget_ = 0;
+  std::uint64_t stages_begun_ = 0, stage_mark_ = 0;  // stage hooks seen in this run; at "to stage end"
   int view_pixels_ = 800;
   EngineStatus status_;
   std::vector<EngineEvent> events_;

@@ -334,10 +334,14 @@ void PresetForm::raw_changed() {
   json v;
   try {
     v = json::parse(text);
-  } catch (const json::parse_error& e) {
-    // Show where: line and column of the byte the parser stopped at.
+  } catch (const json::exception& e) {
+    // Show where: line and column of the byte the parser stopped at. Not only parse_error: a
+    // number beyond double range (1e999) is an out_of_range, and an exception escaping this slot
+    // would terminate the GUI.
+    const auto* pe = dynamic_cast<const json::parse_error*>(&e);
+    const std::size_t byte = pe != nullptr ? pe->byte : 0;
     int line = 1, col = 1;
-    for (std::size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
+    for (std::size_t i = 0; i + 1 < byte && i < text.size(); ++i) {
       if (text[i] == '\n') ++line, col = 1;
       else ++col;
     }

@@ -122,6 +122,14 @@ class GuiTest : public QObject {
     QVERIFY(form->set_field_text("/assembly/count", "100"));
     QVERIFY(form->validate().has_value());
     QVERIFY(form->field_widget("/assembly/count")->styleSheet().isEmpty());
+    // A number beyond double range in the raw JSON is an error shown, not a crash (nlohmann
+    // throws out_of_range there, not parse_error).
+    const QString good = form->text();
+    form->set_text(QString(good).replace("\"count\": 100", "\"count\": 1e999"), "typed");
+    QVERIFY(form->text().contains("1e999"));  // kept as typed
+    QVERIFY(!form->error().isEmpty());
+    form->set_text(good, "typed");
+    QVERIFY(form->validate().has_value());
   }
 
   void single_steps_and_runs_stage_by_stage() {
