@@ -29,7 +29,9 @@ struct FlexibleBoundary {
   std::vector<std::uint32_t> chain;   // all peripheral particles, CCW
   std::vector<std::uint32_t> bottom;  // membrane, CCW: bottom-left corner ... bottom-right corner
   // Sides: the chain from corner to corner, then every other particle that touched across that
-  // edge of the periodic cell (prescribed too; they carried the horizontal stress).
+  // edge of the periodic cell (prescribed too; they carried the horizontal stress). A membrane
+  // particle near a corner may be one of them: it is then in both lists, keeps its membrane
+  // load, and the horizontal part of that load goes into the side reactions like the corners'.
   std::vector<std::uint32_t> right;   // side: bottom-right corner ... top-right corner, then the others
   std::vector<std::uint32_t> top;     // membrane: top-right corner ... top-left corner
   std::vector<std::uint32_t> left;    // side: top-left corner ... bottom-left corner, then the others
