@@ -1,5 +1,6 @@
 // Headless frames through OSMesa: not blank, right colours in the right places, deterministic,
 // resizable, several frames at once, PNG round trip. Runs with DISPLAY unset.
+#include "tests/render/render_test_env.hpp"
 #include "render/offscreen_frame.hpp"
 #include "render/synthetic_scene.hpp"
 
@@ -18,14 +19,7 @@ namespace gr = granbend::render;
 
 namespace {
 
-// No X display for any of these tests, whatever the shell had.
-const bool display_unset = [] {
-  unsetenv("DISPLAY");
-  unsetenv("WAYLAND_DISPLAY");
-  return true;
-}();
-
-const std::filesystem::path output_dir{GRANBEND_RENDER_TEST_OUTPUT_DIR};
+using granbend::test::output_dir;
 
 using Pixel = gr::RgbaImage::Pixel;
 
@@ -88,7 +82,7 @@ vtkSmartPointer<vtkRenderer> known_scene() {
 }
 
 TEST(OffscreenFrame, DisplayIsUnset) {
-  ASSERT_TRUE(display_unset);
+  ASSERT_TRUE(granbend::test::display_unset);
   EXPECT_EQ(std::getenv("DISPLAY"), nullptr);
 }
 

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <set>
 
+#include "tests/render/render_test_env.hpp"
 #include "render/frames.hpp"
 #include "tests/render/image_compare.hpp"
 #include "tests/render/scene_fixtures.hpp"
@@ -23,13 +24,7 @@ using granbend::World;
 
 namespace {
 
-const bool display_unset = [] {
-  unsetenv("DISPLAY");
-  unsetenv("WAYLAND_DISPLAY");
-  return true;
-}();
-
-const std::filesystem::path output_dir{GRANBEND_RENDER_TEST_OUTPUT_DIR};
+using granbend::test::output_dir;
 
 gr::SceneOptions everything() {
   gr::SceneOptions o;
@@ -56,7 +51,7 @@ std::pair<int, int> pixel(const gr::Scene& scene, const Vec2& w) {
 }  // namespace
 
 TEST(Scene, DisplayIsUnset) {
-  ASSERT_TRUE(display_unset);
+  ASSERT_TRUE(granbend::test::display_unset);
   EXPECT_EQ(std::getenv("DISPLAY"), nullptr);
 }
 

@@ -9,6 +9,7 @@
 
 #include <cstdlib>
 
+#include "tests/render/render_test_env.hpp"
 #include "engine/flexible_boundary.hpp"
 #include "render/frames.hpp"
 #include "render/snapshot.hpp"
@@ -20,12 +21,6 @@ namespace gt = granbend::test;
 using granbend::World;
 
 namespace {
-
-const bool display_unset = [] {
-  unsetenv("DISPLAY");
-  unsetenv("WAYLAND_DISPLAY");
-  return true;
-}();
 
 constexpr int kSize = 512;
 
@@ -41,7 +36,7 @@ gr::SceneOptions overlays_off() {
 }
 
 void check(const gr::Snapshot& s, const gr::SceneOptions& o, const std::string& name, int w = kSize, int h = kSize) {
-  ASSERT_TRUE(display_unset);
+  ASSERT_TRUE(granbend::test::display_unset);
   const gr::RgbaImage image = gr::render_frame(s, o, w, h);
   gt::expect_matches_snapshot(image, name);
 }
