@@ -49,6 +49,11 @@ int main(int argc, char** argv) {
   app.add_option("--screenshot-after", screenshot_after, "GUI: seconds before --screenshot (sooner when the run ends)")
       ->capture_default_str();
   app.add_option("--window", window_size, "GUI: window size WxH (default 1600x1000)");
+  int engine_nice = 10;
+  app.add_option("--engine-nice", engine_nice,
+                 "GUI: scheduling niceness of the engine thread (0 = the GUI's; higher leaves more CPU to the view)")
+      ->check(CLI::Range(0, 19))
+      ->capture_default_str();
   app.add_option("--bench-view", bench_view,
                  "GUI: measure the view's frame rate for this many seconds while the engine runs, print it, quit");
   app.add_option("--bench-warmup", bench_warmup, "GUI: seconds of running before --bench-view measures")
@@ -105,6 +110,7 @@ int main(int argc, char** argv) {
     gui.screenshot_after = screenshot_after;
     gui.bench_view = bench_view;
     gui.bench_warmup = bench_warmup;
+    gui.engine_nice = engine_nice;
     gui.width = window_w;
     gui.height = window_h;
     return granbend::gui::run_gui(argc, argv, gui);

@@ -1,6 +1,9 @@
 #include "engine_worker.hpp"
 
 #include <algorithm>
+#include <pthread.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include "engine/input_error.hpp"
 #include "engine/world.hpp"
@@ -87,6 +90,7 @@ void EngineWorker::reset() {
   wake_.notify_all();
   if (thread_.joinable()) thread_.join();
   const std::lock_guard<std::mutex> lock(mutex_);
+  engine_clock_valid_ = false;
   status_.active = false;
   status_.paused = false;
 }
@@ -132,6 +136,24 @@ void EngineWorker::set_snapshot_interval(std::chrono::milliseconds interval) {
 EngineWorker::SnapshotTimes EngineWorker::snapshot_times() const {
   const std::lock_guard<std::mutex> lock(mutex_);
   return snapshot_times_;
+}
+
+void EngineWorker::set_engine_nice(int nice) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  engine_nice_ = std::clamp(nice, 0, 19);
+}
+
+int EngineWorker::engine_nice() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return engine_nice_;
+}
+
+double EngineWorker::engine_cpu_seconds() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (!engine_clock_valid_) return 0.0;
+  timespec t{};
+  if (clock_gettime(engine_clock_, &t) != 0) return 0.0;
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 void EngineWorker::push(EngineEvent e) {
@@ -195,6 +217,13 @@ void EngineWorker::on_check(const LiveCheck& c) {
 }
 
 void EngineWorker::thread_main(Preset preset, std::string out_dir) {
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    // Linux: a thread's niceness is per thread (setpriority on its thread id); failure (a
+    // sandbox without the right) only leaves the engine at the GUI's priority.
+    if (engine_nice_ > 0) (void)setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), engine_nice_);
+    engine_clock_valid_ = pthread_getcpuclockid(pthread_self(), &engine_clock_) == 0;
+  }
   LiveHooks hooks;
   hooks.stage = [&](const LiveStage& s) {
     {

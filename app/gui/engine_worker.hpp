@@ -12,6 +12,7 @@
 // the member by an exception.
 #include <chrono>
 #include <condition_variable>
+#include <ctime>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -103,6 +104,15 @@ class EngineWorker {
     double ms = 0.0;
   };
   SnapshotTimes snapshot_times() const;
+  /// The engine thread's scheduling niceness (0-19, applied when a run starts). Above the GUI's
+  /// 0 by default: on a machine with few cores the engine thread would otherwise hold a core
+  /// that the view's rasteriser (llvmpipe's threads) and the GUI thread need for a fluid frame
+  /// rate; niced, it still steps on all the CPU time the view leaves (docs/gui.md, "Frame rate").
+  static constexpr int kDefaultEngineNice = 10;
+  void set_engine_nice(int nice);
+  int engine_nice() const;
+  /// CPU time the engine thread has used in the current run (seconds; 0 when none runs).
+  double engine_cpu_seconds() const;
 
  private:
   struct Cancelled {};
@@ -128,6 +138,9 @@ class EngineWorker {
   std::chrono::steady_clock::time_point run_clock_{};
   double elapsed_before_ = 0;  // seconds of earlier running stretches
   std::string preset_name_;
+  int engine_nice_ = kDefaultEngineNice;
+  bool engine_clock_valid_ = false;
+  clockid_t engine_clock_{};
 };
 
 }  // namespace granbend::gui

@@ -64,6 +64,8 @@ struct BenchState {
   double last_frame = -1, max_interval = 0;
   bool done = false;  // the measurement is over (the layer costs repaint synchronously)
   double cpu0 = 0;    // the GUI thread's CPU time at the start, ms
+  double engine_cpu0 = 0;           // the engine thread's CPU time at the start, s
+  std::uint64_t engine_steps0 = 0;  // the member's steps at the start
 };
 
 double thread_cpu_ms() {
@@ -79,12 +81,14 @@ void print_breakdown(const BenchState& b, VtkView& view, EngineWorker& worker, d
   const int plain = frames - updates;
   auto per = [](double sum, int n) { return n > 0 ? sum / n : 0.0; };
   const double paint = v.paint_ms - b.view0.paint_ms;
-  std::printf("bench-view breakdown (ms): paint %.1f per frame = %.1f %% of wall time (the rest: Qt compositing, "
-              "swap, event loop; longest frame interval %.0f ms)\n",
+  std::printf("bench-view breakdown (ms): paint %.1f per frame = %.1f %% of wall time (the rest: the swap, "
+              "the event loop; longest frame interval %.0f ms)\n",
               per(paint, frames), 100.0 * paint / (1000.0 * seconds), b.max_interval);
-  std::printf("  GUI thread CPU time per frame, all of it (paint, Qt compositing, event loop; with LP_NUM_THREADS=0 "
+  std::printf("  GUI thread CPU time per frame, all of it (paint, swap, event loop; with LP_NUM_THREADS=0 "
               "also llvmpipe's rasterisation): %.1f ms\n",
               per(thread_cpu_ms() - b.cpu0, frames));
+  std::printf("  after the paint: the swap %.1f, then the event loop until the next paint %.1f\n",
+              per(v.compose_swap_ms - b.view0.compose_swap_ms, frames), per(v.between_ms - b.view0.between_ms, frames));
   std::printf("  frames without a scene update (%d): render %.1f, blit %.1f\n", plain,
               per(v.render_ms - b.view0.render_ms, plain), per(v.blit_ms - b.view0.blit_ms, frames));
   std::printf("  frames with a scene update (%d): Scene::update %.1f + render (with buffer uploads) %.1f\n", updates,
@@ -104,6 +108,10 @@ void print_breakdown(const BenchState& b, VtkView& view, EngineWorker& worker, d
                 per(l.milliseconds - b.layers0[k].milliseconds, su), l.builds - b.layers0[k].builds);
   }
   std::printf("\n");
+  const EngineStatus es = worker.status();
+  std::printf("  engine thread: %.0f %% of a core (niceness %d), %.0f steps/s\n",
+              100.0 * (worker.engine_cpu_seconds() - b.engine_cpu0) / seconds, worker.engine_nice(),
+              static_cast<double>(es.member_steps - b.engine_steps0) / seconds);
   const EngineWorker::SnapshotTimes sn = worker.snapshot_times();
   std::printf("  engine thread: %d snapshots, make_snapshot %.1f ms each (%.1f %% of the engine thread's time)\n",
               sn.made - b.snaps0.made, per(sn.ms - b.snaps0.ms, sn.made - b.snaps0.made),
@@ -193,6 +201,7 @@ int run_gui(int argc, char** argv, const GuiOptions& options) {
   QApplication::setApplicationName("granbend-gui");
   QApplication::setOrganizationName("granbend");
   MainWindow window;
+  window.worker().set_engine_nice(options.engine_nice);
   window.resize(options.width, options.height);
   const QString preset = options.preset_path.empty() ? default_preset() : QString::fromStdString(options.preset_path);
   if (!preset.isEmpty()) window.open_preset(preset);
@@ -210,7 +219,7 @@ int run_gui(int argc, char** argv, const GuiOptions& options) {
       timer->stop();
       window.poll();
       QTimer::singleShot(300, &window, [&] {
-        const QImage image = window.grab().toImage();
+        const QImage image = window.grab_window();
         if (image.isNull() || !image.save(QString::fromStdString(options.screenshot))) {
           std::fprintf(stderr, "granbend-gui: could not write %s\n", options.screenshot.c_str());
           exit_code = 4;
@@ -254,6 +263,8 @@ int run_gui(int argc, char** argv, const GuiOptions& options) {
         state->snaps0 = window.worker().snapshot_times();
         state->last_frame = now;
         state->cpu0 = thread_cpu_ms();
+        state->engine_cpu0 = window.worker().engine_cpu_seconds();
+        state->engine_steps0 = window.worker().status().member_steps;
       } else if (state->frames0 >= 0) {
         state->max_interval = std::max(state->max_interval, now - state->last_frame);
         state->last_frame = now;

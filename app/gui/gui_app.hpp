@@ -13,6 +13,7 @@ struct GuiOptions {
   double bench_view = 0;         // > 0: measure the view's frame rate for this many seconds, print, quit
   double bench_warmup = 10;      // seconds of running before the measurement
   int width = 1600, height = 1000;  // window size
+  int engine_nice = 10;          // the engine thread's niceness (EngineWorker::set_engine_nice)
 };
 
 /// True when Qt can open a window here; otherwise `why` says what is missing.

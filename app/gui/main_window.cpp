@@ -17,6 +17,7 @@
 #include <QLabel>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QPainter>
 #include <QPlainTextEdit>
 #include <QProgressBar>
 #include <QSettings>
@@ -85,8 +86,11 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   box->addWidget(banner_);
   auto* split = new QSplitter(Qt::Horizontal);
   view_ = new VtkView;
+  view_box_ = QWidget::createWindowContainer(view_);
+  view_box_->setMinimumSize(200, 200);
+  view_box_->setFocusPolicy(Qt::StrongFocus);
   plots_ = new PlotsPanel;
-  split->addWidget(view_);
+  split->addWidget(view_box_);
   split->addWidget(plots_);
   split->setStretchFactor(0, 1);
   split->setStretchFactor(1, 1);
@@ -588,6 +592,16 @@ void MainWindow::poll() {
                                    : QString("time left: ?"));
   }
   update_controls();
+}
+
+QImage MainWindow::grab_window() {
+  QImage image = grab().toImage();
+  if (image.isNull() || !view_box_->isVisible()) return image;
+  const QImage frame = view_->grabFramebuffer();
+  if (frame.isNull()) return image;
+  QPainter painter(&image);
+  painter.drawImage(QRect(view_box_->mapTo(this, QPoint(0, 0)), view_box_->size()), frame);
+  return image;
 }
 
 bool MainWindow::export_png(const QString& path) {

@@ -51,6 +51,11 @@ class MainWindow : public QMainWindow {
   bool export_vtk(const QString& directory);
 
   VtkView* view() const { return view_; }
+  /// The widget that holds the view in the window (a window container).
+  QWidget* view_widget() const { return view_box_; }
+  /// A picture of the whole window with the view's frame in its place (QWidget::grab alone
+  /// leaves a window container's native window out).
+  QImage grab_window();
   PlotsPanel* plots() const { return plots_; }
   PresetForm* preset_form() const { return form_; }
   EngineWorker& worker() { return worker_; }
@@ -88,7 +93,8 @@ class MainWindow : public QMainWindow {
   bool confirm_discard();
 
   EngineWorker worker_;
-  VtkView* view_ = nullptr;
+  VtkView* view_ = nullptr;   // owned by view_box_
+  QWidget* view_box_ = nullptr;
   PlotsPanel* plots_ = nullptr;
   PresetForm* form_ = nullptr;
   QPlainTextEdit* log_ = nullptr;

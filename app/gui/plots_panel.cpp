@@ -7,6 +7,7 @@
 #include <QLineSeries>
 #include <QLogValueAxis>
 #include <QScatterSeries>
+#include <QTimer>
 #include <QValueAxis>
 #include <algorithm>
 #include <cmath>
@@ -94,6 +95,9 @@ void PlotsPanel::Axes::apply(double pad) {
 }
 
 PlotsPanel::PlotsPanel(QWidget* parent) : QWidget(parent) {
+  residual_timer_ = new QTimer(this);
+  residual_timer_->setSingleShot(true);
+  connect(residual_timer_, &QTimer::timeout, this, &PlotsPanel::flush_residuals);
   auto* grid = new QGridLayout(this);
   grid->setContentsMargins(0, 0, 0, 0);
   grid->setSpacing(2);
@@ -194,6 +198,8 @@ PlotsPanel::PlotsPanel(QWidget* parent) : QWidget(parent) {
 }
 
 void PlotsPanel::reset(const std::string& shape, std::size_t particles) {
+  pending_residuals_.clear();
+  residual_timer_->stop();
   QChart* loading = loading_view_->chart();
   for (auto* map : {&ratio_series_, &volumetric_series_})
     for (auto& [seed, s] : *map) {
@@ -257,6 +263,11 @@ QLineSeries* PlotsPanel::member_series(std::map<std::uint64_t, QLineSeries*>& ma
 }
 
 void PlotsPanel::member_begins(std::uint64_t seed) {
+  flush_residuals();  // the last member's final points, then a clean plot
+  clear_residuals(seed);
+}
+
+void PlotsPanel::clear_residuals(std::uint64_t seed) {
   residual_seed_ = seed;
   force_residual_->clear();
   moment_residual_->clear();
@@ -288,25 +299,52 @@ void PlotsPanel::add_curve_point(const LiveCurvePoint& p) {
 }
 
 void PlotsPanel::add_residual(const LiveResidual& r) {
-  if (r.seed != residual_seed_) member_begins(r.seed);
-  const double x = static_cast<double>(r.member_steps);
-  bool any = false;
-  for (auto [series, value] : {std::pair{force_residual_, r.force_ratio}, std::pair{moment_residual_, r.moment_ratio}}) {
-    if (!(value > 0.0) || !std::isfinite(value)) continue;
-    series->append(x, value);
-    residual_min_ = std::min(residual_min_, value);
-    residual_max_ = std::max(residual_max_, value);
-    any = true;
-    // Bounded memory and drawing time over long relaxations: keep every other point.
-    if (series->count() > 3000) {
-      QList<QPointF> pts = series->points();
-      QList<QPointF> kept;
-      for (qsizetype i = 0; i < pts.size(); i += 2) kept.push_back(pts[i]);
-      series->replace(kept);
+  if ((r.force_ratio > 0.0 && std::isfinite(r.force_ratio)) || (r.moment_ratio > 0.0 && std::isfinite(r.moment_ratio)))
+    ++counts_["residual"];
+  pending_residuals_.push_back(r);
+  if (!residual_timer_->isActive()) residual_timer_->start(kResidualBatchMs);
+}
+
+void PlotsPanel::flush_residuals() {
+  residual_timer_->stop();
+  if (pending_residuals_.empty()) return;
+  std::vector<LiveResidual> batch;
+  batch.swap(pending_residuals_);
+  // One append per series and member (a new member clears the plot first).
+  std::size_t begin = 0;
+  while (begin < batch.size()) {
+    if (batch[begin].seed != residual_seed_) clear_residuals(batch[begin].seed);
+    std::size_t end = begin;
+    QList<QPointF> force, moment;
+    while (end < batch.size() && batch[end].seed == residual_seed_) {
+      const LiveResidual& r = batch[end];
+      const double x = static_cast<double>(r.member_steps);
+      bool any = false;
+      for (auto [list, value] : {std::pair{&force, r.force_ratio}, std::pair{&moment, r.moment_ratio}}) {
+        if (!(value > 0.0) || !std::isfinite(value)) continue;
+        list->push_back(QPointF(x, value));
+        residual_min_ = std::min(residual_min_, value);
+        residual_max_ = std::max(residual_max_, value);
+        any = true;
+      }
+      if (any) residual_steps_ = std::max(residual_steps_, x);
+      ++end;
+    }
+    begin = end;
+    for (auto [series, list] : {std::pair{force_residual_, &force}, std::pair{moment_residual_, &moment}}) {
+      if (list->isEmpty()) continue;
+      // Bounded memory and drawing time over long relaxations: keep every other point.
+      if (series->count() + list->size() > 3000) {
+        QList<QPointF> pts = series->points() + *list;
+        QList<QPointF> kept;
+        for (qsizetype i = 0; i < pts.size(); i += 2) kept.push_back(pts[i]);
+        series->replace(kept);
+      } else {
+        series->append(*list);
+      }
     }
   }
-  if (!any) return;
-  residual_steps_ = std::max(residual_steps_, x);
+  if (!(residual_max_ > 0.0)) return;
   residual_x_->setRange(0, std::max(1.0, residual_steps_));
   // At most ~4 labelled ticks: Qt Charts elides a log axis' labels to "..." when the ticks are
   // closer than a label's height, so a wide range gets a tick every 2, 3, ... decades.
@@ -315,7 +353,6 @@ void PlotsPanel::add_residual(const LiveResidual& r) {
   residual_y_->setBase(std::pow(10.0, decades_per_tick));
   residual_y_->setRange(std::pow(10.0, decades_per_tick * std::floor(lo / decades_per_tick)),
                         std::pow(10.0, decades_per_tick * std::ceil(hi / decades_per_tick)));
-  ++counts_["residual"];
 }
 
 void PlotsPanel::add_modulus_dot(const std::string& which, double x, double value) {

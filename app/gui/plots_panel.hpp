@@ -7,6 +7,7 @@
 // (run_member, aggregate_members); it computes no physics.
 #include <QWidget>
 #include <map>
+#include <vector>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -14,6 +15,7 @@
 
 class QChart;
 class QChartView;
+class QTimer;
 class QLineSeries;
 class QScatterSeries;
 class QValueAxis;
@@ -39,9 +41,15 @@ class PlotsPanel : public QWidget {
 
   /// Points received by each plot ("loading", "K_eps", "K_psi", "residual"), for tests.
   std::map<std::string, int> point_counts() const;
+  /// Draws the residual points that wait (they arrive at every check of a relaxation, tens a
+  /// second, and Qt Charts recomputes a whole series on each append; so they are added in
+  /// batches, at most kResidualBatchMs apart).
+  void flush_residuals();
+  static constexpr int kResidualBatchMs = 250;
   QChartView* chart_view(const std::string& name) const;
 
  private:
+  void clear_residuals(std::uint64_t seed);
   struct Axes {
     QValueAxis* x = nullptr;
     QValueAxis* y = nullptr;
@@ -73,6 +81,8 @@ class PlotsPanel : public QWidget {
   QLogValueAxis* residual_y_ = nullptr;
   double residual_min_ = 1e300, residual_max_ = 0, residual_steps_ = 0;
   std::uint64_t residual_seed_ = ~0ull;
+  std::vector<LiveResidual> pending_residuals_;
+  QTimer* residual_timer_ = nullptr;
   std::map<std::string, int> counts_;
 };
 

@@ -1,5 +1,6 @@
 #include "vtk_view.hpp"
 
+#include <QCoreApplication>
 #include <QMouseEvent>
 #include <QOpenGLContext>
 #include <QTimer>
@@ -35,18 +36,18 @@ constexpr int kGlNearest = 0x2600;               // GL_NEAREST
 // VTK asks for its context to be current: trap 1 of the notes, make it current only when it is
 // not, or Qt rebinds its framebuffer while VTK builds its own (a black widget).
 void make_current(vtkObject*, unsigned long, void* client, void*) {
-  auto* view = static_cast<QOpenGLWidget*>(client);
+  auto* view = static_cast<QOpenGLWindow*>(client);
   if (QOpenGLContext::currentContext() != view->context()) view->makeCurrent();
 }
 
 void is_current(vtkObject*, unsigned long, void* client, void* call) {
-  auto* view = static_cast<QOpenGLWidget*>(client);
+  auto* view = static_cast<QOpenGLWindow*>(client);
   *static_cast<bool*>(call) = QOpenGLContext::currentContext() == view->context();
 }
 
 }  // namespace
 
-VtkView::VtkView(QWidget* parent) : QOpenGLWidget(parent) {
+VtkView::VtkView() : QOpenGLWindow(QOpenGLWindow::NoPartialUpdate) {
   window_ = vtkGenericOpenGLRenderWindow::New();
   window_->SetOwnContext(false);
   window_->SetFrameBlitModeToNoBlit();  // paintGL blits into Qt's framebuffer object itself
@@ -64,12 +65,16 @@ VtkView::VtkView(QWidget* parent) : QOpenGLWidget(parent) {
   ic->SetCallback(is_current);
   ic->SetClientData(this);
   window_->AddObserver(vtkCommand::WindowIsCurrentEvent, ic);
-  setFocusPolicy(Qt::StrongFocus);
-  setMinimumSize(200, 200);
+  setMinimumSize(QSize(200, 200));
   clock_.start();
   due_timer_ = new QTimer(this);
   due_timer_->setSingleShot(true);
   connect(due_timer_, &QTimer::timeout, this, [this] { update(); });
+  connect(this, &QOpenGLWindow::frameSwapped, this, [this] {
+    swapped_ns_ = clock_.nsecsElapsed();
+    if (paint_end_ns_ >= 0) times_.compose_swap_ms += static_cast<double>(swapped_ns_ - paint_end_ns_) * 1e-6;
+    paint_end_ns_ = -1;
+  });
 }
 
 VtkView::~VtkView() {
@@ -84,9 +89,9 @@ VtkView::~VtkView() {
   window_->Delete();
 }
 
-int VtkView::device_width() const { return std::max(1, static_cast<int>(std::lround(width() * devicePixelRatioF()))); }
+int VtkView::device_width() const { return std::max(1, static_cast<int>(std::lround(width() * devicePixelRatio()))); }
 int VtkView::device_height() const {
-  return std::max(1, static_cast<int>(std::lround(height() * devicePixelRatioF())));
+  return std::max(1, static_cast<int>(std::lround(height() * devicePixelRatio())));
 }
 
 void VtkView::show_snapshot(std::shared_ptr<const render::Snapshot> snapshot) {
@@ -130,6 +135,14 @@ void VtkView::fit() {
   update();
 }
 
+void VtkView::repaint() {
+  // QPaintDeviceWindow paints the dirty region when it handles an UpdateRequest; update()
+  // marks it dirty and the event sent here paints at once (the posted one then finds nothing).
+  update();
+  QEvent request(QEvent::UpdateRequest);
+  QCoreApplication::sendEvent(this, &request);
+}
+
 void VtkView::zoom(double factor) { zoom_at(factor, 0.5 * device_width(), 0.5 * device_height()); }
 
 void VtkView::initializeGL() {
@@ -150,6 +163,8 @@ void VtkView::paintGL() {
   if (!gl_ready_) return;
   QElapsedTimer timer;
   timer.start();
+  if (swapped_ns_ >= 0) times_.between_ms += static_cast<double>(clock_.nsecsElapsed() - swapped_ns_) * 1e-6;
+  swapped_ns_ = -1;
   const double cpu0 = thread_cpu_ms();
   const int w = device_width(), h = device_height();
   if (window_->GetSize()[0] != w || window_->GetSize()[1] != h) window_->SetSize(w, h);
@@ -213,6 +228,7 @@ void VtkView::paintGL() {
     times_.render_cpu_ms += cpu2 - cpu1;
     render_ms_ = render_ms_ < 0.0 ? render_ms : 0.8 * render_ms_ + 0.2 * render_ms;
   }
+  paint_end_ns_ = clock_.nsecsElapsed();
   schedule_update();
   Q_EMIT frame_drawn(ms);
 }
@@ -246,7 +262,7 @@ void VtkView::mousePressEvent(QMouseEvent* event) {
 void VtkView::mouseMoveEvent(QMouseEvent* event) {
   if (!dragging_ || !snapshot_) return;
   const QPoint now = event->position().toPoint();
-  const double dpr = devicePixelRatioF();
+  const double dpr = devicePixelRatio();
   pan_pixels((now.x() - last_mouse_.x()) * dpr, (now.y() - last_mouse_.y()) * dpr);
   last_mouse_ = now;
 }
@@ -270,7 +286,7 @@ void VtkView::mouseDoubleClickEvent(QMouseEvent*) { fit(); }
 
 void VtkView::wheelEvent(QWheelEvent* event) {
   const double steps = event->angleDelta().y() / 120.0;
-  const double dpr = devicePixelRatioF();
+  const double dpr = devicePixelRatio();
   zoom_at(std::pow(1.15, steps), event->position().x() * dpr, event->position().y() * dpr);
   event->accept();
 }

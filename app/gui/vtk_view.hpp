@@ -1,9 +1,13 @@
 #pragma once
 // The VTK view of the workbench: render::Scene (the same scene code as the headless frames) in a
-// vtkGenericOpenGLRenderWindow hosted by a QOpenGLWidget. Debian's VTK Qt module is built for
-// Qt5, so this does what VTK's QVTKOpenGLNativeWidget does (see
-// /work/shared/notes/rendering-stack.md, "VTK inside a Qt6 widget"): VTK renders into its own
-// framebuffer over Qt's context, and paintGL blits it into the widget's framebuffer object.
+// vtkGenericOpenGLRenderWindow hosted by a QOpenGLWindow, which MainWindow embeds with
+// QWidget::createWindowContainer. Debian's VTK Qt module is built for Qt5, so this does what
+// VTK's QVTKOpenGLNativeWidget does (see /work/shared/notes/rendering-stack.md, "VTK inside a Qt6
+// widget"): VTK renders into its own framebuffer over Qt's context, and paintGL blits it into the
+// window's back buffer. A QOpenGLWindow rather than a QOpenGLWidget because the widget's frames
+// go through Qt's composition of the whole window (a texture pass over the window and the swap),
+// which took 24 ms of the 65 ms frame interval on llvmpipe at 1280x800 (docs/gui.md, "Frame
+// rate"); the window is swapped on its own.
 //
 // Snapshots come in as shared immutable objects (the engine thread made them); the scene copies
 // them into VTK on the GUI thread, so the engine never waits for drawing. Copying a snapshot into
@@ -15,7 +19,7 @@
 // overlay toggled, a new colouring) or of the size is applied at the next paint.
 // Mouse: left or middle drag pans, the wheel zooms about the cursor, double-click fits.
 #include <QElapsedTimer>
-#include <QOpenGLWidget>
+#include <QOpenGLWindow>
 #include <memory>
 
 #include "render/scene.hpp"
@@ -35,16 +39,19 @@ struct ViewTimes {
   double render_ms = 0;           ///< vtkRenderWindow::Render on paints without a scene update
   double render_updated_ms = 0;   ///< ... on paints with one (includes VTK's buffer uploads)
   double blit_ms = 0;             ///< VTK's framebuffer into Qt's
+  /// From the end of a paint to Qt's frameSwapped (the swap), and from frameSwapped to the next
+  /// paint (the event loop).
+  double compose_swap_ms = 0, between_ms = 0;
   /// The GUI thread's CPU time in the same parts (llvmpipe rasterises in its own threads unless
   /// LP_NUM_THREADS=0; with that, these are the work of a paint whatever the machine's load).
   double update_cpu_ms = 0, render_cpu_ms = 0, render_updated_cpu_ms = 0;
 };
 
-class VtkView : public QOpenGLWidget {
+class VtkView : public QOpenGLWindow {
   Q_OBJECT
 
  public:
-  explicit VtkView(QWidget* parent = nullptr);
+  VtkView();
   ~VtkView() override;
 
   /// Shows `snapshot` from the next due scene update on (schedules a paint then); a snapshot
@@ -80,6 +87,8 @@ class VtkView : public QOpenGLWidget {
   /// Mean time of the last paints (scene update + VTK render + blit), milliseconds.
   double mean_paint_ms() const { return mean_paint_ms_; }
   const ViewTimes& times() const { return times_; }
+  /// Paints now (synchronously), as QWidget::repaint does.
+  void repaint();
 
  Q_SIGNALS:
   void frame_drawn(double milliseconds);
@@ -111,6 +120,7 @@ class VtkView : public QOpenGLWidget {
   double zoom_ = 1.0;            // magnification since the last fit  // update at the next due time (pixel widths after a zoom)
   QElapsedTimer clock_;
   qint64 last_update_ns_ = 0;
+  qint64 paint_end_ns_ = -1, swapped_ns_ = -1;
   bool updated_once_ = false;
   double update_cost_ms_ = 0.0;  // smoothed extra cost of a paint with a scene update
   double render_ms_ = -1.0;      // smoothed render time of a paint without one (< 0: none yet)

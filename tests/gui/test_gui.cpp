@@ -250,7 +250,7 @@ class GuiTest : public QObject {
 
   void screenshot_and_exports() {
     const fs::path shot = kOut / "gui_window.png";
-    QVERIFY(window_->grab().save(QString::fromStdString(shot.string())));
+    QVERIFY(window_->grab_window().save(QString::fromStdString(shot.string())));
     QVERIFY(fs::file_size(shot) > 10000);
     QVERIFY(window_->export_png(QString::fromStdString((kOut / "frame.png").string())));
     QVERIFY(fs::file_size(kOut / "frame.png") > 1000);
