@@ -10,6 +10,10 @@
 #include <QElapsedTimer>
 #include <QFileInfo>
 #include <QTest>
+#include <QWheelEvent>
+#include <vtkCamera.h>
+#include <vtkRenderer.h>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <cstring>
@@ -215,6 +219,30 @@ class GuiTest : public QObject {
     no_chains.force_chains = false;
     const auto d2 = granbend::test::compare_images(gui, gr::render_frame(*snap, no_chains, gui.width, gui.height), 40);
     QVERIFY2(d2.fraction() > 0.01, qPrintable(QString("only %1 pixels differ without chains").arg(d2.differing)));
+  }
+
+  // The view is a QOpenGLWindow in a window container: mouse events reach it as a window's.
+  void mouse_pans_zooms_and_fits_the_view() {
+    granbend::gui::VtkView* view = window_->view();
+    QVERIFY(view->snapshot());
+    vtkCamera* camera = view->scene().renderer().GetActiveCamera();
+    const double x0 = camera->GetFocalPoint()[0], scale0 = camera->GetParallelScale();
+    const double per_pixel = 2.0 * scale0 / (view->height() * view->devicePixelRatio());
+    QTest::mousePress(view, Qt::LeftButton, {}, QPoint(100, 100));
+    QTest::mouseMove(view, QPoint(140, 100));
+    QTest::mouseRelease(view, Qt::LeftButton, {}, QPoint(140, 100));
+    // Dragged 40 px right: the picture follows the mouse, so the camera moved 40 px left.
+    QVERIFY2(std::abs(camera->GetFocalPoint()[0] - (x0 - 40.0 * view->devicePixelRatio() * per_pixel)) < 1e-6 * scale0,
+             qPrintable(QString("focal x %1, expected %2").arg(camera->GetFocalPoint()[0]).arg(x0 - 40.0 * per_pixel)));
+    const QPointF at(view->width() / 2.0, view->height() / 2.0);
+    QWheelEvent wheel(at, view->mapToGlobal(at), QPoint(), QPoint(0, 120), Qt::NoButton, Qt::NoModifier,
+                      Qt::NoScrollPhase, false);
+    QCoreApplication::sendEvent(view, &wheel);
+    QVERIFY(std::abs(camera->GetParallelScale() - scale0 / 1.15) < 1e-9 * scale0);  // one notch: x1.15
+    QVERIFY(!view->options().fit_camera);
+    QTest::mouseDClick(view, Qt::LeftButton, {}, QPoint(100, 100));
+    QVERIFY(view->options().fit_camera);
+    QVERIFY(wait_for([&] { return std::abs(camera->GetParallelScale() - scale0) < 1e-6 * scale0; }, 3000));
   }
 
   void ensemble_finishes_with_points_in_every_plot() {
