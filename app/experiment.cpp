@@ -188,6 +188,8 @@ class LiveTracker {
     if (on() && hooks_->probe) hooks_->probe({seed_, strain, kind, record});
   }
   int stages_begun() const { return index_; }
+  // An imported assembly without a periodic cell has no biaxial stage (known after the import).
+  void set_stage_count(int count) { count_ = count; }
 
  private:
   const LiveHooks* hooks_;
@@ -263,9 +265,9 @@ json probe_state(const Preset& preset, const World& periodic_state, double strai
 
 }  // namespace
 
-int member_stage_count(const Preset& preset) {
+int member_stage_count(const Preset& preset, bool periodic_start) {
   int n = 1;  // packing (or import)
-  if (preset.biaxial_enabled) {
+  if (preset.biaxial_enabled && periodic_start) {
     const int saves = static_cast<int>(preset.biaxial.save_strains.size());
     const int per_state = preset.probes_enabled ? 1 + static_cast<int>(preset.probe_kinds.size()) : 0;
     n += std::max(1, saves) + saves * per_state;
@@ -286,6 +288,7 @@ json run_member(const Preset& preset, std::uint64_t seed, const std::string& out
     progress(tag + ": importing " + preset.import_csv);
     world = import_assembly_csv(preset.import_csv, preset.world, preset.shapes);
     member["assembly"] = {{"source", preset.import_csv}, {"particles", world.particles.count()}};
+    live.set_stage_count(member_stage_count(preset, world.cell.periodic));
   } else {
     PackingParams pp = preset.packing;
     pp.seed = seed;

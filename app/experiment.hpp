@@ -80,8 +80,9 @@ struct LiveHooks {
 nlohmann::json run_member(const Preset& preset, std::uint64_t seed, const std::string& out_dir,
                           const ProgressFn& progress, const FrameSink& frames = {}, const LiveHooks* live = nullptr);
 
-// The number of stages run_member runs for this preset (LiveStage::count).
-int member_stage_count(const Preset& preset);
+// The number of stages run_member runs for this preset (LiveStage::count); an imported assembly
+// without a periodic cell (periodic_start false) has no biaxial stage and no probes.
+int member_stage_count(const Preset& preset, bool periodic_start = true);
 
 // Ensemble statistics over member records (sorted by seed): the moduli as
 // {mean, stderr, n} per strain state, the largest sum mismatch, run times.
