@@ -87,6 +87,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   auto* split = new QSplitter(Qt::Horizontal);
   view_ = new VtkView;
   view_box_ = QWidget::createWindowContainer(view_);
+  view_->forward_shortcuts_to(this);
   view_box_->setMinimumSize(200, 200);
   view_box_->setFocusPolicy(Qt::StrongFocus);
   plots_ = new PlotsPanel;

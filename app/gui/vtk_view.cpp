@@ -1,6 +1,8 @@
 #include "vtk_view.hpp"
 
+#include <QAction>
 #include <QCoreApplication>
+#include <QKeyEvent>
 #include <QMouseEvent>
 #include <QOpenGLContext>
 #include <QTimer>
@@ -281,6 +283,19 @@ void VtkView::pan_pixels(double px, double py) {
 }
 
 void VtkView::mouseReleaseEvent(QMouseEvent*) { dragging_ = false; }
+
+void VtkView::keyPressEvent(QKeyEvent* event) {
+  if (shortcut_window_ != nullptr) {
+    const QKeySequence typed(event->keyCombination());
+    for (QAction* action : shortcut_window_->findChildren<QAction*>()) {
+      if (!action->isEnabled() || !action->shortcuts().contains(typed)) continue;
+      action->trigger();
+      event->accept();
+      return;
+    }
+  }
+  QOpenGLWindow::keyPressEvent(event);
+}
 
 void VtkView::mouseDoubleClickEvent(QMouseEvent*) { fit(); }
 

@@ -20,6 +20,8 @@
 // Mouse: left or middle drag pans, the wheel zooms about the cursor, double-click fits.
 #include <QElapsedTimer>
 #include <QOpenGLWindow>
+#include <QPointer>
+#include <QWidget>
 #include <memory>
 
 #include "render/scene.hpp"
@@ -89,6 +91,10 @@ class VtkView : public QOpenGLWindow {
   const ViewTimes& times() const { return times_; }
   /// Paints now (synchronously), as QWidget::repaint does.
   void repaint();
+  /// Keys typed with the view focused trigger the shortcuts of `window`'s actions: a window
+  /// container's QWindow gets its own key events, and Qt's window-context shortcuts do not
+  /// match while it has the focus.
+  void forward_shortcuts_to(QWidget* window) { shortcut_window_ = window; }
 
  Q_SIGNALS:
   void frame_drawn(double milliseconds);
@@ -102,6 +108,7 @@ class VtkView : public QOpenGLWindow {
   void mouseReleaseEvent(QMouseEvent* event) override;
   void mouseDoubleClickEvent(QMouseEvent* event) override;
   void wheelEvent(QWheelEvent* event) override;
+  void keyPressEvent(QKeyEvent* event) override;
 
  private:
   void zoom_at(double factor, double px, double py);
@@ -128,6 +135,7 @@ class VtkView : public QOpenGLWindow {
   bool gl_ready_ = false;
   bool dragging_ = false;
   QPoint last_mouse_;
+  QPointer<QWidget> shortcut_window_;
   int frames_ = 0;
   int scene_updates_ = 0;
   double mean_paint_ms_ = 0.0;

@@ -51,6 +51,8 @@ def stat(m, key):
     s = m.get(key)
     if not s or s.get("mean") is None:
         return "n/a"
+    if s.get("n", 0) < 2:
+        return f"{s['mean']:.3f} (one member: no error bar)"
     return f"{s['mean']:.3f} ± {s['stderr']:.3f}"
 
 

@@ -242,6 +242,12 @@ class GuiTest : public QObject {
     QVERIFY(!view->options().fit_camera);
     QTest::mouseDClick(view, Qt::LeftButton, {}, QPoint(100, 100));
     QVERIFY(view->options().fit_camera);
+    // The window's shortcuts work with the view focused (F: fit).
+    view->pan_pixels(30.0, 0.0);
+    QVERIFY(!view->options().fit_camera);
+    window_->view_widget()->setFocus();
+    QTest::keyClick(view, Qt::Key_F);
+    QVERIFY(view->options().fit_camera);
     QVERIFY(wait_for([&] { return std::abs(camera->GetParallelScale() - scale0) < 1e-6 * scale0; }, 3000));
   }
 
