@@ -8,15 +8,15 @@ target_compile_options(granbend_app_core PRIVATE ${GRANBEND_WARNINGS})
 
 # The Qt6 workbench (app/gui/), optional: without Qt6 (or without render/) granbend-gui is
 # headless-only. Debian's VTK Qt module is Qt5-only, so the view hosts a
-# vtkGenericOpenGLRenderWindow in a QOpenGLWidget itself (app/gui/vtk_view.cpp).
+# vtkGenericOpenGLRenderWindow in a QOpenGLWindow itself (app/gui/vtk_view.cpp).
 set(GRANBEND_HAVE_GUI FALSE)
-option(GRANBEND_BUILD_GUI "Build the Qt6 GUI when Qt6 (Widgets, OpenGLWidgets, Charts) is found" ON)
+option(GRANBEND_BUILD_GUI "Build the Qt6 GUI when Qt6 (Widgets, OpenGL, Charts) is found" ON)
 if(GRANBEND_BUILD_GUI AND GRANBEND_HAVE_RENDER)
-  find_package(Qt6 QUIET COMPONENTS Widgets OpenGLWidgets Charts Test)
-  if(Qt6Widgets_FOUND AND Qt6OpenGLWidgets_FOUND AND Qt6Charts_FOUND)
+  find_package(Qt6 QUIET COMPONENTS Widgets OpenGL Charts Test)
+  if(Qt6Widgets_FOUND AND Qt6OpenGL_FOUND AND Qt6Charts_FOUND)
     set(GRANBEND_HAVE_GUI TRUE)
   else()
-    message(STATUS "granbend: Qt6 (Widgets, OpenGLWidgets, Charts) not found: granbend-gui is headless-only "
+    message(STATUS "granbend: Qt6 (Widgets, OpenGL, Charts) not found: granbend-gui is headless-only "
                    "(apt-get install qt6-base-dev qt6-charts-dev libqt6opengl6-dev)")
   endif()
 endif()
@@ -37,7 +37,7 @@ if(GRANBEND_HAVE_GUI)
   qt_add_resources(granbend_gui granbend_gui_docs PREFIX "/granbend" BASE ${PROJECT_SOURCE_DIR}
                    FILES ${PROJECT_SOURCE_DIR}/presets/schema.json ${PROJECT_SOURCE_DIR}/docs/presets.md)
   target_link_libraries(granbend_gui PUBLIC granbend_app_core granbend::render
-                        Qt6::Widgets Qt6::OpenGLWidgets Qt6::Charts)
+                        Qt6::Widgets Qt6::OpenGL Qt6::Charts)
   # QT_NO_KEYWORDS: engine/pair_list.hpp has a member named `slots`.
   target_compile_definitions(granbend_gui PUBLIC GRANBEND_HAVE_GUI=1 QT_NO_KEYWORDS
                              GRANBEND_PRESETS_DIR="${PROJECT_SOURCE_DIR}/presets")

@@ -90,7 +90,6 @@ void EngineWorker::reset() {
   wake_.notify_all();
   if (thread_.joinable()) thread_.join();
   const std::lock_guard<std::mutex> lock(mutex_);
-  engine_clock_valid_ = false;
   status_.active = false;
   status_.paused = false;
 }
@@ -145,15 +144,23 @@ void EngineWorker::set_engine_nice(int nice) {
 
 int EngineWorker::engine_nice() const {
   const std::lock_guard<std::mutex> lock(mutex_);
-  return engine_nice_;
+  return applied_nice_;
 }
 
 double EngineWorker::engine_cpu_seconds() const {
   const std::lock_guard<std::mutex> lock(mutex_);
-  if (!engine_clock_valid_) return 0.0;
+  if (!engine_clock_valid_) return engine_cpu_final_;
   timespec t{};
-  if (clock_gettime(engine_clock_, &t) != 0) return 0.0;
+  if (clock_gettime(engine_clock_, &t) != 0) return engine_cpu_final_;
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+void EngineWorker::stop_engine_clock() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  timespec t{};
+  if (engine_clock_valid_ && clock_gettime(engine_clock_, &t) == 0)
+    engine_cpu_final_ = static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  engine_clock_valid_ = false;
 }
 
 void EngineWorker::push(EngineEvent e) {
@@ -219,11 +226,19 @@ void EngineWorker::on_check(const LiveCheck& c) {
 void EngineWorker::thread_main(Preset preset, std::string out_dir) {
   {
     const std::lock_guard<std::mutex> lock(mutex_);
-    // Linux: a thread's niceness is per thread (setpriority on its thread id); failure (a
-    // sandbox without the right) only leaves the engine at the GUI's priority.
-    if (engine_nice_ > 0) (void)setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), engine_nice_);
+    // Linux: a thread's niceness is per thread (setpriority on its thread id). It can fail (a
+    // sandbox without the right, or a GUI started at a higher niceness); what the thread has is
+    // read back, so the bench reports the truth.
+    const auto tid = static_cast<id_t>(gettid());
+    if (engine_nice_ > 0) (void)setpriority(PRIO_PROCESS, tid, engine_nice_);
+    applied_nice_ = getpriority(PRIO_PROCESS, tid);
+    engine_cpu_final_ = 0.0;
     engine_clock_valid_ = pthread_getcpuclockid(pthread_self(), &engine_clock_) == 0;
   }
+  struct ClockStop {
+    EngineWorker* worker;
+    ~ClockStop() { worker->stop_engine_clock(); }
+  } clock_stop{this};
   LiveHooks hooks;
   hooks.stage = [&](const LiveStage& s) {
     {

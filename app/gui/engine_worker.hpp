@@ -110,8 +110,10 @@ class EngineWorker {
   /// rate; niced, it still steps on all the CPU time the view leaves (docs/gui.md, "Frame rate").
   static constexpr int kDefaultEngineNice = 10;
   void set_engine_nice(int nice);
+  /// The niceness the engine thread has (read back after setting it; the requested one before
+  /// the first run).
   int engine_nice() const;
-  /// CPU time the engine thread has used in the current run (seconds; 0 when none runs).
+  /// CPU time the engine thread has used in the current (or last) run, seconds.
   double engine_cpu_seconds() const;
 
  private:
@@ -138,9 +140,13 @@ class EngineWorker {
   std::chrono::steady_clock::time_point run_clock_{};
   double elapsed_before_ = 0;  // seconds of earlier running stretches
   std::string preset_name_;
+  /// Called as the engine thread ends: keeps its CPU time (its clock dies with it).
+  void stop_engine_clock();
   int engine_nice_ = kDefaultEngineNice;
-  bool engine_clock_valid_ = false;
+  int applied_nice_ = kDefaultEngineNice;
+  bool engine_clock_valid_ = false;  // engine_clock_ belongs to a live engine thread
   clockid_t engine_clock_{};
+  double engine_cpu_final_ = 0.0;    // seconds, when the thread has ended
 };
 
 }  // namespace granbend::gui

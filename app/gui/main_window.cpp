@@ -87,7 +87,6 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   auto* split = new QSplitter(Qt::Horizontal);
   view_ = new VtkView;
   view_box_ = QWidget::createWindowContainer(view_);
-  view_->forward_shortcuts_to(this);
   view_box_->setMinimumSize(200, 200);
   view_box_->setFocusPolicy(Qt::StrongFocus);
   plots_ = new PlotsPanel;
@@ -598,7 +597,7 @@ void MainWindow::poll() {
 QImage MainWindow::grab_window() {
   QImage image = grab().toImage();
   if (image.isNull() || !view_box_->isVisible()) return image;
-  const QImage frame = view_->grabFramebuffer();
+  const QImage frame = view_->grab_frame();
   if (frame.isNull()) return image;
   QPainter painter(&image);
   painter.drawImage(QRect(view_box_->mapTo(this, QPoint(0, 0)), view_box_->size()), frame);
@@ -606,7 +605,7 @@ QImage MainWindow::grab_window() {
 }
 
 bool MainWindow::export_png(const QString& path) {
-  const QImage image = view_->grabFramebuffer();
+  const QImage image = view_->grab_frame();
   if (image.isNull() || !image.save(path, "PNG")) {
     show_banner(path + ": the frame could not be written");
     return false;

@@ -263,7 +263,8 @@ QLineSeries* PlotsPanel::member_series(std::map<std::uint64_t, QLineSeries*>& ma
 }
 
 void PlotsPanel::member_begins(std::uint64_t seed) {
-  flush_residuals();  // the last member's final points, then a clean plot
+  pending_residuals_.clear();  // the last member's, about to be cleared anyway
+  residual_timer_->stop();
   clear_residuals(seed);
 }
 

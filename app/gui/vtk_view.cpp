@@ -1,8 +1,6 @@
 #include "vtk_view.hpp"
 
-#include <QAction>
 #include <QCoreApplication>
-#include <QKeyEvent>
 #include <QMouseEvent>
 #include <QOpenGLContext>
 #include <QTimer>
@@ -31,12 +29,13 @@ double thread_cpu_ms() {
 
 // GL enums used here; no GL header, because <GL/glew.h> (VTK) and Qt's qopengl.h do not mix.
 constexpr unsigned kGlDrawFramebuffer = 0x8CA9;  // GL_DRAW_FRAMEBUFFER
+constexpr unsigned kGlReadFramebuffer = 0x8CA8;  // GL_READ_FRAMEBUFFER
 constexpr unsigned kGlLequal = 0x0203;           // GL_LEQUAL
 constexpr int kGlColorBufferBit = 0x4000;        // GL_COLOR_BUFFER_BIT
 constexpr int kGlNearest = 0x2600;               // GL_NEAREST
 
 // VTK asks for its context to be current: trap 1 of the notes, make it current only when it is
-// not, or Qt rebinds its framebuffer while VTK builds its own (a black widget).
+// not, or Qt rebinds its framebuffer while VTK builds its own (a black view).
 void make_current(vtkObject*, unsigned long, void* client, void*) {
   auto* view = static_cast<QOpenGLWindow*>(client);
   if (QOpenGLContext::currentContext() != view->context()) view->makeCurrent();
@@ -52,7 +51,7 @@ void is_current(vtkObject*, unsigned long, void* client, void* call) {
 VtkView::VtkView() : QOpenGLWindow(QOpenGLWindow::NoPartialUpdate) {
   window_ = vtkGenericOpenGLRenderWindow::New();
   window_->SetOwnContext(false);
-  window_->SetFrameBlitModeToNoBlit();  // paintGL blits into Qt's framebuffer object itself
+  window_->SetFrameBlitModeToNoBlit();  // paintGL blits into the window's back buffer itself
   window_->SetReadyForRendering(false);
   window_->SetMultiSamples(0);
   // Trap 2: Qt's core-profile contexts are forward-compatible, so wide lines go through VTK's
@@ -137,6 +136,13 @@ void VtkView::fit() {
   update();
 }
 
+QImage VtkView::grab_frame() {
+  grab_wanted_ = true;
+  repaint();
+  grab_wanted_ = false;
+  return std::move(grabbed_);
+}
+
 void VtkView::repaint() {
   // QPaintDeviceWindow paints the dirty region when it handles an UpdateRequest; update()
   // marks it dirty and the event sent here paints at once (the posted one then finds nothing).
@@ -207,6 +213,12 @@ void VtkView::paintGL() {
   state->vtkglBindFramebuffer(kGlDrawFramebuffer, defaultFramebufferObject());
   window_->BlitDisplayFramebuffer(0, 0, 0, w, h, 0, 0, w, h, kGlColorBufferBit, kGlNearest);
   state->PopFramebufferBindings();
+  if (grab_wanted_) {  // the back buffer holds this frame until the swap
+    state->PushFramebufferBindings();
+    state->vtkglBindFramebuffer(kGlReadFramebuffer, defaultFramebufferObject());
+    grabbed_ = grabFramebuffer();
+    state->PopFramebufferBindings();
+  }
   const qint64 t_blit = timer.nsecsElapsed();
   const double ms = static_cast<double>(t_blit) * 1e-6;
   ++frames_;
@@ -283,19 +295,6 @@ void VtkView::pan_pixels(double px, double py) {
 }
 
 void VtkView::mouseReleaseEvent(QMouseEvent*) { dragging_ = false; }
-
-void VtkView::keyPressEvent(QKeyEvent* event) {
-  if (shortcut_window_ != nullptr) {
-    const QKeySequence typed(event->keyCombination());
-    for (QAction* action : shortcut_window_->findChildren<QAction*>()) {
-      if (!action->isEnabled() || !action->shortcuts().contains(typed)) continue;
-      action->trigger();
-      event->accept();
-      return;
-    }
-  }
-  QOpenGLWindow::keyPressEvent(event);
-}
 
 void VtkView::mouseDoubleClickEvent(QMouseEvent*) { fit(); }
 

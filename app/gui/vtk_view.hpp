@@ -19,9 +19,8 @@
 // overlay toggled, a new colouring) or of the size is applied at the next paint.
 // Mouse: left or middle drag pans, the wheel zooms about the cursor, double-click fits.
 #include <QElapsedTimer>
+#include <QImage>
 #include <QOpenGLWindow>
-#include <QPointer>
-#include <QWidget>
 #include <memory>
 
 #include "render/scene.hpp"
@@ -91,10 +90,10 @@ class VtkView : public QOpenGLWindow {
   const ViewTimes& times() const { return times_; }
   /// Paints now (synchronously), as QWidget::repaint does.
   void repaint();
-  /// Keys typed with the view focused trigger the shortcuts of `window`'s actions: a window
-  /// container's QWindow gets its own key events, and Qt's window-context shortcuts do not
-  /// match while it has the focus.
-  void forward_shortcuts_to(QWidget* window) { shortcut_window_ = window; }
+  /// The frame as shown: paints now and reads the back buffer inside that paint (after the
+  /// swap a QOpenGLWindow's back buffer is undefined, so grabFramebuffer() outside paintGL is
+  /// not the frame on every driver).
+  QImage grab_frame();
 
  Q_SIGNALS:
   void frame_drawn(double milliseconds);
@@ -108,7 +107,6 @@ class VtkView : public QOpenGLWindow {
   void mouseReleaseEvent(QMouseEvent* event) override;
   void mouseDoubleClickEvent(QMouseEvent* event) override;
   void wheelEvent(QWheelEvent* event) override;
-  void keyPressEvent(QKeyEvent* event) override;
 
  private:
   void zoom_at(double factor, double px, double py);
@@ -135,7 +133,8 @@ class VtkView : public QOpenGLWindow {
   bool gl_ready_ = false;
   bool dragging_ = false;
   QPoint last_mouse_;
-  QPointer<QWidget> shortcut_window_;
+  bool grab_wanted_ = false;
+  QImage grabbed_;
   int frames_ = 0;
   int scene_updates_ = 0;
   double mean_paint_ms_ = 0.0;

@@ -1,7 +1,7 @@
 # The workbench's GUI test (QTest) under Xvfb. Without xvfb-run it is registered all the same and
 # reports SKIP (exit code 77) instead of passing silently.
 if(GRANBEND_HAVE_GUI)
-  find_package(Qt6 QUIET COMPONENTS Widgets OpenGLWidgets Charts Test)  # imported targets are per directory
+  find_package(Qt6 QUIET COMPONENTS Widgets OpenGL Charts Test)  # imported targets are per directory
 endif()
 if(NOT GRANBEND_HAVE_GUI OR NOT TARGET Qt6::Test)
   message(STATUS "granbend: no Qt6 GUI (or Qt6::Test) in this build: tests/gui not built")

@@ -201,7 +201,7 @@ class GuiTest : public QObject {
     QTest::qWait(100);
     auto snap = window_->view()->snapshot();
     QVERIFY(snap);
-    const QImage shown = window_->view()->grabFramebuffer();
+    const QImage shown = window_->view()->grab_frame();
     QVERIFY(!shown.isNull());
     const gr::RgbaImage gui = to_rgba(shown);
     gr::SceneOptions options = window_->view()->options();
@@ -242,10 +242,14 @@ class GuiTest : public QObject {
     QVERIFY(!view->options().fit_camera);
     QTest::mouseDClick(view, Qt::LeftButton, {}, QPoint(100, 100));
     QVERIFY(view->options().fit_camera);
-    // The window's shortcuts work with the view focused (F: fit).
+    // The window's shortcuts work with the view (a child QWindow) focused in the active window
+    // (F: fit).
     view->pan_pixels(30.0, 0.0);
     QVERIFY(!view->options().fit_camera);
-    window_->view_widget()->setFocus();
+    window_->activateWindow();
+    QVERIFY(QTest::qWaitForWindowActive(window_));
+    view->requestActivate();
+    QVERIFY(wait_for([&] { return QGuiApplication::focusWindow() == view; }, 3000));
     QTest::keyClick(view, Qt::Key_F);
     QVERIFY(view->options().fit_camera);
     QVERIFY(wait_for([&] { return std::abs(camera->GetParallelScale() - scale0) < 1e-6 * scale0; }, 3000));
