@@ -120,6 +120,7 @@ PlotsPanel::PlotsPanel(QWidget* parent) : QWidget(parent) {
   keps->setTitle("K_eps (Eq. 9)");
   keps_axes_.x = value_axis("state strain [%]");
   keps_axes_.y = value_axis("K_eps / k");
+  keps_axes_.y->setLabelFormat("%.2f");  // "%.2g" printed the tick at min + k * interval = -2.8e-17
   keps->addAxis(keps_axes_.x, Qt::AlignBottom);
   keps->addAxis(keps_axes_.y, Qt::AlignLeft);
   dots_["K_eps_load"] = scatter(keps, keps_axes_.x, keps_axes_.y, "load (members)", kLoad.lighter(140), 6,
@@ -142,6 +143,7 @@ PlotsPanel::PlotsPanel(QWidget* parent) : QWidget(parent) {
   kpsi->setTitle("K_psi, K_theta (Eqs. 10-11)");
   kpsi_axes_.x = value_axis("state strain [%]");
   kpsi_axes_.y = value_axis("modulus / k");
+  kpsi_axes_.y->setLabelFormat("%.2f");
   kpsi->addAxis(kpsi_axes_.x, Qt::AlignBottom);
   kpsi->addAxis(kpsi_axes_.y, Qt::AlignLeft);
   dots_["K_psi"] = scatter(kpsi, kpsi_axes_.x, kpsi_axes_.y, "K_psi (members)", kPsi.lighter(140), 6,
