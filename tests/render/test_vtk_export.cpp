@@ -43,8 +43,11 @@ std::string slurp(const std::filesystem::path& p) {
 TEST(VtkExport, ParticlesContactsAndBoundariesReadBack) {
   const auto& c = gt::bending_case();
   const gr::Snapshot s = gr::make_snapshot(c.after, &c.boundary, &c.rve, &c.reference);
-  std::filesystem::remove_all(output_dir);
-  const gr::VtkFiles files = gr::write_vtk(s, output_dir, "bend");
+  // Its own folder: ctest runs the tests of this file in parallel processes, and removing all of
+  // output_dir here deleted PvdSeriesListsEveryFrame's files under it while that test ran.
+  const std::filesystem::path dir = output_dir / "single";
+  std::filesystem::remove_all(dir);
+  const gr::VtkFiles files = gr::write_vtk(s, dir, "bend");
   ASSERT_TRUE(std::filesystem::exists(files.particles));
 
   const auto particles = read(files.particles);
@@ -96,8 +99,8 @@ TEST(VtkExport, ParticlesContactsAndBoundariesReadBack) {
 
   // A periodic snapshot: the cell is a boundary.
   const gr::Snapshot periodic = gr::make_snapshot(c.periodic, nullptr, nullptr, nullptr);
-  gr::write_boundaries_vtp(periodic, output_dir / "periodic_boundaries.vtp");
-  const auto cell = read(output_dir / "periodic_boundaries.vtp");
+  gr::write_boundaries_vtp(periodic, dir / "periodic_boundaries.vtp");
+  const auto cell = read(dir / "periodic_boundaries.vtp");
   ASSERT_EQ(cell->GetNumberOfCells(), 1);
   EXPECT_EQ(cell->GetCellData()->GetArray("boundary")->GetTuple1(0), 3.0);
 }
