@@ -14,6 +14,6 @@ for i in $(seq "$runs"); do
         --window 1280x800 --bench-warmup 35 --bench-view 8 "$@" 2>&1 || true)
   fps=$(grep -o "= [0-9.]* frames/s" <<<"$out" | head -1 || true)
   engine=$(grep -o "engine thread: [0-9]* % of a core.*steps/s" <<<"$out" || true)
-  swap=$(grep -o "composition and swap.*" <<<"$out" || true)
+  swap=$(grep -o "after the paint: .*" <<<"$out" || true)
   echo "$label run $i: ${fps:-no measurement} | $engine | $swap"
 done
