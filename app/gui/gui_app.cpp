@@ -193,6 +193,10 @@ int run_gui(int argc, char** argv, const GuiOptions& options) {
     return 1;
   }
   set_default_surface_format();
+  // Qt's xcb plugin delivers QWindow::requestUpdate (the view's update()) after an idle timer
+  // of 5 ms by default; that was 5 of the 7-8 ms between a swap and the next paint of the view
+  // (docs/gui.md, "Frame rate"). A user's own setting wins.
+  if (qEnvironmentVariableIsEmpty("QT_QPA_UPDATE_IDLE_TIME")) qputenv("QT_QPA_UPDATE_IDLE_TIME", "0");
   // Qt sees only the program name: every option is CLI11's (main.cpp).
   int qt_argc = 1;
   char* qt_argv[] = {argv[0], nullptr};
