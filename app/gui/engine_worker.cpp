@@ -5,6 +5,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include "cpu_time.hpp"
 #include "engine/input_error.hpp"
 #include "engine/world.hpp"
 
@@ -149,17 +150,12 @@ int EngineWorker::engine_nice() const {
 
 double EngineWorker::engine_cpu_seconds() const {
   const std::lock_guard<std::mutex> lock(mutex_);
-  if (!engine_clock_valid_) return engine_cpu_final_;
-  timespec t{};
-  if (clock_gettime(engine_clock_, &t) != 0) return engine_cpu_final_;
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  return engine_clock_valid_ ? 1e-3 * cpu_clock_ms(engine_clock_, 1e3 * engine_cpu_final_) : engine_cpu_final_;
 }
 
 void EngineWorker::stop_engine_clock() {
   const std::lock_guard<std::mutex> lock(mutex_);
-  timespec t{};
-  if (engine_clock_valid_ && clock_gettime(engine_clock_, &t) == 0)
-    engine_cpu_final_ = static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  if (engine_clock_valid_) engine_cpu_final_ = 1e-3 * cpu_clock_ms(engine_clock_, 1e3 * engine_cpu_final_);
   engine_clock_valid_ = false;
 }
 

@@ -12,8 +12,8 @@
 #include <cstdio>
 #include <string>
 #include <cstdlib>
-#include <ctime>
 
+#include "cpu_time.hpp"
 #include "engine_worker.hpp"
 #include "main_window.hpp"
 #include "plots_panel.hpp"
@@ -68,12 +68,6 @@ struct BenchState {
   std::uint64_t engine_steps0 = 0;  // the member's steps at the start
 };
 
-double thread_cpu_ms() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
-}
-
 // The per-frame breakdown of the measurement window (differences of the running sums).
 void print_breakdown(const BenchState& b, VtkView& view, EngineWorker& worker, double seconds) {
   const ViewTimes& v = view.times();
@@ -88,7 +82,7 @@ void print_breakdown(const BenchState& b, VtkView& view, EngineWorker& worker, d
               "also llvmpipe's rasterisation): %.1f ms\n",
               per(thread_cpu_ms() - b.cpu0, frames));
   std::printf("  after the paint: the swap %.1f, then the event loop until the next paint %.1f\n",
-              per(v.compose_swap_ms - b.view0.compose_swap_ms, frames), per(v.between_ms - b.view0.between_ms, frames));
+              per(v.swap_ms - b.view0.swap_ms, frames), per(v.between_ms - b.view0.between_ms, frames));
   std::printf("  frames without a scene update (%d): render %.1f, blit %.1f\n", plain,
               per(v.render_ms - b.view0.render_ms, plain), per(v.blit_ms - b.view0.blit_ms, frames));
   std::printf("  frames with a scene update (%d): Scene::update %.1f + render (with buffer uploads) %.1f\n", updates,

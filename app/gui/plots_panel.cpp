@@ -267,10 +267,6 @@ QLineSeries* PlotsPanel::member_series(std::map<std::uint64_t, QLineSeries*>& ma
 void PlotsPanel::member_begins(std::uint64_t seed) {
   pending_residuals_.clear();  // the last member's, about to be cleared anyway
   residual_timer_->stop();
-  clear_residuals(seed);
-}
-
-void PlotsPanel::clear_residuals(std::uint64_t seed) {
   residual_seed_ = seed;
   force_residual_->clear();
   moment_residual_->clear();
@@ -301,9 +297,14 @@ void PlotsPanel::add_curve_point(const LiveCurvePoint& p) {
   ++counts_["loading"];
 }
 
+namespace {
+bool plottable_on_log_axis(double v) { return v > 0.0 && std::isfinite(v); }
+}  // namespace
+
 void PlotsPanel::add_residual(const LiveResidual& r) {
-  if ((r.force_ratio > 0.0 && std::isfinite(r.force_ratio)) || (r.moment_ratio > 0.0 && std::isfinite(r.moment_ratio)))
-    ++counts_["residual"];
+  if (r.seed != residual_seed_) member_begins(r.seed);  // so a batch holds one member's points
+  if (!plottable_on_log_axis(r.force_ratio) && !plottable_on_log_axis(r.moment_ratio)) return;
+  ++counts_["residual"];
   pending_residuals_.push_back(r);
   if (!residual_timer_->isActive()) residual_timer_->start(kResidualBatchMs);
 }
@@ -311,40 +312,29 @@ void PlotsPanel::add_residual(const LiveResidual& r) {
 void PlotsPanel::flush_residuals() {
   residual_timer_->stop();
   if (pending_residuals_.empty()) return;
-  std::vector<LiveResidual> batch;
-  batch.swap(pending_residuals_);
-  // One append per series and member (a new member clears the plot first).
-  std::size_t begin = 0;
-  while (begin < batch.size()) {
-    if (batch[begin].seed != residual_seed_) clear_residuals(batch[begin].seed);
-    std::size_t end = begin;
-    QList<QPointF> force, moment;
-    while (end < batch.size() && batch[end].seed == residual_seed_) {
-      const LiveResidual& r = batch[end];
-      const double x = static_cast<double>(r.member_steps);
-      bool any = false;
-      for (auto [list, value] : {std::pair{&force, r.force_ratio}, std::pair{&moment, r.moment_ratio}}) {
-        if (!(value > 0.0) || !std::isfinite(value)) continue;
-        list->push_back(QPointF(x, value));
-        residual_min_ = std::min(residual_min_, value);
-        residual_max_ = std::max(residual_max_, value);
-        any = true;
-      }
-      if (any) residual_steps_ = std::max(residual_steps_, x);
-      ++end;
+  QList<QPointF> force, moment;
+  for (const LiveResidual& r : pending_residuals_) {
+    const double x = static_cast<double>(r.member_steps);
+    for (auto [list, value] : {std::pair{&force, r.force_ratio}, std::pair{&moment, r.moment_ratio}}) {
+      if (!plottable_on_log_axis(value)) continue;
+      list->push_back(QPointF(x, value));
+      residual_min_ = std::min(residual_min_, value);
+      residual_max_ = std::max(residual_max_, value);
     }
-    begin = end;
-    for (auto [series, list] : {std::pair{force_residual_, &force}, std::pair{moment_residual_, &moment}}) {
-      if (list->isEmpty()) continue;
-      // Bounded memory and drawing time over long relaxations: keep every other point.
-      if (series->count() + list->size() > 3000) {
-        QList<QPointF> pts = series->points() + *list;
-        QList<QPointF> kept;
-        for (qsizetype i = 0; i < pts.size(); i += 2) kept.push_back(pts[i]);
-        series->replace(kept);
-      } else {
-        series->append(*list);
-      }
+    residual_steps_ = std::max(residual_steps_, x);
+  }
+  pending_residuals_.clear();
+  // One append per series (Qt Charts recomputes the series on each change).
+  for (auto [series, list] : {std::pair{force_residual_, &force}, std::pair{moment_residual_, &moment}}) {
+    if (list->isEmpty()) continue;
+    // Bounded memory and drawing time over long relaxations: keep every other point.
+    if (series->count() + list->size() > 3000) {
+      const QList<QPointF> pts = series->points() + *list;
+      QList<QPointF> kept;
+      for (qsizetype i = 0; i < pts.size(); i += 2) kept.push_back(pts[i]);
+      series->replace(kept);
+    } else {
+      series->append(*list);
     }
   }
   if (!(residual_max_ > 0.0)) return;

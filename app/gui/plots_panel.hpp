@@ -49,7 +49,6 @@ class PlotsPanel : public QWidget {
   QChartView* chart_view(const std::string& name) const;
 
  private:
-  void clear_residuals(std::uint64_t seed);
   struct Axes {
     QValueAxis* x = nullptr;
     QValueAxis* y = nullptr;

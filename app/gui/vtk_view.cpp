@@ -1,5 +1,7 @@
 #include "vtk_view.hpp"
 
+#include "cpu_time.hpp"
+
 #include <QCoreApplication>
 #include <QMouseEvent>
 #include <QOpenGLContext>
@@ -7,9 +9,6 @@
 #include <QWheelEvent>
 #include <algorithm>
 #include <cmath>
-#include <ctime>
-#include <cstdio>
-#include <cstdlib>
 
 #include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
@@ -20,12 +19,6 @@
 namespace granbend::gui {
 
 namespace {
-
-double thread_cpu_ms() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
-}
 
 // GL enums used here; no GL header, because <GL/glew.h> (VTK) and Qt's qopengl.h do not mix.
 constexpr unsigned kGlDrawFramebuffer = 0x8CA9;  // GL_DRAW_FRAMEBUFFER
@@ -73,7 +66,7 @@ VtkView::VtkView() : QOpenGLWindow(QOpenGLWindow::NoPartialUpdate) {
   connect(due_timer_, &QTimer::timeout, this, [this] { update(); });
   connect(this, &QOpenGLWindow::frameSwapped, this, [this] {
     swapped_ns_ = clock_.nsecsElapsed();
-    if (paint_end_ns_ >= 0) times_.compose_swap_ms += static_cast<double>(swapped_ns_ - paint_end_ns_) * 1e-6;
+    if (paint_end_ns_ >= 0) times_.swap_ms += static_cast<double>(swapped_ns_ - paint_end_ns_) * 1e-6;
     paint_end_ns_ = -1;
   });
 }
@@ -192,7 +185,6 @@ void VtkView::paintGL() {
     scene_.set_viewport_size(w, h);
     scene_.update(*snapshot_, options_);
     scene_dirty_ = false;
-    ++scene_updates_;
     updated = true;
   }
   const qint64 t_update = timer.nsecsElapsed();
@@ -221,8 +213,7 @@ void VtkView::paintGL() {
   }
   const qint64 t_blit = timer.nsecsElapsed();
   const double ms = static_cast<double>(t_blit) * 1e-6;
-  ++frames_;
-  mean_paint_ms_ = frames_ == 1 ? ms : 0.9 * mean_paint_ms_ + 0.1 * ms;
+  mean_paint_ms_ = times_.frames == 0 ? ms : 0.9 * mean_paint_ms_ + 0.1 * ms;
   ++times_.frames;
   times_.paint_ms += ms;
   times_.blit_ms += static_cast<double>(t_blit - t_render) * 1e-6;

@@ -42,7 +42,7 @@ struct ViewTimes {
   double blit_ms = 0;             ///< VTK's framebuffer into Qt's
   /// From the end of a paint to Qt's frameSwapped (the swap), and from frameSwapped to the next
   /// paint (the event loop).
-  double compose_swap_ms = 0, between_ms = 0;
+  double swap_ms = 0, between_ms = 0;
   /// The GUI thread's CPU time in the same parts (llvmpipe rasterises in its own threads unless
   /// LP_NUM_THREADS=0; with that, these are the work of a paint whatever the machine's load).
   double update_cpu_ms = 0, render_cpu_ms = 0, render_updated_cpu_ms = 0;
@@ -82,9 +82,9 @@ class VtkView : public QOpenGLWindow {
   void pan_pixels(double dx, double dy);
 
   render::Scene& scene() { return scene_; }
-  int frames_drawn() const { return frames_; }
+  int frames_drawn() const { return times_.frames; }
   /// Paints that copied a new snapshot (or new options) into the scene.
-  int scene_updates() const { return scene_updates_; }
+  int scene_updates() const { return times_.updates; }
   /// Mean time of the last paints (scene update + VTK render + blit), milliseconds.
   double mean_paint_ms() const { return mean_paint_ms_; }
   const ViewTimes& times() const { return times_; }
@@ -135,8 +135,6 @@ class VtkView : public QOpenGLWindow {
   QPoint last_mouse_;
   bool grab_wanted_ = false;
   QImage grabbed_;
-  int frames_ = 0;
-  int scene_updates_ = 0;
   double mean_paint_ms_ = 0.0;
   ViewTimes times_;
 };
