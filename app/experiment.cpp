@@ -76,12 +76,20 @@ json stress_json(const MacroStress& s) {
           {"volume", s.volume}};
 }
 
+// A number, or null where it is not finite (NaN never enters a record: it would not equal itself).
+json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json modulus_json(const ModulusPair& m) { return {{"imposed", number_or_null(m.imposed)}, {"measured", number_or_null(m.measured)}}; }
+
 json probe_json(const ProbeResult& r) {
   json out{{"kind", to_string(r.kind)},
+           {"style", to_string(r.style)},
            {"d_eps_11", r.d_eps},
            {"d_psi_112", r.d_psi},
            {"steps", r.steps},
-           {"relaxed", r.relax.converged},
+           {"strain_ratio", number_or_null(r.strain_ratio)},
+           {"rotation_ratio", number_or_null(r.rotation_ratio)},
+           {"kinetic_ratio", number_or_null(r.kinetic_ratio)},
            {"max_sum_mismatch", r.max_mismatch()},
            {"kinematics",
             {{"displacement_gradient_11", r.kinematics.displacement_gradient(0, 0)},
@@ -89,15 +97,30 @@ json probe_json(const ProbeResult& r) {
              {"psi_112", r.kinematics.psi_112},
              {"theta_31", r.kinematics.theta_31},
              {"rotation", r.kinematics.rotation}}}};
+  if (r.style == ProbeStyle::Relaxed) {
+    out["relaxed"] = r.relax.converged;
+    out["relax_steps"] = r.relax.steps;
+  } else {
+    out["transient_steps"] = r.transient_steps;
+    out["samples"] = r.samples;
+  }
+  const bool axial = r.kind != ProbeKind::Bending, bending = r.kind == ProbeKind::Bending || r.kind == ProbeKind::Null;
+  // Relaxed: at the end of the ramp, before the relaxation; continued: secants over the fit window.
+  const char* ramp_key = r.style == ProbeStyle::Relaxed ? "end_of_ramp" : "secant";
   for (int v = 0; v < 2; ++v) {
     json m;
-    if (r.kind == ProbeKind::Bending) {
-      m["K_psi"] = {{"imposed", r.k_psi[v].imposed}, {"measured", r.k_psi[v].measured}};
-      m["K_theta"] = {{"imposed", r.k_theta[v].imposed}, {"measured", r.k_theta[v].measured}};
-      m["K_mu"] = {{"imposed", r.k_mu[v].imposed}, {"measured", r.k_mu[v].measured}};
-    } else {
-      m["K_eps"] = {{"imposed", r.k_eps[v].imposed}, {"measured", r.k_eps[v].measured}};
+    if (bending) {
+      m["K_psi"] = modulus_json(r.k_psi[v]);
+      m["K_theta"] = modulus_json(r.k_theta[v]);
+      m["K_mu"] = modulus_json(r.k_mu[v]);
+      m[ramp_key]["K_psi"] = modulus_json(r.k_psi_ramp[v]);
+      m[ramp_key]["K_theta"] = modulus_json(r.k_theta_ramp[v]);
     }
+    if (axial) {
+      m["K_eps"] = modulus_json(r.k_eps[v]);
+      m[ramp_key]["K_eps"] = modulus_json(r.k_eps_ramp[v]);
+    }
+    if (r.style == ProbeStyle::Continued) m["slope_stderr"] = r.slope_stderr[v];
     m["mismatch"] = {{"sigma", r.after[v].mismatch_sigma},
                      {"sigma_jki", r.after[v].mismatch_sigma3},
                      {"mu", r.after[v].mismatch_couple},
@@ -108,12 +131,13 @@ json probe_json(const ProbeResult& r) {
   }
   // A modulus divides by a strain increment; a measured increment of zero
   // (nothing moved) gives no finite value. Say so instead of a bare null.
-  std::vector<std::string> invalid;
-  for (int v = 0; v < 2; ++v)
-    for (const auto* pairs : {&r.k_eps, &r.k_psi, &r.k_theta, &r.k_mu})
-      for (double x : {(*pairs)[v].imposed, (*pairs)[v].measured})
-        if (!std::isfinite(x)) invalid.push_back(to_string(static_cast<RveBoundary>(v)));
-  if (!invalid.empty()) out["invalid"] = "a modulus is not finite (zero strain increment); it is left out of the statistics";
+  if (r.kind != ProbeKind::Null) {
+    bool finite = true;
+    for (int v = 0; v < 2; ++v)
+      for (const auto* pairs : {&r.k_eps, &r.k_psi, &r.k_theta, &r.k_mu})
+        for (double x : {(*pairs)[v].imposed, (*pairs)[v].measured}) finite = finite && std::isfinite(x);
+    if (!finite) out["invalid"] = "a modulus is not finite (zero strain increment); it is left out of the statistics";
+  }
   return out;
 }
 
@@ -202,35 +226,51 @@ class LiveTracker {
   std::chrono::steady_clock::time_point last_residual_{};
 };
 
-// Conversion to flexible boundaries, relaxation, RVE, probes: one saved state.
-json probe_state(const Preset& preset, const World& periodic_state, double strain, const ProgressFn& progress,
-                 const std::string& tag, std::uint64_t seed, const FrameSink& frames, LiveTracker& live) {
+// Conversion to flexible boundaries, (relaxation,) RVE, probes: one saved state. loading_rate is
+// the initial loading's |d eps_11/dt| at the state (the continued probes carry it on).
+json probe_state(const Preset& preset, const World& periodic_state, double strain, double loading_rate,
+                 const ProgressFn& progress, const std::string& tag, std::uint64_t seed, const FrameSink& frames,
+                 LiveTracker& live) {
   World world = periodic_state;
-  ConversionReport conversion;
-  FlexibleBoundary boundary = convert_to_flexible(world, preset.biaxial.pressure, &conversion);
-  reset_energy_budget(world);  // the conversion changed the world by hand
   FrameClock clock(frames, preset.frames.every_steps);
-  live.begin("flexible", strain, world, &boundary, nullptr, nullptr, preset.flexible_relax.force_ratio);
-  const RelaxResult settle = relax_flexible(world, boundary, preset.flexible_relax, [&](const World& w) {
-    if (clock.due(w)) frames({w, &boundary, nullptr, nullptr, seed, "flexible", strain});
-    live.check(w, &boundary);
-    return true;
-  });
-  const Rve rve = define_rve(world, boundary);
+  const bool relaxed = preset.probe.style == ProbeStyle::Relaxed;
+  live.begin("flexible", strain, world, nullptr, nullptr, nullptr, relaxed ? preset.flexible_relax.force_ratio : 0.0);
+  const PreparedState prepared = prepare_probe_state(
+      world, preset.biaxial.pressure, preset.probe.style, preset.flexible_relax,
+      [&](const World& w, const FlexibleBoundary& b) {
+        if (clock.due(w)) frames({w, &b, nullptr, nullptr, seed, "flexible", strain});
+        live.check(w, &b);
+        return true;
+      });
+  const FlexibleBoundary& boundary = prepared.boundary;
+  const Rve& rve = prepared.rve;
+  const ConversionReport& conversion = prepared.conversion;
+  const RelaxResult& settle = prepared.settle;
   if (frames) frames({world, &boundary, &rve, nullptr, seed, "flexible", strain});
-  progress(tag + ": " + strain_tag(strain) + " % converted to flexible boundaries (" +
-           std::to_string(boundary.chain.size()) + " boundary particles), relaxed in " + std::to_string(settle.steps) +
-           " steps" + (settle.converged ? "" : " (NOT relaxed)") + "; RVE of " + std::to_string(rve.members()) +
-           " particles");
+  live.check(world, &boundary, &rve, nullptr, 1.0);
+  progress(tag + ": " + strain_tag(strain) + " % converted to flexible boundaries (ring of " +
+           std::to_string(boundary.chain.size()) + ", " + std::to_string(conversion.sides) + " side particles)" +
+           (relaxed ? ", relaxed in " + std::to_string(settle.steps) + " steps" + (settle.converged ? "" : " (NOT relaxed)")
+                    : std::string(", continued")) +
+           "; RVE of " + std::to_string(rve.members()) + " particles");
+  // The periodic state's stress, to compare the RVE's at the start of the probes with.
+  const Mat2 periodic_sigma = cell_stress(periodic_state);
+  const MacroStress start = rve_stress(world, rve, RveBoundary::ThroughCenters).boundary_sum;
   json state{{"strain", strain},
              {"conversion",
               {{"particles", world.particles.count()},
                {"dropped_contacts", conversion.dropped_contacts},
                {"removed_particles", conversion.removed_particles},
                {"boundary_particles", boundary.chain.size()},
-               {"side_particles", boundary.left.size() + boundary.right.size()},
-               {"relax_steps", settle.steps},
-               {"relaxed", settle.converged},
+               {"side_particles", conversion.sides},
+               {"side_particles_left", boundary.left.size()},
+               {"side_particles_right", boundary.right.size()},
+               {"membrane_particles", conversion.membrane},
+               {"outside_ring", conversion.outside_ring},
+               {"stopped_contact_free", conversion.stopped_contact_free},
+               {"origin", {boundary.origin.x(), boundary.origin.y()}},
+               {"periodic_stress_ratio", periodic_sigma(0, 0) / periodic_sigma(1, 1)},
+               {"rve_stress_ratio", start.sigma(0, 0) / start.sigma(1, 1)},
                {"energy_budget", energy_json(world)}}},
              {"rve",
               {{"members", rve.members()},
@@ -239,25 +279,33 @@ json probe_state(const Preset& preset, const World& periodic_state, double strai
                {"area", {{"through_centers", rve.area[0]}, {"encompassing", rve.area[1]}}},
                {"I22", {{"through_centers", rve.i22[0]}, {"encompassing", rve.i22[1]}}}}},
              {"probes", json::object()}};
+  if (relaxed) {
+    state["conversion"]["relax_steps"] = settle.steps;
+    state["conversion"]["relaxed"] = settle.converged;
+  } else {
+    state["conversion"]["loading_rate"] = loading_rate;
+  }
+  ProbeParams params = preset.probe;
+  params.strain_rate = loading_rate;
   double worst = 0.0;
   for (ProbeKind kind : preset.probe_kinds) {
     World w = world;
     FlexibleBoundary b = boundary;
     reset_energy_budget(w);
     const Configuration reference = snapshot_configuration(w);
-    live.begin(to_string(kind), strain, w, &b, &rve, &reference, preset.probe.relax.force_ratio);
-    const ProbeResult r = run_probe(w, b, rve, kind, preset.probe, [&](const World& now) {
+    live.begin(to_string(kind), strain, w, &b, &rve, &reference, relaxed ? preset.probe.relax.force_ratio : 0.0);
+    const ProbeResult r = run_probe(w, b, rve, kind, params, [&](const World& now) {
       if (clock.due(now)) frames({now, &b, &rve, &reference, seed, to_string(kind), strain});
       live.check(now, &b, &rve, &reference);
       return true;
     });
     if (frames) frames({w, &b, &rve, &reference, seed, to_string(kind), strain});
-    worst = std::max(worst, r.max_mismatch());
+    if (kind != ProbeKind::Null) worst = std::max(worst, r.max_mismatch());
     state["probes"][to_string(kind)] = probe_json(r);
     state["probes"][to_string(kind)]["energy_budget"] = energy_json(w);
     live.probe(strain, to_string(kind), state["probes"][to_string(kind)]);
     progress(tag + ": " + strain_tag(strain) + " % " + to_string(kind) + " probe done (" + std::to_string(r.steps) +
-             " steps" + (r.relax.converged ? "" : ", NOT relaxed") + ")");
+             " steps" + (relaxed && !r.relax.converged ? ", NOT relaxed" : "") + ")");
   }
   state["max_sum_mismatch"] = worst;
   return state;
@@ -358,7 +406,11 @@ json run_member(const Preset& preset, std::uint64_t seed, const std::string& out
       progress(tag + ": state at " + strain_tag(strain) + " %, sigma11/sigma22 = " +
                std::to_string(sigma(0, 0) / sigma(1, 1)));
       if (frames) frames({state, nullptr, nullptr, nullptr, seed, "biaxial", strain});
-      if (preset.probes_enabled) s["flexible"] = probe_state(preset, state, strain, progress, tag, seed, frames, live);
+      if (preset.probes_enabled) {
+        // The loading's true rate at the state: the width shrinks at strain_rate * lx0 per unit time.
+        const double rate = preset.biaxial.strain_rate * lx0 / state.cell.lx;
+        s["flexible"] = probe_state(preset, state, strain, rate, progress, tag, seed, frames, live);
+      }
       states.push_back(s);
       if (++saves_done < preset.biaxial.save_strains.size()) live.begin("biaxial", -1.0, state);
     }, observer);

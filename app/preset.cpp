@@ -125,16 +125,19 @@ Preset parse_preset(const std::string& text, const std::string& source) {
   {
     const nlohmann::json* kinds = doc.contains("probes") && doc["probes"].contains("kinds") ? &doc["probes"]["kinds"] : nullptr;
     if (kinds) {
-      pr.string_array_check("kinds", {"compression", "extension", "bending"});
+      pr.string_array_check("kinds", {"compression", "extension", "bending", "null"});
       p.probe_kinds.clear();
       for (const auto& k : *kinds) {
         const std::string n = k.get<std::string>();
         p.probe_kinds.push_back(n == "compression" ? ProbeKind::Compression
                                 : n == "extension" ? ProbeKind::Extension
-                                                   : ProbeKind::Bending);
+                                : n == "bending"   ? ProbeKind::Bending
+                                                   : ProbeKind::Null);
       }
     }
   }
+  p.probe.style = pr.choice("style", "relaxed", {"relaxed", "continued"}) == "continued" ? ProbeStyle::Continued
+                                                                                         : ProbeStyle::Relaxed;
   p.probe.strain_increment = pr.number("strain_increment", 1e-4, 0.0, 0.1, false);
   p.probe.ramp_steps = static_cast<std::uint64_t>(pr.integer("ramp_steps", 2000, 1, 1'000'000'000));
   JsonObject prr = pr.object("relax");
@@ -143,6 +146,13 @@ Preset parse_preset(const std::string& text, const std::string& source) {
   p.probe.relax.max_steps = static_cast<std::uint64_t>(prr.integer("max_steps", 2'000'000, 1, 1'000'000'000'000));
   p.probe.relax.check_interval = static_cast<std::uint64_t>(prr.integer("check_interval", 50, 1, 1'000'000));
   prr.finish();
+  JsonObject prc = pr.object("continued");
+  p.probe.continued_strain = prc.number("strain", 2e-3, 0.0, 0.1, false);
+  p.probe.transient_strain = prc.number("transient_strain", 1e-3, 0.0, 0.1);
+  if (!(p.probe.transient_strain < p.probe.continued_strain))
+    prc.fail("transient_strain", "a strain below /probes/continued/strain (" + std::to_string(p.probe.continued_strain) + ")");
+  p.probe.sample_interval = static_cast<std::uint64_t>(prc.integer("sample_interval", 20, 1, 1'000'000));
+  prc.finish();
   pr.finish();
   p.flexible_relax = p.probe.relax;
 

@@ -31,3 +31,9 @@ if(GRANBEND_HAVE_RENDER)
   target_compile_options(scene_layers_bench PRIVATE ${GRANBEND_WARNINGS})
 endif()
 add_subdirectory(stress)  # long stress runs, docs/stability.md
+
+# The probes of one saved state under each style, with the continued probes' time series
+# (docs/reproduction.md, "How the probes are run").
+add_executable(probe_study reproduction/probe_study.cpp)
+target_link_libraries(probe_study PRIVATE granbend_app_core CLI11::CLI11)
+target_compile_options(probe_study PRIVATE ${GRANBEND_WARNINGS})

@@ -10,7 +10,12 @@ EquilibriumMeasure measure_equilibrium(const World& world) {
   EquilibriumMeasure m;
   m.contacts = world.contacts.size();
   double fn_sum = 0.0;
-  for (const Contact& c : world.contacts) fn_sum += c.fn;
+  const ContactLaw& law = world.params.law;
+  for (const Contact& c : world.contacts) {
+    fn_sum += c.fn;
+    m.elastic_energy += 0.5 * law.kn * c.overlap * c.overlap;  // normal spring
+    if (law.kt > 0.0) m.elastic_energy += 0.5 * c.ft * c.ft / law.kt;  // tangential spring
+  }
   m.mean_normal_force = m.contacts ? fn_sum / static_cast<double>(m.contacts) : 0.0;
   double force_sum = 0.0, moment_sum = 0.0, radius_sum = 0.0;
   std::size_t force_dofs = 0, moment_dofs = 0;

@@ -3,7 +3,9 @@
 // force_ratio (and moment_ratio) fall below a tolerance:
 //   force_ratio  = mean |net force| over free translational DOFs / mean contact normal force
 //   moment_ratio = mean |net moment| over free rotations / (mean normal force * mean radius)
-// (the "unbalanced force ratio" of PFC-style codes).
+// (the "unbalanced force ratio" of PFC-style codes), and the kinetic energy
+// against the elastic energy of the contacts: a particle that lost its
+// contacts and flies has no net force, so only the kinetic ratio sees it.
 #include "world.hpp"
 
 namespace granbend {
@@ -13,7 +15,9 @@ struct EquilibriumMeasure {
   double moment_ratio = 0.0;
   double mean_normal_force = 0.0;
   double kinetic_energy = 0.0;  // of the non-affine motion
+  double elastic_energy = 0.0;  // sum 1/2 kn delta^2 + 1/2 ft^2 / kt over the contacts
   std::size_t contacts = 0;
+  double kinetic_ratio() const { return elastic_energy > 0.0 ? kinetic_energy / elastic_energy : kinetic_energy > 0.0 ? 1e300 : 0.0; }
 };
 
 EquilibriumMeasure measure_equilibrium(const World& world);

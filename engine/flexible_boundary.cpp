@@ -2,69 +2,49 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <stdexcept>
 
-#include "outer_chain.hpp"
+#include "polygon.hpp"
 
 namespace granbend {
 
-namespace {
-
-// The chain between positions a and b (inclusive), walking forward (CCW).
-std::vector<std::uint32_t> chain_slice(const std::vector<std::uint32_t>& chain, std::size_t a, std::size_t b) {
-  std::vector<std::uint32_t> out;
-  for (std::size_t k = a;; k = (k + 1) % chain.size()) {
-    out.push_back(chain[k]);
-    if (k == b) break;
-  }
-  return out;
+void evaluate_contacts(World& world) {
+  update_pairs(world);
+  update_geometry(world);
+  // collide() increments the tangential springs by kt v_t dt and caps them at the Coulomb limit;
+  // with dt = 0 and the pairs restored afterwards, nothing of the state changes.
+  const std::vector<NeighborPair> pairs = world.pair_list.pairs;
+  const bool energy = world.energy.enabled;
+  const double dt = world.dt;
+  world.energy.enabled = false;
+  world.dt = 0.0;
+  collide(world);
+  world.dt = dt;
+  world.energy.enabled = energy;
+  world.pair_list.pairs = pairs;
 }
-
-// A particle that sticks out of the chain (interior angle below 90 degrees)
-// is held by the membrane only through its two links: the pressure on them
-// pulls it along the chord of its neighbours, and once it loses its contacts
-// nothing stops it (seen: such particles flew off with ever longer links).
-// Drop such spikes from the chain, repeatedly; they end up outside it and the
-// conversion removes them with the other outsiders.
-void prune_spikes(const World& world, std::vector<std::uint32_t>& chain) {
-  const Particles& p = world.particles;
-  bool changed = true;
-  while (changed && chain.size() > 8) {
-    changed = false;
-    for (std::size_t k = 0; k < chain.size() && chain.size() > 8; ++k) {
-      const std::uint32_t a = chain[(k + chain.size() - 1) % chain.size()], b = chain[k],
-                          c = chain[(k + 1) % chain.size()];
-      const Vec2 ba(p.x[a] - p.x[b], p.y[a] - p.y[b]), bc(p.x[c] - p.x[b], p.y[c] - p.y[b]);
-      // Interior angle at b of a CCW polygon: from b->c counter-clockwise to b->a.
-      double angle = std::atan2(cross(bc, ba), bc.dot(ba));
-      if (angle < 0.0) angle += 2.0 * kPi;
-      if (angle < 0.5 * kPi) {
-        chain.erase(chain.begin() + static_cast<std::ptrdiff_t>(k));
-        changed = true;
-      }
-    }
-  }
-}
-
-}  // namespace
 
 FlexibleBoundary convert_to_flexible(World& world, double pressure, ConversionReport* report) {
   if (!world.cell.periodic) throw std::invalid_argument("convert_to_flexible: the world is not periodic");
   ConversionReport rep;
-  // Fresh pairs and contacts with the centres wrapped into the cell.
+  // Fresh pairs (a rebuild wraps the centres into the cell) and the contacts of this state.
   rebuild_pairs(world);
-  update_geometry(world);
-  collide(world);
+  evaluate_contacts(world);
   const double lx = world.cell.lx, ly = world.cell.ly;
-  // The particles that carried force across the left and right edges: the horizontal stress
-  // reached the rest of the assembly through them, so they become side particles (prescribed x
-  // and rotation) and are never removed; otherwise their load path is lost and the sample
-  // unloads horizontally (seen: a 256-circle state at 15 % lost half of sigma_11 - sigma_22).
-  std::vector<bool> x_crossing(world.particles.count(), false);
-  for (const Contact& c : world.contacts)
-    if (c.shift_x != 0) x_crossing[c.i] = x_crossing[c.j] = true;
+  Particles& p = world.particles;
+  const std::size_t n = p.count();
+  // Which edges each particle carried force across. A contact through the left/right edge has
+  // one particle on each side of the cut: after the cut both lie on the perimeter.
+  std::vector<bool> x_edge(n, false), y_edge(n, false), touching(n, false);
+  for (const Contact& c : world.contacts) {
+    touching[c.i] = touching[c.j] = true;
+    if (c.shift_x != 0) x_edge[c.i] = x_edge[c.j] = true;
+    if (c.shift_y != 0) y_edge[c.i] = y_edge[c.j] = true;
+  }
   // Drop every pair that reached across the cell's edges, with its history.
   std::vector<NeighborPair> kept;
+  kept.reserve(world.pair_list.pairs.size());
   for (const NeighborPair& pr : world.pair_list.pairs) {
     if (pr.shift_x != 0 || pr.shift_y != 0) {
       rep.dropped_contacts += pr.slot_count;
@@ -73,90 +53,111 @@ FlexibleBoundary convert_to_flexible(World& world, double pressure, ConversionRe
     kept.push_back(pr);
   }
   world.pair_list.pairs = std::move(kept);
-  // The chain of the contact network without the crossing contacts.
-  std::vector<bool> all(world.particles.count(), true);
-  const auto graph = contact_graph(world, all);
-  std::vector<std::uint32_t> chain = outer_chain(world, graph, all);
-  if (chain.size() < 8) throw std::runtime_error("convert_to_flexible: no peripheral chain found (too few contacts)");
-  prune_spikes(world, chain);
-  std::vector<Vec2> poly;
-  for (std::uint32_t k : chain) poly.emplace_back(world.particles.x[k], world.particles.y[k]);
-  std::vector<bool> keep(world.particles.count(), false);
-  for (std::uint32_t k : chain) keep[k] = true;
-  for (std::size_t k = 0; k < world.particles.count(); ++k)
-    if (!keep[k]) keep[k] = x_crossing[k] || polygon_contains(poly, {world.particles.x[k], world.particles.y[k]});
-  const auto map = remove_particles(world, keep);
-  for (std::uint32_t& k : chain) k = static_cast<std::uint32_t>(map[k]);
-  std::vector<std::uint32_t> extra_sides;  // x-crossing particles, new indices
-  for (std::size_t k = 0; k < keep.size(); ++k)
-    if (x_crossing[k]) extra_sides.push_back(static_cast<std::uint32_t>(map[k]));
-  rep.removed_particles = static_cast<std::size_t>(std::count(keep.begin(), keep.end(), false));
   // Open space, origin at the former cell's centre.
+  FlexibleBoundary b;
+  b.pressure = pressure;
+  b.cell_strain_rate = {world.cell.strain_rate_x(), world.cell.strain_rate_y()};
   world.cell.periodic = false;
   world.cell.lx_rate = world.cell.ly_rate = 0.0;
-  Particles& p = world.particles;
-  for (std::size_t k = 0; k < p.count(); ++k) {
+  for (std::size_t k = 0; k < n; ++k) {
     p.x[k] -= 0.5 * lx;
     p.y[k] -= 0.5 * ly;
   }
   world.pair_list.valid = false;
   world.contacts.clear();
-
-  FlexibleBoundary b;
-  b.pressure = pressure;
-  b.chain = chain;
-  // Corners: extreme chain particles along the diagonals.
-  auto extreme = [&](double sx, double sy) {
-    std::size_t best = 0;
-    for (std::size_t k = 1; k < chain.size(); ++k)
-      if (sx * p.x[chain[k]] + sy * p.y[chain[k]] > sx * p.x[chain[best]] + sy * p.y[chain[best]]) best = k;
-    return best;
-  };
-  const std::size_t bl = extreme(-1, -1), br = extreme(1, -1), tr = extreme(1, 1), tl = extreme(-1, 1);
-  b.bottom = chain_slice(chain, bl, br);
-  b.right = chain_slice(chain, br, tr);
-  b.top = chain_slice(chain, tr, tl);
-  b.left = chain_slice(chain, tl, bl);
-  if (b.bottom.size() + b.right.size() + b.top.size() + b.left.size() != chain.size() + 4)
-    throw std::runtime_error("convert_to_flexible: the corners are not in CCW order (assembly far from square?)");
-  // Then the other x-crossing particles, on the side of the centre they lie on.
-  std::vector<bool> on_side(p.count(), false);
-  for (const auto* side : {&b.left, &b.right})
-    for (std::uint32_t k : *side) on_side[k] = true;
-  for (std::uint32_t k : extra_sides) {
-    if (on_side[k]) continue;
-    on_side[k] = true;
-    (p.x[k] < 0.0 ? b.left : b.right).push_back(k);
+  // A particle with no contact has nothing that could ever slow it (local damping acts on the
+  // net force): it stops.
+  for (std::size_t k = 0; k < n; ++k)
+    if (!touching[k] && (p.vx[k] != 0.0 || p.vy[k] != 0.0 || p.w[k] != 0.0)) {
+      p.vx[k] = p.vy[k] = p.w[k] = 0.0;
+      ++rep.stopped_contact_free;
+    }
+  // The ring, by angle about the cell's centre (now the origin), from the bottom-left corner.
+  std::vector<std::uint32_t> ring;
+  for (std::uint32_t k = 0; k < n; ++k)
+    if (x_edge[k] || y_edge[k]) ring.push_back(k);
+  if (ring.size() < 8) throw std::runtime_error("convert_to_flexible: fewer than 8 particles touched across the cell's edges");
+  auto angle = [&](std::uint32_t k) { return wrap_angle(std::atan2(p.y[k], p.x[k]) + 0.75 * kPi); };
+  std::stable_sort(ring.begin(), ring.end(), [&](std::uint32_t a, std::uint32_t c) { return angle(a) < angle(c); });
+  b.chain = ring;
+  for (std::uint32_t k : ring) {
+    if (x_edge[k]) {
+      (p.x[k] < 0.0 ? b.left : b.right).push_back(k);
+      p.dof[k] = kPrescribedX | kPrescribedRotation;
+    } else {
+      (p.y[k] < 0.0 ? b.bottom : b.top).push_back(k);
+    }
   }
-  for (std::uint32_t k : b.left) p.dof[k] = kPrescribedX | kPrescribedRotation;
-  for (std::uint32_t k : b.right) p.dof[k] = kPrescribedX | kPrescribedRotation;
+  if (b.left.empty() || b.right.empty())
+    throw std::runtime_error("convert_to_flexible: no particle touched across the left or right edge");
+  std::vector<Vec2> poly;
+  for (std::uint32_t k : ring) poly.emplace_back(p.x[k], p.y[k]);
+  std::vector<bool> on_ring(n, false);
+  for (std::uint32_t k : ring) on_ring[k] = true;
+  for (std::size_t k = 0; k < n; ++k)
+    if (!on_ring[k] && !polygon_contains(poly, {p.x[k], p.y[k]})) ++rep.outside_ring;
+  rep.ring = ring.size();
+  rep.sides = b.left.size() + b.right.size();
+  rep.membrane = b.top.size() + b.bottom.size();
   if (report) *report = rep;
+  // The contacts of the open assembly (the RVE is defined on them before any step).
+  evaluate_contacts(world);
   return b;
+}
+
+void continue_cell_motion(World& world, const FlexibleBoundary& b) {
+  Particles& p = world.particles;
+  // Particles without contacts were stopped at the conversion and stay so.
+  std::vector<bool> touching(p.count(), false);
+  for (const Contact& c : world.contacts) touching[c.i] = touching[c.j] = true;
+  for (std::size_t k = 0; k < p.count(); ++k) {
+    if (!touching[k]) continue;
+    p.vx[k] += b.cell_strain_rate.x() * (p.x[k] - b.origin.x());  // the periodic cell's affine field
+    p.vy[k] += b.cell_strain_rate.y() * (p.y[k] - b.origin.y());
+  }
 }
 
 void apply_flexible_boundary(World& world, const FlexibleBoundary& b) {
   Particles& p = world.particles;
   const auto& m = b.chain;
   for (std::uint32_t k : m) p.fx_ext[k] = p.fy_ext[k] = 0.0;
-  // The pressure acts on every link of the closed chain: a uniform pressure
-  // on a closed polygon has no net force or moment, so the free vertical
-  // motion of the sample has nothing to drift with. On the sides only the
-  // vertical part acts (their x is prescribed; the horizontal part goes into
-  // the restraining reactions).
+  // Vertical traction -p n_2 on every link of the closed ring (see the header): the link L
+  // (CCW) has n_2 ds = -L_x, so it carries p L_x, half at each end.
   for (std::size_t e = 0; e < m.size(); ++e) {
     const std::uint32_t a = m[e], c = m[(e + 1) % m.size()];
-    const double lx = p.x[c] - p.x[a], ly = p.y[c] - p.y[a];
-    // p |L| along the inward normal (-L_y, L_x)/|L|, half at each end.
-    const double fx = -0.5 * b.pressure * ly, fy = 0.5 * b.pressure * lx;
-    p.fx_ext[a] += fx;
+    const double fy = 0.5 * b.pressure * (p.x[c] - p.x[a]);
     p.fy_ext[a] += fy;
-    p.fx_ext[c] += fx;
     p.fy_ext[c] += fy;
+  }
+  const double ox = b.origin.x(), oy = b.origin.y();
+  DampingReference& ref = world.damping_reference;
+  ref.active = b.damping_follows_flow;
+  if (ref.active) {
+    // The mean vertical rate: v_2 = vy0 + eyy (x_2 - o_2), mass-weighted least squares.
+    double m = 0.0, my = 0.0, mv = 0.0;
+    for (std::size_t k = 0; k < p.count(); ++k) {
+      m += p.mass[k];
+      my += p.mass[k] * (p.y[k] - oy);
+      mv += p.mass[k] * p.vy[k];
+    }
+    const double ybar = my / m, vbar = mv / m;
+    double syy = 0.0, syv = 0.0;
+    for (std::size_t k = 0; k < p.count(); ++k) {
+      const double d = p.y[k] - oy - ybar;
+      syy += p.mass[k] * d * d;
+      syv += p.mass[k] * d * (p.vy[k] - vbar);
+    }
+    ref.origin = b.origin;
+    ref.exx = b.eps_rate;
+    ref.psi = b.psi_rate;
+    ref.eyy = syy > 0.0 ? syv / syy : 0.0;
+    ref.vy0 = vbar - ref.eyy * ybar;
   }
   for (const auto* side : {&b.left, &b.right})
     for (std::uint32_t k : *side) {
-      p.vx[k] = b.eps_rate * p.x[k] + b.psi_rate * p.x[k] * p.y[k];  // Eq. (1)
-      p.w[k] = -b.psi_rate * p.x[k];                                  // Eq. (2)
+      const double x1 = p.x[k] - ox, x2 = p.y[k] - oy;
+      p.vx[k] = b.eps_rate * x1 + b.psi_rate * x1 * x2;  // Eq. (1)
+      p.w[k] = -b.psi_rate * x1;                          // Eq. (2)
     }
 }
 
@@ -173,7 +174,7 @@ SideReactions side_reactions(const World& world, const FlexibleBoundary& b) {
       const double rx = -(p.fx[k] + p.fx_ext[k]);  // what holds the prescribed x
       const double rm = -(p.tz[k] + p.tz_ext[k]);  // what holds the prescribed rotation
       force += rx;
-      moment += -rx * p.y[k] + rm;  // moment about the origin of the horizontal force, plus the couple
+      moment += -rx * (p.y[k] - b.origin.y()) + rm;  // moment about the origin of the horizontal force, plus the couple
     }
   };
   sum(b.left, r.force_left, r.moment_left);

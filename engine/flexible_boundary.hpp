@@ -1,22 +1,31 @@
 #pragma once
 // Flexible boundaries (Section 2): a periodic state becomes a free assembly
-// whose peripheral particles form a closed chain through their centres.
-//  - Top and bottom: a membrane. A pressure p acts on the virtual links
-//    between neighbouring peripheral centres: a link L = x_b - x_a (CCW order)
-//    carries the force p (-L_y, L_x) (magnitude p|L|, inward normal), half at
-//    each end, at the centres; these particles move and rotate freely.
-//    The links along the sides carry the pressure too (choice, not stated in
-//    the paper): the membrane is closed, so its loads have no net force or
-//    moment and the sample, free to move vertically, does not drift. On the
-//    side particles only the vertical part acts.
-//  - Left and right: side particles whose horizontal velocity and spin follow
-//    Eqs. (1)-(2) in rate form: v_1 = deps11/dt x_1 + dpsi112/dt x_1 x_2,
-//    w_3 = -dpsi112/dt x_1; their vertical motion is free.
-//  - Corners: the four chain particles extreme along the diagonals belong to
-//    the sides (prescribed x and rotation) and are the ends of the membranes,
-//    so each corner also takes half of the end link's pressure force.
-// Coordinates: the conversion moves the origin to the centre of the former
-// periodic cell, so x in Eqs. (1)-(2) is measured from the assembly's centre.
+// whose peripheral particles form a closed ring through their centres.
+//  - The ring is the particles that carried force across the periodic cell's
+//    edges: cutting the cell open leaves exactly them on the assembly's
+//    perimeter. They are ordered along the perimeter (by angle about the
+//    cell's centre, which makes the ring a simple, star-shaped polygon) and
+//    joined by centre-to-centre links that need no contact. No particle is
+//    removed: the arrangement is retained, as the paper says.
+//  - Sides: the ring particles that carried force across the left or right
+//    edge (the horizontal stress reached the assembly through them), about
+//    one chain per side. Their horizontal velocity and spin follow Eqs. (1)-(2)
+//    in rate form, measured from `origin` (the RVE's centroid):
+//      v_1 = deps11/dt x_1 + dpsi112/dt x_1 x_2,   w_3 = -dpsi112/dt x_1;
+//    their vertical motion is free. A particle that crossed both a side edge
+//    and the top or bottom edge (a corner) is a side particle.
+//  - Membrane: the rest of the ring (top and bottom), free to move and rotate.
+//    "A uniform vertical pressure applied to virtual links that joined the
+//    centers": the link L = x_b - x_a (CCW) carries the vertical force
+//    p L_x (downward on the top, upward on the bottom), half at each end.
+//    The vertical force acts on every link of the closed ring, the side links
+//    too: it is then the traction -p n_2 of a uniform sigma_22 = -p on the
+//    whole boundary, with no net force or moment, so the sample, free to move
+//    vertically, does not drift (top and bottom alone leave p times the
+//    difference of their widths). On the sides it is small (their links are
+//    nearly vertical) and only its vertical part matters.
+// Coordinates: the conversion moves the origin of space to the centre of the
+// former periodic cell; Eqs. (1)-(2) use `origin`, set with the RVE.
 #include <cstdint>
 #include <vector>
 
@@ -26,26 +35,41 @@ namespace granbend {
 
 struct FlexibleBoundary {
   double pressure = 0.0;              // p on the membrane (sigma_22 = -p)
-  std::vector<std::uint32_t> chain;   // all peripheral particles, CCW
-  std::vector<std::uint32_t> bottom;  // membrane, CCW: bottom-left corner ... bottom-right corner
-  // Sides: the chain from corner to corner, then every other particle that touched across that
-  // edge of the periodic cell (prescribed too; they carried the horizontal stress). A membrane
-  // particle near a corner may be one of them: it is then in both lists, keeps its membrane
-  // load, and the horizontal part of that load goes into the side reactions like the corners'.
-  std::vector<std::uint32_t> right;   // side: bottom-right corner ... top-right corner, then the others
-  std::vector<std::uint32_t> top;     // membrane: top-right corner ... top-left corner
-  std::vector<std::uint32_t> left;    // side: top-left corner ... bottom-left corner, then the others
+  Vec2 origin = Vec2::Zero();         // origin of Eqs. (1)-(2): the RVE's centroid
+  std::vector<std::uint32_t> chain;   // the ring, CCW along the perimeter
+  // The ring's particles by role, each list in ring order.
+  std::vector<std::uint32_t> bottom;  // membrane (crossed the bottom edge only)
+  std::vector<std::uint32_t> right;   // side (crossed the right edge)
+  std::vector<std::uint32_t> top;     // membrane (crossed the top edge only)
+  std::vector<std::uint32_t> left;    // side (crossed the left edge)
+  // The periodic cell's velocity gradient diag(lx_rate/lx, ly_rate/ly) when it was converted:
+  // the motion the state was in (the "continued" probes carry it on).
+  Vec2 cell_strain_rate = Vec2::Zero();
   double eps_rate = 0.0, psi_rate = 0.0;  // current rates of Eqs. (1)-(2)
+  // Body damping relative to the assembly's flow (world.hpp, DampingReference): Eqs. (1)-(2)
+  // extended over the assembly and its mean vertical rate, fitted every step (mass-weighted least
+  // squares of v_2 against x_2), as the periodic cell damps only the motion relative to its
+  // affine field. For probes that continue a moving state; false: damping of the whole motion,
+  // which takes a state to rest (relaxations).
+  bool damping_follows_flow = false;
 };
 
 struct ConversionReport {
   std::size_t dropped_contacts = 0;   // contacts that crossed the periodic cell's edges
-  std::size_t removed_particles = 0;  // rattlers or branches left outside the chain
+  std::size_t removed_particles = 0;  // always 0: the arrangement is retained
+  std::size_t ring = 0, sides = 0, membrane = 0;
+  std::size_t outside_ring = 0;       // non-ring particles whose centres lie outside the ring polygon
+  std::size_t stopped_contact_free = 0;  // particles without contacts whose velocity was zeroed
 };
 
-// Converts a periodic world in place (keeps arrangement and the history of
-// the contacts that stay). Throws std::runtime_error if no chain can be found.
+// Converts a periodic world in place (keeps the arrangement, velocities and the history of the
+// contacts that stay; particles without contacts are stopped, so nothing flies off with a speed
+// no damping can take away). Throws std::runtime_error if the ring is too small.
 FlexibleBoundary convert_to_flexible(World& world, double pressure, ConversionReport* report = nullptr);
+
+// Adds the converted cell's affine velocity about boundary.origin to every particle that has
+// contacts in world.contacts (as the conversion leaves them).
+void continue_cell_motion(World& world, const FlexibleBoundary& boundary);
 
 // Sets the membrane forces (fx_ext, fy_ext) for the current positions, and
 // the side particles' prescribed velocities for the boundary's rates.
@@ -59,11 +83,16 @@ void step_flexible(World& world, const FlexibleBoundary& boundary);
 // loads on the prescribed degrees of freedom, from the last force evaluation.
 struct SideReactions {
   double force_left = 0.0, force_right = 0.0;     // sum of horizontal reactions
-  double moment_left = 0.0, moment_right = 0.0;   // sum of x2 * horizontal reaction + spin reactions
+  double moment_left = 0.0, moment_right = 0.0;   // about the origin: -x2 * horizontal reaction + spin reactions
 };
 SideReactions side_reactions(const World& world, const FlexibleBoundary& boundary);
 
 enum class ParticleRole : std::uint8_t { Interior, Membrane, Side };
 std::vector<ParticleRole> particle_roles(const World& world, const FlexibleBoundary& boundary);
+
+// Contacts and forces of the current configuration without advancing the state
+// (pairs rebuilt if needed, geometry, then a force evaluation with a zero time
+// step that leaves every tangential spring as it is).
+void evaluate_contacts(World& world);
 
 }  // namespace granbend

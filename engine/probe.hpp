@@ -1,9 +1,21 @@
 #pragma once
 // The incremental probes of the paper (Fig. 2): biaxial compression and
-// extension (d psi = 0) and "bending" (d eps_11 = 0, d psi != 0), applied to
-// the side particles through Eqs. (1)-(2) gradually over `ramp_steps`, then
-// relaxed with the sides held, the membrane pressure acting throughout. The
-// RVE's stresses before and after give the moduli of Eqs. (9)-(11):
+// extension (d psi = 0) and "bending" (d eps_11 = 0, d psi != 0), imposed on
+// the side particles through Eqs. (1)-(2), the membrane pressure acting
+// throughout, and a null probe (nothing imposed) as a control of drift. Two
+// styles (ProbeStyle):
+//  - Relaxed: from a static equilibrium, the increment is ramped over
+//    `ramp_steps`, then the state is relaxed with the sides held; the moduli
+//    are the changes between the two equilibria.
+//  - Continued: the paper's "the sides approached (or retracted) at a constant
+//    rate of strain" as "a continuation of the initial monotonic loading": no
+//    relaxation; the state converted from the periodic cell, still moving as it
+//    did, continues at the initial loading's strain rate (compression carries
+//    the side motion on, extension reverses it, bending rotates the sides so
+//    that the RVE's top and bottom edges move as fast). The moduli are the
+//    least-squares slopes of the RVE's stresses against the imposed measure
+//    over the probe, after a transient.
+// The moduli of Eqs. (9)-(12):
 //   K_eps   = (d sigma_11 / d eps_11) / k
 //   K_psi   = (2/k) (d sigma_121 / d psi_121) (A / I22)
 //   K_theta = (1/k) (d T_13 / d theta_3,1) (A / I22)
@@ -12,21 +24,34 @@
 // by Eq. 2) and with the RVE-measured one (boundary-average gradient, fitted
 // second gradient, fitted rotation gradient).
 #include <array>
+#include <string>
+#include <vector>
 
 #include "relax.hpp"
 #include "rve.hpp"
 
 namespace granbend {
 
-enum class ProbeKind { Compression, Extension, Bending };
+enum class ProbeKind { Compression, Extension, Bending, Null };
 const char* to_string(ProbeKind kind);
+enum class ProbeStyle { Relaxed, Continued };
+const char* to_string(ProbeStyle style);
 
 struct ProbeParams {
-  double strain_increment = 1e-4;      // |d eps_11| of compression and extension
-  // d psi_112 of bending: the strain at the top and bottom of the RVE equals
-  // strain_increment, i.e. d psi = strain_increment / (RVE half-height).
+  ProbeStyle style = ProbeStyle::Relaxed;
+  // Relaxed: |d eps_11| of compression and extension; bending: d psi_112 such
+  // that the strain at the top and bottom of the RVE equals it, i.e.
+  // d psi = strain_increment / (RVE half-height).
+  double strain_increment = 1e-4;
   std::uint64_t ramp_steps = 2000;
   RelaxCriterion relax;
+  // Continued: |d eps_11 / dt| (the experiment sets the initial loading's, at the state), the
+  // imposed strain of the whole probe and the part of it that is a transient, left out of the fit
+  // (bending: at the RVE's top and bottom edges), and steps between samples of the fit.
+  double strain_rate = 0.0;
+  double continued_strain = 2e-3;
+  double transient_strain = 1e-3;
+  std::uint64_t sample_interval = 20;
 };
 
 struct ModulusPair {
@@ -34,27 +59,69 @@ struct ModulusPair {
   double measured = 0.0;  // with the RVE-measured strain measure
 };
 
+// One sample of a continued probe (or the ends of a relaxed one).
+struct ProbeSample {
+  std::uint64_t step = 0;
+  double eps = 0.0, psi = 0.0;  // imposed since the probe's start
+  RveKinematics kinematics;     // measured since the probe's start
+  std::array<MacroStress, 2> stress;  // boundary sums, by RveBoundary
+  std::array<MacroStress, 2> contact_stress;  // contact sums, by RveBoundary
+  double kinetic_ratio = 0.0;   // equilibrium.hpp
+  double force_ratio = 0.0;
+};
+
 struct ProbeResult {
   ProbeKind kind = ProbeKind::Compression;
-  double d_eps = 0.0, d_psi = 0.0;       // imposed
-  RveKinematics kinematics;               // measured over the RVE
-  std::array<RveStress, 2> before, after; // by RveBoundary
+  ProbeStyle style = ProbeStyle::Relaxed;
+  double d_eps = 0.0, d_psi = 0.0;       // imposed over the measurement (continued: the fit window)
+  RveKinematics kinematics;               // measured over the same
+  std::array<RveStress, 2> before, after; // by RveBoundary, at the measurement's ends
   std::array<ModulusPair, 2> k_eps, k_psi, k_theta, k_mu;  // by RveBoundary; only the probe's own moduli are set
+  // Relaxed: the moduli at the end of the ramp, before the relaxation. Continued: the secants
+  // over the fit window (ends only), beside the least-squares slopes above.
+  std::array<ModulusPair, 2> k_eps_ramp, k_psi_ramp, k_theta_ramp;
+  std::array<double, 2> slope_stderr{};   // continued: standard error of the probe's main imposed slope (K units)
+  // Measured over imposed: eps_11 (compression, extension) or psi_112 (bending); NaN for the null probe.
+  double strain_ratio = 0.0;
+  double rotation_ratio = 0.0;            // bending: theta_3,1 measured / (-d psi)
+  double kinetic_ratio = 0.0;             // at the end (equilibrium.hpp)
   SideReactions reactions_before, reactions_after;
   RelaxResult relax;
-  std::uint64_t steps = 0;
-  double max_mismatch() const;  // largest boundary/contact-sum mismatch, both variants, after the probe
+  std::uint64_t steps = 0, transient_steps = 0, samples = 0;
+  std::vector<ProbeSample> series;        // continued, when ProbeObserver asks to keep it
+  double max_mismatch() const;  // largest boundary/contact-sum mismatch, both variants, at the end
 };
+
+// A periodic state made ready for probes of a style: converted to flexible boundaries, then
+// relaxed with the sides held (Relaxed) or kept in the cell's motion (Continued), the RVE
+// defined on it and the origin of Eqs. (1)-(2) put at the RVE's centroid.
+struct PreparedState {
+  FlexibleBoundary boundary;
+  Rve rve;
+  ConversionReport conversion;
+  RelaxResult settle;  // Relaxed only
+};
+using FlexibleObserver = std::function<bool(const World&, const FlexibleBoundary&)>;
+PreparedState prepare_probe_state(World& world, double pressure, ProbeStyle style, const RelaxCriterion& relax,
+                                  const FlexibleObserver& observer = {});
 
 // Relaxes a flexible-boundary world with its sides held until the criterion holds.
 RelaxResult relax_flexible(World& world, FlexibleBoundary& boundary, const RelaxCriterion& criterion,
                            const StepObserver& observer = {});
 
-// Runs one probe on a copy-able prepared state (relaxed, RVE defined on it).
+// Runs one probe from a prepared state: relaxed (a static equilibrium, RVE defined on it) or
+// continued (the converted state with continue_cell_motion applied). keep_series: the continued
+// probe's samples go into ProbeResult::series.
 ProbeResult run_probe(World& world, FlexibleBoundary& boundary, const Rve& rve, ProbeKind kind,
-                      const ProbeParams& params, const StepObserver& observer = {});
+                      const ProbeParams& params, const StepObserver& observer = {}, bool keep_series = false);
 
 // RVE half-height used to scale the bending increment.
 double rve_half_height(const World& world, const Rve& rve);
+
+// Least-squares slope of y against x and its standard error (NaN for fewer than 3 points).
+struct LineFit {
+  double slope = 0.0, stderr_slope = 0.0;
+};
+LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y);
 
 }  // namespace granbend

@@ -29,8 +29,8 @@ RelaxResult relax(World& world, const RelaxCriterion& criterion, CellControl* co
       result.stopped = true;
       break;
     }
-    if (result.steps >= criterion.min_steps && result.measure.force_ratio < criterion.force_ratio &&
-        result.measure.moment_ratio < criterion.moment_ratio && result.stress_error < criterion.stress_error) {
+    if (result.steps >= criterion.min_steps && criterion.holds(result.measure) &&
+        result.stress_error < criterion.stress_error) {
       result.converged = true;
       break;
     }

@@ -15,10 +15,14 @@ using StepObserver = std::function<bool(const World&)>;
 struct RelaxCriterion {
   double force_ratio = 1e-4;    // equilibrium.hpp
   double moment_ratio = 1e-4;
+  double kinetic_ratio = 1e300; // kinetic / elastic energy (equilibrium.hpp); off unless set
   double stress_error = 1e-3;   // stress-controlled axes within this relative error
   std::uint64_t max_steps = 2'000'000;
   std::uint64_t check_interval = 50;
   std::uint64_t min_steps = 0;  // at least this many steps
+  bool holds(const EquilibriumMeasure& m) const {
+    return m.force_ratio < force_ratio && m.moment_ratio < moment_ratio && m.kinetic_ratio() < kinetic_ratio;
+  }
 };
 
 struct RelaxResult {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "outer_chain.hpp"
+#include "polygon.hpp"
 
 namespace granbend {
 
@@ -13,24 +13,40 @@ const char* to_string(RveBoundary b) { return b == RveBoundary::ThroughCenters ?
 
 Rve define_rve(const World& world, const FlexibleBoundary& boundary) {
   const std::size_t n = world.particles.count();
-  std::vector<bool> candidate(n, true);
-  for (std::uint32_t k : boundary.chain) candidate[k] = false;
-  const auto graph = contact_graph(world, candidate);
+  const Particles& p = world.particles;
+  // Everything inside the flexible boundary's ring (Fig. 4b).
+  std::vector<Vec2> ring;
+  for (std::uint32_t k : boundary.chain) ring.emplace_back(p.x[k], p.y[k]);
   Rve rve;
-  rve.peripheral = outer_chain(world, graph, candidate);
-  if (rve.peripheral.size() < 3) throw std::runtime_error("define_rve: the interior has no peripheral chain");
-  std::vector<Vec2> poly;
-  for (std::uint32_t k : rve.peripheral) poly.emplace_back(world.particles.x[k], world.particles.y[k]);
-  const PolygonMoments pm = polygon_moments(poly);
-  rve.origin = pm.centroid;
   rve.member.assign(n, false);
-  for (std::uint32_t k : rve.peripheral) rve.member[k] = true;
-  for (std::uint32_t k = 0; k < n; ++k) {
-    if (!candidate[k] || rve.member[k]) continue;
-    if (!polygon_contains(poly, {world.particles.x[k], world.particles.y[k]})) continue;
-    rve.member[k] = true;
-    (graph[k].empty() ? rve.rattlers : rve.interior).push_back(k);
+  for (std::uint32_t k = 0; k < n; ++k) rve.member[k] = polygon_contains(ring, {p.x[k], p.y[k]});
+  for (std::uint32_t k : boundary.chain) rve.member[k] = false;
+  // Peripheral particles: the members that touch the outside (they receive the boundary forces
+  // f^b of Eqs. 5-8); the rest carry load (interior) or nothing (rattlers).
+  std::vector<bool> touched(n, false), loaded(n, false);
+  for (const Contact& c : world.contacts) {
+    touched[c.i] = touched[c.j] = true;
+    if (rve.member[c.i] != rve.member[c.j]) loaded[rve.member[c.i] ? c.i : c.j] = true;
   }
+  for (std::uint32_t k = 0; k < n; ++k) {
+    if (!rve.member[k]) continue;
+    if (loaded[k])
+      rve.peripheral.push_back(k);
+    else
+      (touched[k] ? rve.interior : rve.rattlers).push_back(k);
+  }
+  // In order along the perimeter: by angle about the ring's centroid (the RVE is the assembly
+  // less its outer layer, star-shaped about it), which makes the polygon simple.
+  const Vec2 centre = polygon_moments(ring).centroid;
+  auto angle = [&](std::uint32_t k) { return std::atan2(p.y[k] - centre.y(), p.x[k] - centre.x()); };
+  std::stable_sort(rve.peripheral.begin(), rve.peripheral.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return angle(a) < angle(b); });
+  if (rve.peripheral.size() < 3) throw std::runtime_error("define_rve: fewer than 3 members touch the outside");
+  std::vector<Vec2> poly;
+  for (std::uint32_t k : rve.peripheral) poly.emplace_back(p.x[k], p.y[k]);
+  rve.origin = polygon_moments(poly).centroid;
+  // A and I22 are the RVE's at its definition: the polygons change when contacts with outside
+  // particles open or close, and a modulus must not see that as a stress change.
   for (RveBoundary v : {RveBoundary::ThroughCenters, RveBoundary::Encompassing}) {
     const PolygonMoments m = polygon_moments(rve_polygon(world, rve, v));
     rve.area[static_cast<int>(v)] = m.area;
@@ -158,6 +174,7 @@ RveStress rve_stress(const World& world, const Rve& rve, RveBoundary variant) {
   const Particles& p = world.particles;
   std::vector<Vec2> net_force(p.count(), Vec2::Zero());
   std::vector<double> net_moment(p.count(), 0.0);
+  std::vector<bool> loaded(p.count(), false);  // members with contacts to the outside
   for (const Contact& k : world.contacts) {
     const bool mi = rve.member[k.i], mj = rve.member[k.j];
     if (!mi && !mj) continue;
@@ -167,11 +184,12 @@ RveStress rve_stress(const World& world, const Rve& rve, RveBoundary variant) {
       add_contact(c, -f_on_j, rel(world, rve, k.i), rel(world, rve, k.j), xc);  // f on p = i by q = j
       continue;
     }
-    // A contact of a peripheral particle with the outside.
+    // A contact of a member with the outside.
     const std::uint32_t in = mi ? k.i : k.j;
     const Vec2 f = mi ? Vec2(-f_on_j) : f_on_j;  // force on the RVE particle
     const Vec2 xp = rel(world, rve, in);
     if (variant == RveBoundary::ThroughCenters) {
+      loaded[in] = true;
       net_force[in] += f;
       net_moment[in] += cross(xc - xp, f);
     } else {
@@ -179,23 +197,27 @@ RveStress rve_stress(const World& world, const Rve& rve, RveBoundary variant) {
       add_contact(c, f, xp, xc, xc);  // branch from the peripheral centre to the contact point
     }
   }
+  // Every member touched from outside carries its boundary force at its centre (usually a
+  // peripheral particle; the identity of Eqs. 5-8 needs all of them).
   if (variant == RveBoundary::ThroughCenters)
-    for (std::uint32_t k : rve.peripheral) add_boundary(b, net_force[k], rel(world, rve, k), net_moment[k]);
-  const double v = std::abs(polygon_area(rve_polygon(world, rve, variant)));
+    for (std::uint32_t k = 0; k < p.count(); ++k)
+      if (loaded[k]) add_boundary(b, net_force[k], rel(world, rve, k), net_moment[k]);
+  const double v = rve.area[static_cast<int>(variant)];
   if (!(v > 0.0)) throw std::runtime_error("rve_stress: the RVE boundary encloses no area");
   scale(b, v);
   scale(c, v);
-  // Mismatch of the two sums, relative to natural scales.
-  const double s_scale = std::max(b.sigma.norm(), 1e-300);
-  const double l_scale = s_scale * std::sqrt(v);
+  // Mismatch of the two sums, each relative to its own measure's boundary value. The
+  // encompassing torque-stress is zero by construction (no contact moments); its contact sum is
+  // checked against the other length-weighted measure of the same variant, sigma_jki.
   double d3[2][2][2];
   for (int j = 0; j < 2; ++j)
     for (int k = 0; k < 2; ++k)
       for (int i = 0; i < 2; ++i) d3[j][k][i] = b.sigma3[j][k][i] - c.sigma3[j][k][i];
-  out.mismatch_sigma = (b.sigma - c.sigma).norm() / s_scale;
-  out.mismatch_sigma3 = norm3(d3) / std::max(norm3(b.sigma3), l_scale);
-  out.mismatch_couple = (b.couple - c.couple).norm() / std::max(b.couple.norm(), l_scale);
-  out.mismatch_torque = (b.torque - c.torque).norm() / std::max(b.torque.norm(), l_scale);
+  auto ratio = [](double diff, double scale) { return scale > 0.0 ? diff / scale : (diff > 0.0 ? 1.0 : 0.0); };
+  out.mismatch_sigma = ratio((b.sigma - c.sigma).norm(), b.sigma.norm());
+  out.mismatch_sigma3 = ratio(norm3(d3), norm3(b.sigma3));
+  out.mismatch_couple = ratio((b.couple - c.couple).norm(), b.couple.norm());
+  out.mismatch_torque = ratio((b.torque - c.torque).norm(), b.torque.norm() > 0.0 ? b.torque.norm() : norm3(b.sigma3));
   return out;
 }
 

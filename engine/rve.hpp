@@ -1,18 +1,20 @@
 #pragma once
-// The freely responding sub-assembly (Section 2, Fig. 4b): the particles
-// fully surrounded by the flexible boundary's particles, with its own
-// peripheral chain, and its two boundary variants (Fig. 4c, 4d):
+// The freely responding sub-assembly (Section 2, Fig. 4b): every particle
+// inside the flexible boundary's ring ("fully contained within (and
+// surrounded by) the boundary particles"). Its peripheral particles are the
+// members that touch the outside (the boundary forces act on them), in order
+// along the perimeter. Two boundary variants (Fig. 4c, 4d):
 //  - RveBoundary::ThroughCenters: the boundary passes through the peripheral
 //    centres; boundary forces and moments are the net force and moment (about
-//    the centre) of each peripheral particle's contacts with outside particles,
-//    applied at its centre. V = area of the polygon through the centres.
+//    the centre) of each member's contacts with outside particles, applied at
+//    its centre. V = area of the polygon through the peripheral centres.
 //  - RveBoundary::Encompassing: the boundary encloses the peripheral particles;
 //    boundary forces are the contacts with outside particles at their contact
 //    points, with no moments. V = area of the polygon through those points
 //    (in the order of the peripheral chain, see encompassing_polygon).
 // All positions are measured from `origin`, the centroid of the
 // through-centres polygon when the RVE was defined (sigma_jki and mu_ji
-// depend on the origin).
+// depend on the origin). V and I22 are those of the definition.
 #include <cstdint>
 #include <vector>
 
@@ -25,9 +27,9 @@ const char* to_string(RveBoundary b);
 
 struct Rve {
   std::vector<bool> member;               // in the RVE (peripheral or interior)
-  std::vector<std::uint32_t> peripheral;  // CCW chain
-  std::vector<std::uint32_t> interior;    // members that are not peripheral and carry load
-  std::vector<std::uint32_t> rattlers;    // members inside the chain without contacts (no forces; left out of the fits)
+  std::vector<std::uint32_t> peripheral;  // members touched from outside, CCW along the perimeter
+  std::vector<std::uint32_t> interior;    // other members with contacts
+  std::vector<std::uint32_t> rattlers;    // members without contacts (no forces; left out of the fits)
   Vec2 origin = Vec2::Zero();
   // Per RveBoundary variant, at definition: the area of its polygon and
   // I22 = integral of x2^2 dA over it about the through-centres centroid.
@@ -36,7 +38,7 @@ struct Rve {
   std::size_t members() const { return peripheral.size() + interior.size() + rattlers.size(); }
 };
 
-// Needs the world's current contacts (call after a step or a relaxation).
+// Needs the world's current contacts (after a step, a relaxation or the conversion).
 Rve define_rve(const World& world, const FlexibleBoundary& boundary);
 
 // Boundary polygon of a variant for the current configuration (positions
@@ -66,8 +68,8 @@ struct MacroStress {
 struct RveStress {
   MacroStress boundary_sum;  // over boundary forces b
   MacroStress contact_sum;   // over contacts c in the RVE and on its boundary
-  // |boundary - contact| relative to the boundary value (sigma), or to
-  // |sigma| sqrt(V) for the length-weighted measures when they are near zero.
+  // |boundary - contact| relative to each measure's own boundary value (the
+  // encompassing T, zero by construction, relative to its sigma_jki).
   double mismatch_sigma = 0.0, mismatch_sigma3 = 0.0, mismatch_couple = 0.0, mismatch_torque = 0.0;
   double max_mismatch() const;
 };

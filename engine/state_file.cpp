@@ -53,7 +53,8 @@ std::string serialize_state(const World& w) {
       << p.law.tangential_damping_ratio << '\n';
   out << "params " << p.density << ' ' << p.time_step_factor << ' ' << damping_name(p.damping) << ' '
       << p.damping_coefficient << ' ' << p.skin << ' ' << p.overlap_limit << '\n';
-  out << "cell " << (w.cell.periodic ? 1 : 0) << ' ' << w.cell.lx << ' ' << w.cell.ly << '\n';
+  out << "cell " << (w.cell.periodic ? 1 : 0) << ' ' << w.cell.lx << ' ' << w.cell.ly << ' ' << w.cell.lx_rate << ' '
+      << w.cell.ly_rate << '\n';
   out << "shapes " << w.shape_specs.size() << '\n';
   for (const ShapeSpec& s : w.shape_specs) {
     out << to_string(s.kind);
@@ -83,8 +84,8 @@ World deserialize_state(const std::string& text, const std::string& source) {
   Reader r(text, source);
   r.expect("granbend-state");
   const int version = r.read<int>("the format version");
-  if (version != kStateFormatVersion)
-    r.fail("format version " + std::to_string(version) + " is not supported (expected " +
+  if (version != kStateFormatVersion && version != 1)
+    r.fail("format version " + std::to_string(version) + " is not supported (expected 1 or " +
            std::to_string(kStateFormatVersion) + ")");
   World w;
   r.expect("time");
@@ -120,6 +121,10 @@ World deserialize_state(const std::string& text, const std::string& source) {
   w.cell.periodic = r.read<int>("periodic flag") != 0;
   w.cell.lx = r.read<double>("lx");
   w.cell.ly = r.read<double>("ly");
+  if (version >= 2) {  // the cell's motion (version 1 states were saved at rest)
+    w.cell.lx_rate = r.read<double>("lx_rate");
+    w.cell.ly_rate = r.read<double>("ly_rate");
+  }
   r.expect("shapes");
   const auto nshapes = r.read<std::size_t>("shape count");
   for (std::size_t k = 0; k < nshapes; ++k) {

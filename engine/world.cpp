@@ -298,6 +298,7 @@ void integrate_impl(World& world) {
   const std::size_t n = p.count();
   const DampingStyle style = world.params.damping;
   const double alpha = world.params.damping_coefficient;
+  const DampingReference& ref = world.damping_reference;
   // The cell maps centres affinely: x <- x * L(t+dt)/L(t).
   const double sx = cell.periodic ? (cell.lx + cell.lx_rate * dt) / cell.lx : 1.0;
   const double sy = cell.periodic ? (cell.ly + cell.ly_rate * dt) / cell.ly : 1.0;
@@ -309,15 +310,23 @@ void integrate_impl(World& world) {
     const double fex = p.fx_ext[i], fey = p.fy_ext[i], tez = p.tz_ext[i];
     const double fx = fcx + fex, fy = fcy + fey, tz = tcz + tez;
     double dx = 0.0, dy = 0.0, dz = 0.0;  // damping forces
+    // Velocities relative to the mean flow (DampingReference): what damping acts on.
+    double ux = p.vx[i], uy = p.vy[i], uw = p.w[i];
+    if (ref.active) {
+      const double rx = p.x[i] - ref.origin.x(), ry = p.y[i] - ref.origin.y();
+      ux -= ref.exx * rx + ref.psi * rx * ry;
+      uy -= ref.vy0 + ref.eyy * ry;
+      uw += ref.psi * rx;
+    }
     if (style == DampingStyle::CundallLocal) {
       // F <- F - alpha |F| sign(v), per degree of freedom (Cundall 1987).
-      dx = -alpha * std::abs(fx) * ((p.vx[i] > 0.0) - (p.vx[i] < 0.0));
-      dy = -alpha * std::abs(fy) * ((p.vy[i] > 0.0) - (p.vy[i] < 0.0));
-      dz = -alpha * std::abs(tz) * ((p.w[i] > 0.0) - (p.w[i] < 0.0));
+      dx = -alpha * std::abs(fx) * ((ux > 0.0) - (ux < 0.0));
+      dy = -alpha * std::abs(fy) * ((uy > 0.0) - (uy < 0.0));
+      dz = -alpha * std::abs(tz) * ((uw > 0.0) - (uw < 0.0));
     } else if (style == DampingStyle::GlobalViscous) {
-      dx = -alpha * p.mass[i] * p.vx[i];
-      dy = -alpha * p.mass[i] * p.vy[i];
-      dz = -alpha * p.inertia[i] * p.w[i];
+      dx = -alpha * p.mass[i] * ux;
+      dy = -alpha * p.mass[i] * uy;
+      dz = -alpha * p.inertia[i] * uw;
     }
     const std::uint8_t dof = p.dof[i];
     const double vx0 = p.vx[i], vy0 = p.vy[i], w0 = p.w[i];

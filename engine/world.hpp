@@ -49,6 +49,20 @@ class NumericalBlowup : public std::runtime_error {
   std::int64_t particle;  // -1 when no single particle is to blame
 };
 
+// The mean flow that body damping leaves alone. In the periodic cell the velocities are
+// already relative to the cell's affine field; in open space a boundary that moves the
+// assembly gives its field here, else local damping drags the whole flow (a body force
+// alpha |F| against the motion, felt as a difference between the RVE's boundary and contact
+// sums). Damping then acts on
+//   v_1 - (exx (x_1 - o_1) + psi (x_1 - o_1)(x_2 - o_2)),   v_2 - (vy0 + eyy (x_2 - o_2)),
+//   w + psi (x_1 - o_1)
+// (the flexible boundary's Eqs. 1-2 and the assembly's mean vertical rate).
+struct DampingReference {
+  bool active = false;
+  Vec2 origin = Vec2::Zero();
+  double exx = 0.0, psi = 0.0, vy0 = 0.0, eyy = 0.0;
+};
+
 // Wall time spent per stage, accumulated over steps [seconds].
 struct Profile {
   double update_geometry = 0, update_pairs = 0, collide = 0, integrate = 0, checks = 0;
@@ -72,6 +86,7 @@ struct World {
   bool profile_enabled = true;
   Profile profile;
   EnergyAccumulators energy;      // energy_budget.hpp (energy.enabled switches it)
+  DampingReference damping_reference;  // open space only
 };
 
 // Validates parameters; throws std::invalid_argument naming the bad one.

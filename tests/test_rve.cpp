@@ -8,7 +8,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "engine/outer_chain.hpp"
+#include "engine/polygon.hpp"
 #include "engine/packing.hpp"
 #include "engine/probe.hpp"
 #include "engine/stress.hpp"

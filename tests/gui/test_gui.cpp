@@ -74,6 +74,27 @@ nlohmann::json without_timing(nlohmann::json j) {
   return j;
 }
 
+// The first path at which two records differ ("" when equal), for the failure message.
+std::string first_difference(const nlohmann::json& a, const nlohmann::json& b, const std::string& path = "") {
+  if (a.type() != b.type()) return path + " (type)";
+  if (a.is_object()) {
+    for (const auto& [k, v] : a.items()) {
+      if (!b.contains(k)) return path + "/" + k + " (missing)";
+      const std::string d = first_difference(v, b[k], path + "/" + k);
+      if (!d.empty()) return d;
+    }
+    return a.size() == b.size() ? "" : path + " (extra keys)";
+  }
+  if (a.is_array()) {
+    for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i) {
+      const std::string d = first_difference(a[i], b[i], path + "/" + std::to_string(i));
+      if (!d.empty()) return d;
+    }
+    return a.size() == b.size() ? "" : path + " (length)";
+  }
+  return a == b ? "" : path + ": " + a.dump() + " vs " + b.dump();
+}
+
 }  // namespace
 
 class GuiTest : public QObject {
@@ -283,7 +304,8 @@ class GuiTest : public QObject {
     const nlohmann::json& members = window_->results()["members"];
     QVERIFY(members.size() == 3);
     QCOMPARE(members[0]["seed"].get<int>(), 11);
-    QVERIFY2(without_timing(members[0]) == without_timing(plain), "GUI member record differs from run_member's");
+    const std::string difference = first_difference(without_timing(members[0]), without_timing(plain));
+    QVERIFY2(difference.empty(), ("GUI member record differs from run_member's at " + difference).c_str());
   }
 
   void screenshot_and_exports() {

@@ -20,13 +20,6 @@
 
 namespace granbend::test {
 
-/// Pairs, geometry and contact forces for the current positions (no time step).
-inline void evaluate_contacts(World& w) {
-  update_time_step(w);
-  update_pairs(w);
-  update_geometry(w);
-  collide(w);
-}
 
 struct Placed {
   ShapeSpec spec;

@@ -345,7 +345,7 @@ TEST(Scene, UpdatesInPlaceWhileTheTopologyStays) {
     w.particles.y[k] = 1.01 * w.particles.y[k] - 0.05;
     w.particles.theta[k] += 0.3;
   }
-  gt::evaluate_contacts(w);
+  evaluate_contacts(w);
   const gr::Snapshot s1 = gr::make_snapshot(w, nullptr, nullptr, nullptr);
   ASSERT_EQ(s1.contacts.size(), s0.contacts.size());
   const gr::RgbaImage updated = frames.render(s1, o);
@@ -375,7 +375,7 @@ TEST(Scene, UpdatesInPlaceWhileTheTopologyStays) {
   keep.back() = false;
   World fewer = w;
   granbend::remove_particles(fewer, keep);
-  gt::evaluate_contacts(fewer);
+  evaluate_contacts(fewer);
   frames.render(gr::make_snapshot(fewer, nullptr, nullptr, nullptr), o);
   EXPECT_EQ(frames.scene().stats(gr::Layer::Particles).builds, 2);
   EXPECT_EQ(frames.scene().stats(gr::Layer::ForceChains).builds, 2);

@@ -191,8 +191,9 @@ TEST(Snapshot, PeriodicContactsKnowTheirImage) {
 
 TEST(Snapshot, RejectsAReferenceOfAnotherWorld) {
   const auto& c = gt::bending_case();
-  // The periodic packing had particles that the conversion to a flexible boundary removed.
-  const granbend::Configuration other = granbend::snapshot_configuration(c.periodic);
+  // A reference with one particle fewer than the world.
+  granbend::Configuration other = granbend::snapshot_configuration(c.after);
+  for (auto* column : {&other.x, &other.y, &other.theta}) column->pop_back();
   ASSERT_NE(other.x.size(), c.after.particles.count());
   EXPECT_THROW(gr::make_snapshot(c.after, &c.boundary, nullptr, &other), std::invalid_argument);
 }
