@@ -235,8 +235,10 @@ json probe_state(const Preset& preset, const World& periodic_state, double strai
   FrameClock clock(frames, preset.frames.every_steps);
   const bool relaxed = preset.probe.style == ProbeStyle::Relaxed;
   live.begin("flexible", strain, world, nullptr, nullptr, nullptr, relaxed ? preset.flexible_relax.force_ratio : 0.0);
+  ProbeParams params = preset.probe;
+  params.strain_rate = loading_rate;
   const PreparedState prepared = prepare_probe_state(
-      world, preset.biaxial.pressure, preset.probe.style, preset.flexible_relax,
+      world, preset.biaxial.pressure, params, preset.flexible_relax,
       [&](const World& w, const FlexibleBoundary& b) {
         if (clock.due(w)) frames({w, &b, nullptr, nullptr, seed, "flexible", strain});
         live.check(w, &b);
@@ -251,7 +253,8 @@ json probe_state(const Preset& preset, const World& periodic_state, double strai
   progress(tag + ": " + strain_tag(strain) + " % converted to flexible boundaries (ring of " +
            std::to_string(boundary.chain.size()) + ", " + std::to_string(conversion.sides) + " side particles)" +
            (relaxed ? ", relaxed in " + std::to_string(settle.steps) + " steps" + (settle.converged ? "" : " (NOT relaxed)")
-                    : std::string(", continued")) +
+                    : ", reloaded over " + std::to_string(prepared.reload.strain * 100.0).substr(0, 5) + " % strain" +
+                          (prepared.reload.recovered ? "" : " (stress ratio NOT recovered)")) +
            "; RVE of " + std::to_string(rve.members()) + " particles");
   // The periodic state's stress, to compare the RVE's at the start of the probes with.
   const Mat2 periodic_sigma = cell_stress(periodic_state);
@@ -283,10 +286,17 @@ json probe_state(const Preset& preset, const World& periodic_state, double strai
     state["conversion"]["relax_steps"] = settle.steps;
     state["conversion"]["relaxed"] = settle.converged;
   } else {
+    const Reload& rl = prepared.reload;
     state["conversion"]["loading_rate"] = loading_rate;
+    state["reload"] = {{"periodic_stress_ratio", rl.periodic_ratio},
+                       {"start_stress_ratio", rl.start_ratio},
+                       {"lowest_stress_ratio", rl.lowest_ratio},
+                       {"stress_ratio", rl.ratio},
+                       {"strain", rl.strain},
+                       {"steps", rl.steps},
+                       {"loading", rl.loading},
+                       {"recovered", rl.recovered}};
   }
-  ProbeParams params = preset.probe;
-  params.strain_rate = loading_rate;
   double worst = 0.0;
   for (ProbeKind kind : preset.probe_kinds) {
     World w = world;
@@ -302,6 +312,7 @@ json probe_state(const Preset& preset, const World& periodic_state, double strai
     if (frames) frames({w, &b, &rve, &reference, seed, to_string(kind), strain});
     if (kind != ProbeKind::Null) worst = std::max(worst, r.max_mismatch());
     state["probes"][to_string(kind)] = probe_json(r);
+    state["probes"][to_string(kind)]["flags"] = probe_flags(r, relaxed ? nullptr : &prepared.reload, preset.probe_limits);
     state["probes"][to_string(kind)]["energy_budget"] = energy_json(w);
     live.probe(strain, to_string(kind), state["probes"][to_string(kind)]);
     progress(tag + ": " + strain_tag(strain) + " % " + to_string(kind) + " probe done (" + std::to_string(r.steps) +
@@ -468,21 +479,29 @@ double num(const json& j) { return j.is_number() ? j.get<double>() : std::nan(""
 
 struct Stat {
   double sum = 0, sum2 = 0;
-  std::size_t n = 0;
-  void add(double v) {
+  std::size_t n = 0, flagged = 0;
+  // A flagged value is counted, not averaged.
+  void add(double v, bool trusted = true) {
     if (!std::isfinite(v)) return;
+    if (!trusted) {
+      ++flagged;
+      return;
+    }
     sum += v;
     sum2 += v * v;
     ++n;
   }
   json to_json() const {
-    if (n == 0) return {{"mean", nullptr}, {"stderr", nullptr}, {"n", 0}};
+    if (n == 0) return {{"mean", nullptr}, {"stderr", nullptr}, {"n", 0}, {"flagged", flagged}};
     const double mean = sum / static_cast<double>(n);
     // Standard error of the mean from the sample variance.
     const double var = n > 1 ? std::max(0.0, (sum2 - static_cast<double>(n) * mean * mean) / static_cast<double>(n - 1)) : 0.0;
-    return {{"mean", mean}, {"stderr", n > 1 ? std::sqrt(var / static_cast<double>(n)) : 0.0}, {"n", n}};
+    return {{"mean", mean}, {"stderr", n > 1 ? std::sqrt(var / static_cast<double>(n)) : 0.0}, {"n", n}, {"flagged", flagged}};
   }
 };
+
+// A probe record without flags (records from before the checks have none).
+bool trusted(const json& probe) { return !probe.contains("flags") || probe["flags"].empty(); }
 
 }  // namespace
 
@@ -541,22 +560,32 @@ json aggregate_members(const json& members) {
         for (const std::string measure : {"imposed", "measured"}) {
           const std::string ms = measure == "imposed" ? "" : "@measured";
           if (probes.contains("compression"))
-            st["K_eps_load" + suffix + ms].add(num(probes["compression"]["variants"][variant]["K_eps"][measure]));
+            st["K_eps_load" + suffix + ms].add(num(probes["compression"]["variants"][variant]["K_eps"][measure]),
+                                               trusted(probes["compression"]));
           if (probes.contains("extension"))
-            st["K_eps_unload" + suffix + ms].add(num(probes["extension"]["variants"][variant]["K_eps"][measure]));
+            st["K_eps_unload" + suffix + ms].add(num(probes["extension"]["variants"][variant]["K_eps"][measure]),
+                                                 trusted(probes["extension"]));
           if (probes.contains("compression") && probes.contains("extension"))
             st["K_eps_mean" + suffix + ms].add(0.5 * (num(probes["compression"]["variants"][variant]["K_eps"][measure]) +
-                                                      num(probes["extension"]["variants"][variant]["K_eps"][measure])));
+                                                      num(probes["extension"]["variants"][variant]["K_eps"][measure])),
+                                               trusted(probes["compression"]) && trusted(probes["extension"]));
           if (probes.contains("bending")) {
-            st["K_psi" + suffix + ms].add(num(probes["bending"]["variants"][variant]["K_psi"][measure]));
-            st["K_theta" + suffix + ms].add(num(probes["bending"]["variants"][variant]["K_theta"][measure]));
-            st["K_mu" + suffix + ms].add(num(probes["bending"]["variants"][variant]["K_mu"][measure]));
+            const bool ok = trusted(probes["bending"]);
+            st["K_psi" + suffix + ms].add(num(probes["bending"]["variants"][variant]["K_psi"][measure]), ok);
+            st["K_theta" + suffix + ms].add(num(probes["bending"]["variants"][variant]["K_theta"][measure]), ok);
+            st["K_mu" + suffix + ms].add(num(probes["bending"]["variants"][variant]["K_mu"][measure]), ok);
+          }
+          // The null probe's drift, as the moduli it would fake (a control, never flagged).
+          if (probes.contains("null") && measure == "imposed") {
+            st["K_eps_drift" + suffix].add(num(probes["null"]["variants"][variant]["K_eps"]["imposed"]));
+            st["K_psi_drift" + suffix].add(num(probes["null"]["variants"][variant]["K_psi"]["imposed"]));
           }
         }
       }
       if (probes.contains("bending")) {
         const json& k = probes["bending"]["kinematics"];
-        st["theta_31_over_minus_psi"].add(num(k["theta_31"]) / -num(probes["bending"]["d_psi_112"]));
+        st["theta_31_over_minus_psi"].add(num(k["theta_31"]) / -num(probes["bending"]["d_psi_112"]),
+                                          trusted(probes["bending"]));
       }
     }
   }

@@ -147,12 +147,20 @@ Preset parse_preset(const std::string& text, const std::string& source) {
   p.probe.relax.check_interval = static_cast<std::uint64_t>(prr.integer("check_interval", 50, 1, 1'000'000));
   prr.finish();
   JsonObject prc = pr.object("continued");
-  p.probe.continued_strain = prc.number("strain", 2e-3, 0.0, 0.1, false);
-  p.probe.transient_strain = prc.number("transient_strain", 1e-3, 0.0, 0.1);
-  if (!(p.probe.transient_strain < p.probe.continued_strain))
-    prc.fail("transient_strain", "a strain below /probes/continued/strain (" + std::to_string(p.probe.continued_strain) + ")");
+  p.probe.reload_ratio = prc.number("reload_ratio", 1.0, 0.0, 2.0);
+  p.probe.min_reload_strain = prc.number("min_reload_strain", 5e-4, 0.0, 0.5);
+  p.probe.max_reload_strain = prc.number("max_reload_strain", 5e-3, 0.0, 0.5);
+  if (p.probe.max_reload_strain < p.probe.min_reload_strain)
+    prc.fail("max_reload_strain", "a strain >= /probes/continued/min_reload_strain");
+  p.probe.transient_strain = prc.number("transient_strain", 2e-4, 0.0, 0.1);
   p.probe.sample_interval = static_cast<std::uint64_t>(prc.integer("sample_interval", 20, 1, 1'000'000));
   prc.finish();
+  JsonObject pck = pr.object("checks");
+  p.probe_limits.relaxation_factor = pck.number("relaxation_factor", 2.0, 1.0, 1e6, false);
+  p.probe_limits.strain_ratio_factor = pck.number("strain_ratio_factor", 2.0, 1.0, 1e6, false);
+  p.probe_limits.kinetic_ratio = pck.number("kinetic_ratio", 1e-2, 0.0, 1e300, false);
+  p.probe_limits.sum_mismatch = pck.number("sum_mismatch", 1e-2, 0.0, 1e300, false);
+  pck.finish();
   pr.finish();
   p.flexible_relax = p.probe.relax;
 

@@ -10,6 +10,7 @@
 #include "engine/biaxial_loading.hpp"
 #include "engine/packing.hpp"
 #include "engine/probe.hpp"
+#include "engine/probe_checks.hpp"
 
 namespace granbend {
 
@@ -40,6 +41,7 @@ struct Preset {
   bool probes_enabled = false;
   std::vector<ProbeKind> probe_kinds{ProbeKind::Compression, ProbeKind::Extension, ProbeKind::Bending};
   ProbeParams probe;
+  ProbeLimits probe_limits;  // when a probe is flagged and left out of the means
   RelaxCriterion flexible_relax;  // after the conversion to flexible boundaries
   std::uint64_t dynamics_steps = 0;  // plain dynamics after everything else
   int threads = 0;                   // ensemble members in parallel; 0 = all cores

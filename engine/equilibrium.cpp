@@ -7,6 +7,7 @@ namespace granbend {
 
 EquilibriumMeasure measure_equilibrium(const World& world) {
   const Particles& p = world.particles;
+  const DampingReference& ref = world.damping_reference;
   EquilibriumMeasure m;
   m.contacts = world.contacts.size();
   double fn_sum = 0.0;
@@ -34,7 +35,11 @@ EquilibriumMeasure measure_equilibrium(const World& world) {
       ++moment_dofs;
     }
     radius_sum += 0.5 * p.size[i];
-    m.kinetic_energy += 0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]) + 0.5 * p.inertia[i] * p.w[i] * p.w[i];
+    // Kinetic energy of the motion relative to the mean flow (world.hpp, DampingReference): a
+    // periodic cell's velocities already are.
+    double ux = p.vx[i], uy = p.vy[i], uw = p.w[i];
+    ref.subtract_from(p.x[i], p.y[i], ux, uw);
+    m.kinetic_energy += 0.5 * p.mass[i] * (ux * ux + uy * uy) + 0.5 * p.inertia[i] * uw * uw;
   }
   if (m.mean_normal_force <= 0.0) {
     // No load carried: equilibrium is undefined, never "reached".

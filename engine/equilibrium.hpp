@@ -14,7 +14,7 @@ struct EquilibriumMeasure {
   double force_ratio = 0.0;
   double moment_ratio = 0.0;
   double mean_normal_force = 0.0;
-  double kinetic_energy = 0.0;  // of the non-affine motion
+  double kinetic_energy = 0.0;  // of the motion relative to the mean flow (non-affine in a periodic cell)
   double elastic_energy = 0.0;  // sum 1/2 kn delta^2 + 1/2 ft^2 / kt over the contacts
   std::size_t contacts = 0;
   double kinetic_ratio() const { return elastic_energy > 0.0 ? kinetic_energy / elastic_energy : kinetic_energy > 0.0 ? 1e300 : 0.0; }

@@ -5,6 +5,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "outer_chain.hpp"
 #include "polygon.hpp"
 
 namespace granbend {
@@ -25,6 +26,38 @@ void evaluate_contacts(World& world) {
   world.pair_list.pairs = pairs;
 }
 
+namespace {
+
+double mean_particle_size(const World& world) {
+  double mean_size = 0.0;
+  for (double d : world.particles.size) mean_size += d;
+  return mean_size / static_cast<double>(world.particles.count());
+}
+
+// The outer face of the proximity graph of the open assembly (flexible_boundary.hpp, kRingGap).
+std::vector<std::uint32_t> perimeter_chain(const World& world) {
+  const std::vector<bool> all(world.particles.count(), true);
+  return outer_chain(world, proximity_graph(world, kRingGap * mean_particle_size(world)), all);
+}
+
+// The ring and its membrane: every non-side particle of the perimeter, above or below the origin.
+void set_ring(const World& world, FlexibleBoundary& b, std::vector<std::uint32_t> perimeter) {
+  const Particles& p = world.particles;
+  b.chain = std::move(perimeter);
+  b.top.clear();
+  b.bottom.clear();
+  for (std::uint32_t k : b.chain)
+    if (!(p.dof[k] & kPrescribedX)) (p.y[k] < b.origin.y() ? b.bottom : b.top).push_back(k);
+  b.ring_builds = world.pair_list.builds;
+}
+
+}  // namespace
+
+void refresh_ring(World& world, FlexibleBoundary& b) {
+  std::vector<std::uint32_t> perimeter = perimeter_chain(world);
+  if (perimeter.size() >= 8) set_ring(world, b, std::move(perimeter));
+}
+
 FlexibleBoundary convert_to_flexible(World& world, double pressure, ConversionReport* report) {
   if (!world.cell.periodic) throw std::invalid_argument("convert_to_flexible: the world is not periodic");
   ConversionReport rep;
@@ -36,11 +69,10 @@ FlexibleBoundary convert_to_flexible(World& world, double pressure, ConversionRe
   const std::size_t n = p.count();
   // Which edges each particle carried force across. A contact through the left/right edge has
   // one particle on each side of the cut: after the cut both lie on the perimeter.
-  std::vector<bool> x_edge(n, false), y_edge(n, false), touching(n, false);
+  std::vector<bool> x_edge(n, false), touching(n, false);
   for (const Contact& c : world.contacts) {
     touching[c.i] = touching[c.j] = true;
     if (c.shift_x != 0) x_edge[c.i] = x_edge[c.j] = true;
-    if (c.shift_y != 0) y_edge[c.i] = y_edge[c.j] = true;
   }
   // Drop every pair that reached across the cell's edges, with its history.
   std::vector<NeighborPair> kept;
@@ -72,31 +104,41 @@ FlexibleBoundary convert_to_flexible(World& world, double pressure, ConversionRe
       p.vx[k] = p.vy[k] = p.w[k] = 0.0;
       ++rep.stopped_contact_free;
     }
-  // The ring, by angle about the cell's centre (now the origin), from the bottom-left corner.
-  std::vector<std::uint32_t> ring;
-  for (std::uint32_t k = 0; k < n; ++k)
-    if (x_edge[k] || y_edge[k]) ring.push_back(k);
-  if (ring.size() < 8) throw std::runtime_error("convert_to_flexible: fewer than 8 particles touched across the cell's edges");
-  auto angle = [&](std::uint32_t k) { return wrap_angle(std::atan2(p.y[k], p.x[k]) + 0.75 * kPi); };
-  std::stable_sort(ring.begin(), ring.end(), [&](std::uint32_t a, std::uint32_t c) { return angle(a) < angle(c); });
-  b.chain = ring;
-  for (std::uint32_t k : ring) {
-    if (x_edge[k]) {
-      (p.x[k] < 0.0 ? b.left : b.right).push_back(k);
-      p.dof[k] = kPrescribedX | kPrescribedRotation;
+  // Sides: the perimeter between the extreme particles (by angle about the centre) that carried
+  // force across that edge, on the ring at the conversion; prescribed from then on.
+  auto angle_right = [&](std::uint32_t k) { return std::atan2(p.y[k], p.x[k]); };                 // (-pi, pi]
+  auto angle_left = [&](std::uint32_t k) { return wrap_angle(std::atan2(p.y[k], p.x[k])); };      // [0, 2 pi)
+  double r_lo = 1e300, r_hi = -1e300, l_lo = 1e300, l_hi = -1e300;
+  for (std::uint32_t k = 0; k < n; ++k) {
+    if (!x_edge[k]) continue;
+    if (p.x[k] >= 0.0) {
+      r_lo = std::min(r_lo, angle_right(k));
+      r_hi = std::max(r_hi, angle_right(k));
     } else {
-      (p.y[k] < 0.0 ? b.bottom : b.top).push_back(k);
+      l_lo = std::min(l_lo, angle_left(k));
+      l_hi = std::max(l_hi, angle_left(k));
     }
+  }
+  const std::vector<std::uint32_t> perimeter = perimeter_chain(world);
+  if (perimeter.size() < 8) throw std::runtime_error("convert_to_flexible: no ring of at least 8 peripheral particles");
+  for (std::uint32_t k : perimeter) {
+    const bool right = p.x[k] >= 0.0 && angle_right(k) >= r_lo && angle_right(k) <= r_hi;
+    const bool left = p.x[k] < 0.0 && angle_left(k) >= l_lo && angle_left(k) <= l_hi;
+    if (!right && !left) continue;
+    (right ? b.right : b.left).push_back(k);
+    p.dof[k] = kPrescribedX | kPrescribedRotation;
   }
   if (b.left.empty() || b.right.empty())
     throw std::runtime_error("convert_to_flexible: no particle touched across the left or right edge");
+  set_ring(world, b, perimeter);
+  b.strip_width = kStripWidth * mean_particle_size(world);
   std::vector<Vec2> poly;
-  for (std::uint32_t k : ring) poly.emplace_back(p.x[k], p.y[k]);
+  for (std::uint32_t k : b.chain) poly.emplace_back(p.x[k], p.y[k]);
   std::vector<bool> on_ring(n, false);
-  for (std::uint32_t k : ring) on_ring[k] = true;
+  for (std::uint32_t k : b.chain) on_ring[k] = true;
   for (std::size_t k = 0; k < n; ++k)
     if (!on_ring[k] && !polygon_contains(poly, {p.x[k], p.y[k]})) ++rep.outside_ring;
-  rep.ring = ring.size();
+  rep.ring = b.chain.size();
   rep.sides = b.left.size() + b.right.size();
   rep.membrane = b.top.size() + b.bottom.size();
   if (report) *report = rep;
@@ -119,49 +161,74 @@ void continue_cell_motion(World& world, const FlexibleBoundary& b) {
 
 void apply_flexible_boundary(World& world, const FlexibleBoundary& b) {
   Particles& p = world.particles;
-  const auto& m = b.chain;
-  for (std::uint32_t k : m) p.fx_ext[k] = p.fy_ext[k] = 0.0;
-  // Vertical traction -p n_2 on every link of the closed ring (see the header): the link L
-  // (CCW) has n_2 ds = -L_x, so it carries p L_x, half at each end.
-  for (std::size_t e = 0; e < m.size(); ++e) {
-    const std::uint32_t a = m[e], c = m[(e + 1) % m.size()];
-    const double fy = 0.5 * b.pressure * (p.x[c] - p.x[a]);
-    p.fy_ext[a] += fy;
-    p.fy_ext[c] += fy;
-  }
+  std::fill(p.fx_ext.begin(), p.fx_ext.end(), 0.0);
+  std::fill(p.fy_ext.begin(), p.fy_ext.end(), 0.0);
+  // The membrane's pressure on what it touches (see the header): in each vertical strip between
+  // the sides' top ends, the ring particle whose bounding circle reaches highest takes p w
+  // downward; between their bottom ends, the one reaching lowest p w upward.
+  auto extreme = [&](const std::vector<std::uint32_t>& side, double sign) {
+    return *std::max_element(side.begin(), side.end(),
+                             [&](std::uint32_t a, std::uint32_t c) { return sign * p.y[a] < sign * p.y[c]; });
+  };
+  const std::uint32_t tl = extreme(b.left, 1.0), bl = extreme(b.left, -1.0);
+  const std::uint32_t tr = extreme(b.right, 1.0), br = extreme(b.right, -1.0);
+  constexpr std::uint32_t kNone = UINT32_MAX;
+  auto press = [&](double x0, double x1, double sign) {  // sign -1: the top (reaching highest)
+    if (!(x1 > x0) || !(b.strip_width > 0.0)) return;
+    const auto strips = static_cast<std::size_t>(std::ceil((x1 - x0) / b.strip_width));
+    const double w = (x1 - x0) / static_cast<double>(strips);
+    std::vector<double> reach(strips, -1e300);
+    std::vector<std::uint32_t> winner(strips, kNone);
+    for (std::uint32_t k : b.chain) {
+      const double r = p.bound_radius[k], xk = p.x[k], yk = -sign * p.y[k];  // the top's height, or minus the bottom's depth
+      // Strips whose centres x0 + (j + 1/2) w lie within the circle's shadow.
+      const double lo = std::max(0.0, std::ceil((xk - r - x0) / w - 0.5));
+      const double hi = std::min(static_cast<double>(strips) - 1.0, std::floor((xk + r - x0) / w - 0.5));
+      for (double jd = lo; jd <= hi; jd += 1.0) {
+        const auto j = static_cast<std::size_t>(jd);
+        const double dx = x0 + (jd + 0.5) * w - xk;
+        const double h = yk + std::sqrt(std::max(0.0, r * r - dx * dx));
+        if (h > reach[j]) {
+          reach[j] = h;
+          winner[j] = k;
+        }
+      }
+    }
+    // A strip that no ring particle reaches (a gap between two of them) is bridged: its share goes
+    // to the nearest strip's particle.
+    for (std::size_t j = 0; j < strips; ++j) {
+      std::uint32_t k = winner[j];
+      for (std::size_t d = 1; k == kNone && d < strips; ++d) {
+        if (j >= d && winner[j - d] != kNone) k = winner[j - d];
+        else if (j + d < strips && winner[j + d] != kNone) k = winner[j + d];
+      }
+      if (k != kNone) p.fy_ext[k] += sign * b.pressure * w;
+    }
+  };
+  press(p.x[tl], p.x[tr], -1.0);
+  press(p.x[bl], p.x[br], 1.0);
+  // The sides close the boundary: the traction of their links, p times the x-offset between their
+  // ends, in equal shares over their particles, so that the loads have no net force.
+  for (std::uint32_t k : b.right) p.fy_ext[k] += b.pressure * (p.x[tr] - p.x[br]) / static_cast<double>(b.right.size());
+  for (std::uint32_t k : b.left) p.fy_ext[k] += b.pressure * (p.x[bl] - p.x[tl]) / static_cast<double>(b.left.size());
   const double ox = b.origin.x(), oy = b.origin.y();
   DampingReference& ref = world.damping_reference;
   ref.active = b.damping_follows_flow;
-  if (ref.active) {
-    // The mean vertical rate: v_2 = vy0 + eyy (x_2 - o_2), mass-weighted least squares.
-    double m = 0.0, my = 0.0, mv = 0.0;
-    for (std::size_t k = 0; k < p.count(); ++k) {
-      m += p.mass[k];
-      my += p.mass[k] * (p.y[k] - oy);
-      mv += p.mass[k] * p.vy[k];
-    }
-    const double ybar = my / m, vbar = mv / m;
-    double syy = 0.0, syv = 0.0;
-    for (std::size_t k = 0; k < p.count(); ++k) {
-      const double d = p.y[k] - oy - ybar;
-      syy += p.mass[k] * d * d;
-      syv += p.mass[k] * d * (p.vy[k] - vbar);
-    }
-    ref.origin = b.origin;
-    ref.exx = b.eps_rate;
-    ref.psi = b.psi_rate;
-    ref.eyy = syy > 0.0 ? syv / syy : 0.0;
-    ref.vy0 = vbar - ref.eyy * ybar;
-  }
+  ref.origin = b.origin;
+  ref.exx = b.eps_rate;
+  ref.psi = b.psi_rate;
   for (const auto* side : {&b.left, &b.right})
     for (std::uint32_t k : *side) {
       const double x1 = p.x[k] - ox, x2 = p.y[k] - oy;
-      p.vx[k] = b.eps_rate * x1 + b.psi_rate * x1 * x2;  // Eq. (1)
-      p.w[k] = -b.psi_rate * x1;                          // Eq. (2)
+      if (p.dof[k] & kPrescribedX) p.vx[k] = b.eps_rate * x1 + b.psi_rate * x1 * x2;  // Eq. (1)
+      if (p.dof[k] & kPrescribedRotation) p.w[k] = -b.psi_rate * x1;                  // Eq. (2)
     }
 }
 
-void step_flexible(World& world, const FlexibleBoundary& boundary) {
+void step_flexible(World& world, FlexibleBoundary& boundary) {
+  // The perimeter changes as particles move; the pair list is rebuilt when one has moved half the
+  // skin, and so is the ring.
+  if (world.pair_list.builds != boundary.ring_builds) refresh_ring(world, boundary);
   apply_flexible_boundary(world, boundary);
   step(world);
 }

@@ -1,29 +1,49 @@
 #pragma once
 // Flexible boundaries (Section 2): a periodic state becomes a free assembly
-// whose peripheral particles form a closed ring through their centres.
-//  - The ring is the particles that carried force across the periodic cell's
-//    edges: cutting the cell open leaves exactly them on the assembly's
-//    perimeter. They are ordered along the perimeter (by angle about the
-//    cell's centre, which makes the ring a simple, star-shaped polygon) and
-//    joined by centre-to-centre links that need no contact. No particle is
-//    removed: the arrangement is retained, as the paper says.
-//  - Sides: the ring particles that carried force across the left or right
-//    edge (the horizontal stress reached the assembly through them), about
-//    one chain per side. Their horizontal velocity and spin follow Eqs. (1)-(2)
-//    in rate form, measured from `origin` (the RVE's centroid):
+// with "an irregular flexible boundary that passed from center to center of the
+// peripheral particles around an assembly's perimeter".
+//  - The ring: the cell is cut open along its edges (the contacts across them
+//    are dropped) and the ring is the outer face of the proximity graph of all
+//    particles (neighbours whose surfaces are within kRingGap mean sizes), so
+//    every particle on the perimeter is on it, touching or not, and its
+//    centre-to-centre links are short: no surface particle is left outside
+//    the membrane's reach (with the particles that carried force across the
+//    edges alone, a 256-circle state at 15 % had 8 membrane particles with
+//    links up to 3 D, and a free surface particle was squeezed out). No
+//    particle is removed: the arrangement is retained, as the paper says. The
+//    perimeter is found again whenever particles have moved (at each rebuild
+//    of the pair list), as in the flexible boundaries of Cheung and O'Sullivan
+//    (2008): a membrane that kept its first particles would push one lying in
+//    a dent between its neighbours into the sample with p times their spacing
+//    (seen: a corner particle pushed 5 D in) and one that came out of line out
+//    of it; with the perimeter found again, such a particle leaves the ring.
+//  - Sides ("the left and right sides ... (i.e., chains of particles)"): the
+//    ring between the extreme particles, by angle about the centre, that
+//    carried force across the left or right edge: the horizontal stress reached
+//    the assembly through them. Their horizontal velocity and spin follow
+//    Eqs. (1)-(2) in rate form, measured from `origin` (the RVE's centroid):
 //      v_1 = deps11/dt x_1 + dpsi112/dt x_1 x_2,   w_3 = -dpsi112/dt x_1;
-//    their vertical motion is free. A particle that crossed both a side edge
-//    and the top or bottom edge (a corner) is a side particle.
-//  - Membrane: the rest of the ring (top and bottom), free to move and rotate.
-//    "A uniform vertical pressure applied to virtual links that joined the
-//    centers": the link L = x_b - x_a (CCW) carries the vertical force
-//    p L_x (downward on the top, upward on the bottom), half at each end.
-//    The vertical force acts on every link of the closed ring, the side links
-//    too: it is then the traction -p n_2 of a uniform sigma_22 = -p on the
-//    whole boundary, with no net force or moment, so the sample, free to move
-//    vertically, does not drift (top and bottom alone leave p times the
-//    difference of their widths). On the sides it is small (their links are
-//    nearly vertical) and only its vertical part matters.
+//    their vertical motion is free.
+//  - Membrane: the rest of the ring (top and bottom), free to move and rotate,
+//    under "a uniform vertical pressure applied to virtual links that joined the
+//    centers of neighboring peripheral boundary particles". The pressure acts
+//    on what it touches: in each vertical strip of width w (kStripWidth mean
+//    sizes) between the sides' top ends (their highest particles), the ring
+//    particle whose bounding circle reaches highest takes the force p w
+//    downward, and between the bottom ends the one reaching lowest p w upward
+//    (a strip that none reaches is bridged to its nearest neighbour's). This is
+//    the traction -p n_2 of sigma_22 = -p on the top and bottom; the sides
+//    close the boundary with that of their links, p times the x-offset of
+//    their ends, in equal shares over their particles (vertical: their x is
+//    prescribed), so the loads have no net force and the sample, free to move
+//    vertically, does not drift. Links between centres were tried first and fail on their
+//    own geometry: a particle lying in a dent between its ring neighbours is
+//    pushed into the sample with p times their spacing (seen: a corner particle
+//    pushed 5 D in), one whose neighbours come into reversed order along x is
+//    pushed out of it (seen: a nobby rising off the top at 1e-3 D per unit
+//    time), and the links along the sides push their end particles off the
+//    corners. A pressure on what it touches pushes a particle that stands out
+//    back in, and one lying in a dent not at all.
 // Coordinates: the conversion moves the origin of space to the centre of the
 // former periodic cell; Eqs. (1)-(2) use `origin`, set with the RVE.
 #include <cstdint>
@@ -33,24 +53,35 @@
 
 namespace granbend {
 
+// Largest gap between the surfaces of two neighbours on the ring, in mean particle sizes: wide
+// enough for loose surface particles to join the ring, below the smallest size (0.56 D), so no
+// particle passes between two neighbours on it.
+inline constexpr double kRingGap = 0.5;
+// Width of the membrane's strips, in mean particle sizes: its force on a particle changes by
+// p w as the particle moves past a strip's centre, 2 % of p D.
+inline constexpr double kStripWidth = 0.02;
+
 struct FlexibleBoundary {
   double pressure = 0.0;              // p on the membrane (sigma_22 = -p)
   Vec2 origin = Vec2::Zero();         // origin of Eqs. (1)-(2): the RVE's centroid
   std::vector<std::uint32_t> chain;   // the ring, CCW along the perimeter
   // The ring's particles by role, each list in ring order.
-  std::vector<std::uint32_t> bottom;  // membrane (crossed the bottom edge only)
-  std::vector<std::uint32_t> right;   // side (crossed the right edge)
-  std::vector<std::uint32_t> top;     // membrane (crossed the top edge only)
-  std::vector<std::uint32_t> left;    // side (crossed the left edge)
+  std::vector<std::uint32_t> bottom;  // membrane, below the centre
+  std::vector<std::uint32_t> right;   // side
+  std::vector<std::uint32_t> top;     // membrane, above the centre
+  std::vector<std::uint32_t> left;    // side
   // The periodic cell's velocity gradient diag(lx_rate/lx, ly_rate/ly) when it was converted:
   // the motion the state was in (the "continued" probes carry it on).
   Vec2 cell_strain_rate = Vec2::Zero();
   double eps_rate = 0.0, psi_rate = 0.0;  // current rates of Eqs. (1)-(2)
-  // Body damping relative to the assembly's flow (world.hpp, DampingReference): Eqs. (1)-(2)
-  // extended over the assembly and its mean vertical rate, fitted every step (mass-weighted least
-  // squares of v_2 against x_2), as the periodic cell damps only the motion relative to its
+  std::uint64_t ring_builds = 0;          // pair-list build the ring was made at
+  double strip_width = 0.0;               // of the membrane's strips (kStripWidth mean sizes)
+  // Body damping relative to the boundary's flow (world.hpp, DampingReference): Eqs. (1)-(2)
+  // extended over the assembly, as the periodic cell damps only the motion relative to its
   // affine field. For probes that continue a moving state; false: damping of the whole motion,
-  // which takes a state to rest (relaxations).
+  // which takes a state to rest (relaxations). The vertical motion is damped whole: the membrane
+  // holds a force, not a rate, and an undamped vertical mean flow runs away (seen: a 256-circle
+  // state at 15 % whose bottom membrane fell off at 0.1 D per unit time).
   bool damping_follows_flow = false;
 };
 
@@ -75,8 +106,13 @@ void continue_cell_motion(World& world, const FlexibleBoundary& boundary);
 // the side particles' prescribed velocities for the boundary's rates.
 void apply_flexible_boundary(World& world, const FlexibleBoundary& boundary);
 
-// One step with the boundary applied (membrane forces at the current positions).
-void step_flexible(World& world, const FlexibleBoundary& boundary);
+// The ring again from the current positions (the sides stay as they are): a particle pushed into
+// the sample leaves the perimeter, one squeezed out joins it.
+void refresh_ring(World& world, FlexibleBoundary& boundary);
+
+// One step with the boundary applied (membrane forces at the current positions), after
+// refresh_ring whenever the pair list has been rebuilt since the ring was made.
+void step_flexible(World& world, FlexibleBoundary& boundary);
 
 // Restraining reactions on the side particles (Section 2): the force and
 // moment that keep the prescribed motion, i.e. minus the contact and membrane

@@ -1,5 +1,7 @@
 #include "probe.hpp"
 
+#include "stress.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -42,20 +44,65 @@ RelaxResult relax_flexible(World& world, FlexibleBoundary& boundary, const Relax
   return result;
 }
 
-PreparedState prepare_probe_state(World& world, double pressure, ProbeStyle style, const RelaxCriterion& relax,
+PreparedState prepare_probe_state(World& world, double pressure, const ProbeParams& params, const RelaxCriterion& relax,
                                   const FlexibleObserver& observer) {
   PreparedState s;
+  double periodic_ratio = 0.0;
+  if (params.style == ProbeStyle::Continued) {
+    evaluate_contacts(world);
+    const Mat2 sigma = cell_stress(world);
+    periodic_ratio = sigma(0, 0) / sigma(1, 1);
+  }
   s.boundary = convert_to_flexible(world, pressure, &s.conversion);
   reset_energy_budget(world);  // the conversion changed the world by hand
   StepObserver step_observer;
   if (observer) step_observer = [&](const World& w) { return observer(w, s.boundary); };
-  if (style == ProbeStyle::Relaxed) s.settle = relax_flexible(world, s.boundary, relax, step_observer);
+  if (params.style == ProbeStyle::Relaxed) s.settle = relax_flexible(world, s.boundary, relax, step_observer);
   s.rve = define_rve(world, s.boundary);
   s.boundary.origin = s.rve.origin;
-  if (style == ProbeStyle::Continued) {
-    continue_cell_motion(world, s.boundary);
-    s.boundary.damping_follows_flow = true;
+  if (params.style == ProbeStyle::Relaxed) return s;
+  continue_cell_motion(world, s.boundary);
+  s.boundary.damping_follows_flow = true;
+  // Reloading: the compression goes on until the RVE's stress ratio has recovered.
+  if (!(params.strain_rate > 0.0)) throw std::invalid_argument("continued probes: strain_rate must be > 0");
+  Reload& r = s.reload;
+  r.periodic_ratio = periodic_ratio;
+  auto ratio_now = [&] {
+    const Mat2 sigma = rve_stress(world, s.rve, RveBoundary::ThroughCenters).boundary_sum.sigma;
+    return sigma(0, 0) / sigma(1, 1);
+  };
+  r.start_ratio = r.lowest_ratio = r.ratio = ratio_now();
+  s.boundary.eps_rate = -params.strain_rate;
+  s.boundary.psi_rate = 0.0;
+  const double strain_per_step = params.strain_rate * world.dt;
+  const auto min_steps = static_cast<std::uint64_t>(std::ceil(params.min_reload_strain / strain_per_step));
+  const auto max_steps = static_cast<std::uint64_t>(std::ceil(params.max_reload_strain / strain_per_step));
+  const std::uint64_t every = std::max<std::uint64_t>(1, params.sample_interval);
+  r.loading = s.boundary.cell_strain_rate.x() < 0.0;
+  r.recovered = !r.loading;
+  // The ratio's mean over the last strain_increment of the reloading: a fluctuation of the
+  // RVE's stress must not end it.
+  const auto window = std::max<std::size_t>(
+      1, static_cast<std::size_t>(std::lround(params.strain_increment / (strain_per_step * static_cast<double>(every)))));
+  std::vector<double> recent;
+  double recent_sum = 0.0;
+  while (r.loading) {
+    r.recovered = r.steps >= min_steps && recent.size() == window &&
+                  recent_sum / static_cast<double>(window) >= params.reload_ratio * r.start_ratio;
+    if (r.recovered || r.steps >= max_steps) break;
+    for (std::uint64_t k = 0; k < every; ++k) step_flexible(world, s.boundary);
+    r.steps += every;
+    r.ratio = ratio_now();
+    r.lowest_ratio = std::min(r.lowest_ratio, r.ratio);
+    recent.push_back(r.ratio);
+    recent_sum += r.ratio;
+    if (recent.size() > window) {
+      recent_sum -= recent.front();
+      recent.erase(recent.begin());
+    }
+    if (step_observer && !step_observer(world)) break;
   }
+  r.strain = static_cast<double>(r.steps) * strain_per_step;
   return s;
 }
 
@@ -208,8 +255,8 @@ ProbeResult run_relaxed(World& world, FlexibleBoundary& boundary, const Rve& rve
 ProbeResult run_continued(World& world, FlexibleBoundary& boundary, const Rve& rve, ProbeKind kind,
                           const ProbeParams& params, const StepObserver& observer, bool keep_series) {
   if (!(params.strain_rate > 0.0)) throw std::invalid_argument("continued probe: strain_rate must be > 0");
-  if (!(params.continued_strain > params.transient_strain && params.transient_strain >= 0.0))
-    throw std::invalid_argument("continued probe: continued_strain must exceed transient_strain >= 0");
+  if (!(params.strain_increment > 0.0 && params.transient_strain >= 0.0))
+    throw std::invalid_argument("continued probe: strain_increment must be > 0 and transient_strain >= 0");
   ProbeResult r;
   r.kind = kind;
   r.style = ProbeStyle::Continued;
@@ -221,7 +268,8 @@ ProbeResult run_continued(World& world, FlexibleBoundary& boundary, const Rve& r
   boundary.eps_rate = eps_rate;
   boundary.psi_rate = psi_rate;
   const double strain_per_step = params.strain_rate * world.dt;
-  const auto total = static_cast<std::uint64_t>(std::ceil(params.continued_strain / strain_per_step));
+  const auto total =
+      static_cast<std::uint64_t>(std::ceil((params.transient_strain + params.strain_increment) / strain_per_step));
   r.transient_steps = static_cast<std::uint64_t>(std::ceil(params.transient_strain / strain_per_step));
   const std::uint64_t every = std::max<std::uint64_t>(1, params.sample_interval);
   const Configuration reference = snapshot_configuration(world);

@@ -39,18 +39,25 @@ const char* to_string(ProbeStyle style);
 
 struct ProbeParams {
   ProbeStyle style = ProbeStyle::Relaxed;
-  // Relaxed: |d eps_11| of compression and extension; bending: d psi_112 such
-  // that the strain at the top and bottom of the RVE equals it, i.e.
-  // d psi = strain_increment / (RVE half-height).
+  // |d eps_11| of compression and extension; bending: d psi_112 such that the
+  // strain at the top and bottom of the RVE equals it, i.e.
+  // d psi = strain_increment / (RVE half-height). Continued: over the fit window.
   double strain_increment = 1e-4;
   std::uint64_t ramp_steps = 2000;
   RelaxCriterion relax;
-  // Continued: |d eps_11 / dt| (the experiment sets the initial loading's, at the state), the
-  // imposed strain of the whole probe and the part of it that is a transient, left out of the fit
-  // (bending: at the RVE's top and bottom edges), and steps between samples of the fit.
+  // Continued: |d eps_11 / dt| (the experiment sets the initial loading's, at the state); the
+  // reloading after the conversion: the loading continues under the flexible boundaries for at
+  // least min_reload_strain (the conversion's shock), then until the RVE's stress ratio, averaged
+  // over the last strain_increment, is back to reload_ratio of its value at the conversion, at most
+  // max_reload_strain (states that were not
+  // loading, the 0 % state, are not reloaded); then per probe a transient left out of the fit,
+  // followed by the fit window of strain_increment, as imposed strains (bending: at the RVE's top
+  // and bottom edges); steps between samples of the fit.
   double strain_rate = 0.0;
-  double continued_strain = 2e-3;
-  double transient_strain = 1e-3;
+  double reload_ratio = 1.0;
+  double min_reload_strain = 5e-4;
+  double max_reload_strain = 5e-3;
+  double transient_strain = 2e-4;
   std::uint64_t sample_interval = 20;
 };
 
@@ -95,15 +102,33 @@ struct ProbeResult {
 // A periodic state made ready for probes of a style: converted to flexible boundaries, then
 // relaxed with the sides held (Relaxed) or kept in the cell's motion (Continued), the RVE
 // defined on it and the origin of Eqs. (1)-(2) put at the RVE's centroid.
+// Continued: the conversion's boundary is compliant where the periodic neighbours were stiff (the
+// membrane is a pressure), and at and after the peak the RVE's stress falls by 10-20 % within a
+// few thousand steps of it; the paper's conversion keeps "a fabric and stress that is nearly the
+// same as during the preceding loading stage", so the loading first continues under the flexible
+// boundaries ("a continuation of the initial monotonic loading") until the RVE's stress ratio
+// sigma_11/sigma_22 is back within reload_ratio of its value at the conversion (the same RVE's, so
+// that a small RVE's difference from its whole periodic cell does not enter).
+struct Reload {
+  double periodic_ratio = 0.0;  // sigma_11/sigma_22 of the periodic state (cell stress)
+  double start_ratio = 0.0;     // the RVE's, at the conversion (the reference)
+  double lowest_ratio = 0.0;    // the RVE's lowest during the reloading
+  double ratio = 0.0;           // the RVE's when the probes branch off (the last sample)
+  double strain = 0.0;          // imposed compression of the reloading
+  std::uint64_t steps = 0;
+  bool loading = false;         // the periodic state was being loaded (else: no reloading)
+  bool recovered = false;       // reload_ratio reached within max_reload_strain (or not loading)
+};
 struct PreparedState {
   FlexibleBoundary boundary;
   Rve rve;
   ConversionReport conversion;
   RelaxResult settle;  // Relaxed only
+  Reload reload;       // Continued only
 };
 using FlexibleObserver = std::function<bool(const World&, const FlexibleBoundary&)>;
-PreparedState prepare_probe_state(World& world, double pressure, ProbeStyle style, const RelaxCriterion& relax,
-                                  const FlexibleObserver& observer = {});
+PreparedState prepare_probe_state(World& world, double pressure, const ProbeParams& params,
+                                  const RelaxCriterion& relax, const FlexibleObserver& observer = {});
 
 // Relaxes a flexible-boundary world with its sides held until the criterion holds.
 RelaxResult relax_flexible(World& world, FlexibleBoundary& boundary, const RelaxCriterion& criterion,

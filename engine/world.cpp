@@ -41,6 +41,7 @@ void check_params(const WorldParams& p) {
   if (p.damping == DampingStyle::CundallLocal)
     require(p.damping_coefficient < 1.0, "damping_coefficient", p.damping_coefficient,
             "alpha < 1 for local damping");
+  require(finite_nonnegative(p.free_drag), "free_drag", p.free_drag, "a finite value >= 0");
   require(finite_positive(p.skin), "skin", p.skin, "a finite value > 0");
   require(finite_positive(p.overlap_limit), "overlap_limit", p.overlap_limit, "a finite value > 0");
 }
@@ -299,6 +300,7 @@ void integrate_impl(World& world) {
   const DampingStyle style = world.params.damping;
   const double alpha = world.params.damping_coefficient;
   const DampingReference& ref = world.damping_reference;
+  const double free_drag = world.params.free_drag;
   // The cell maps centres affinely: x <- x * L(t+dt)/L(t).
   const double sx = cell.periodic ? (cell.lx + cell.lx_rate * dt) / cell.lx : 1.0;
   const double sy = cell.periodic ? (cell.ly + cell.ly_rate * dt) / cell.ly : 1.0;
@@ -312,13 +314,12 @@ void integrate_impl(World& world) {
     double dx = 0.0, dy = 0.0, dz = 0.0;  // damping forces
     // Velocities relative to the mean flow (DampingReference): what damping acts on.
     double ux = p.vx[i], uy = p.vy[i], uw = p.w[i];
-    if (ref.active) {
-      const double rx = p.x[i] - ref.origin.x(), ry = p.y[i] - ref.origin.y();
-      ux -= ref.exx * rx + ref.psi * rx * ry;
-      uy -= ref.vy0 + ref.eyy * ry;
-      uw += ref.psi * rx;
-    }
-    if (style == DampingStyle::CundallLocal) {
+    ref.subtract_from(p.x[i], p.y[i], ux, uw);
+    if (style == DampingStyle::CundallLocal && fcx == 0.0 && fcy == 0.0 && tcz == 0.0) {
+      dx = -free_drag * p.mass[i] * ux;  // no contact: viscous drag (WorldParams::free_drag)
+      dy = -free_drag * p.mass[i] * uy;
+      dz = -free_drag * p.inertia[i] * uw;
+    } else if (style == DampingStyle::CundallLocal) {
       // F <- F - alpha |F| sign(v), per degree of freedom (Cundall 1987).
       dx = -alpha * std::abs(fx) * ((ux > 0.0) - (ux < 0.0));
       dy = -alpha * std::abs(fy) * ((uy > 0.0) - (uy < 0.0));

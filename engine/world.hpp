@@ -35,6 +35,13 @@ struct WorldParams {
   double time_step_factor = 0.1;
   DampingStyle damping = DampingStyle::CundallLocal;
   double damping_coefficient = 0.7;  // alpha (local) or c (global viscous)
+  // Local damping is proportional to the net force, so it never slows a particle without
+  // contacts: one kicked out of a force chain flies on at its speed (seen: 4e-3 D per unit time,
+  // 100 times the flow, taking membrane particles and their links with it). With local damping,
+  // a particle whose contact force and torque are zero gets the viscous drag -c m v (-c I w)
+  // instead, c = free_drag [1/time]: it stops within v / c (0.1 D for such a kick) and does not
+  // touch the quasi-static response (no contact force, no stress).
+  double free_drag = 0.05;
   double skin = 0.15;                // Verlet skin [length]
   // A contact overlap beyond this fraction of the smaller circle radius is a
   // numerical blow-up (the time step or the loading is too large).
@@ -52,15 +59,21 @@ class NumericalBlowup : public std::runtime_error {
 // The mean flow that body damping leaves alone. In the periodic cell the velocities are
 // already relative to the cell's affine field; in open space a boundary that moves the
 // assembly gives its field here, else local damping drags the whole flow (a body force
-// alpha |F| against the motion, felt as a difference between the RVE's boundary and contact
-// sums). Damping then acts on
-//   v_1 - (exx (x_1 - o_1) + psi (x_1 - o_1)(x_2 - o_2)),   v_2 - (vy0 + eyy (x_2 - o_2)),
-//   w + psi (x_1 - o_1)
-// (the flexible boundary's Eqs. 1-2 and the assembly's mean vertical rate).
+// alpha |F| against the motion, seen as a 5-13 % difference between the RVE's boundary and
+// contact sums). Damping then acts on
+//   v_1 - (exx (x_1 - o_1) + psi (x_1 - o_1)(x_2 - o_2)),   v_2,   w + psi (x_1 - o_1)
+// (the flexible boundary's Eqs. 1-2).
 struct DampingReference {
   bool active = false;
   Vec2 origin = Vec2::Zero();
-  double exx = 0.0, psi = 0.0, vy0 = 0.0, eyy = 0.0;
+  double exx = 0.0, psi = 0.0;
+  // The velocity (vx, w) of a particle at (x, y) made relative to the flow, in place.
+  void subtract_from(double x, double y, double& vx, double& w) const {
+    if (!active) return;
+    const double rx = x - origin.x(), ry = y - origin.y();
+    vx -= exx * rx + psi * rx * ry;
+    w += psi * rx;
+  }
 };
 
 // Wall time spent per stage, accumulated over steps [seconds].

@@ -114,7 +114,9 @@ TEST(Headless, BendPresetGivesModuliWithErrorBars) {
   ASSERT_EQ(r["by_state"].size(), 2u);
   for (const char* key : {"K_eps_load", "K_eps_unload", "K_psi", "K_theta"}) {
     const auto& m = r["moduli"]["strain_0.500%"][key];
-    EXPECT_EQ(m["n"], 3) << key;
+    // Every member's probe is either in the mean or flagged (engine/probe_checks.hpp).
+    EXPECT_EQ(m["n"].get<int>() + m["flagged"].get<int>(), 3) << key;
+    EXPECT_GE(m["n"].get<int>(), 2) << key;
     EXPECT_TRUE(m["mean"].is_number() && m["stderr"].is_number()) << key;
   }
   // Physics sanity: positive stiffnesses of order 0.1-2 k, a tiny K_theta,

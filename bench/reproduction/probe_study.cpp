@@ -10,7 +10,10 @@
 // The continued probes' rate is the preset's biaxial strain_rate * lx0 / lx (lx0: the cell's width
 // at the start of the loading, --lx0; default the state's own, right at 0 %).
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -26,28 +29,34 @@ using namespace granbend;
 
 int main(int argc, char** argv) {
   CLI::App app{"probe_study: probes of one saved state"};
+  std::string frozen;
   std::string state_path, preset_path, style = "continued", kinds_text = "compression,extension,bending,null", series;
-  double strain = -1, transient = -1, lx0 = 0;
+  double strain = -1, transient = -1, lx0 = 0, rate_factor = 1.0;
   std::uint64_t sample = 0;
   app.add_option("--state", state_path, "Saved periodic state (granbend-state)")->required();
   app.add_option("--preset", preset_path, "Preset it came from")->required();
   app.add_option("--style", style, "relaxed or continued");
   app.add_option("--kinds", kinds_text, "Probe kinds, comma separated");
-  app.add_option("--strain", strain, "Continued: imposed strain of the whole probe");
+  app.add_option("--strain", strain, "Continued: imposed strain of the fit window");
   app.add_option("--transient", transient, "Continued: strain left out of the fit");
   app.add_option("--sample", sample, "Continued: steps between samples");
   app.add_option("--lx0", lx0, "Cell width at the start of the loading");
+  app.add_option("--rate-factor", rate_factor, "Continued: the loading's rate times this");
+  bool no_reload = false;
+  app.add_flag("--no-reload", no_reload, "Continued: branch the probes right at the conversion");
   app.add_option("--series", series, "CSV of the continued probes' samples");
+  app.add_option("--frozen", frozen, "Diagnostic: membrane, sides or ring under the frozen crossing forces");
   CLI11_PARSE(app, argc, argv);
   const Preset preset = load_preset(preset_path);
   World periodic = load_state(state_path);
   evaluate_contacts(periodic);  // the state file keeps pairs and springs, not contacts
   ProbeParams params = preset.probe;
   params.style = style == "relaxed" ? ProbeStyle::Relaxed : ProbeStyle::Continued;
-  if (strain > 0) params.continued_strain = strain;
+  if (strain > 0) params.strain_increment = strain;
   if (transient >= 0) params.transient_strain = transient;
   if (sample > 0) params.sample_interval = sample;
-  params.strain_rate = preset.biaxial.strain_rate * (lx0 > 0 ? lx0 : periodic.cell.lx) / periodic.cell.lx;
+  if (no_reload) params.min_reload_strain = params.max_reload_strain = 0.0;
+  params.strain_rate = rate_factor * preset.biaxial.strain_rate * (lx0 > 0 ? lx0 : periodic.cell.lx) / periodic.cell.lx;
   std::vector<ProbeKind> kinds;
   std::stringstream ks(kinds_text);
   for (std::string k; std::getline(ks, k, ',');)
@@ -57,7 +66,26 @@ int main(int argc, char** argv) {
                                        : ProbeKind::Null);
   World world = periodic;
   const Mat2 sp = cell_stress(periodic);
-  const PreparedState prep = prepare_probe_state(world, preset.biaxial.pressure, params.style, preset.flexible_relax);
+  PreparedState prep = prepare_probe_state(world, preset.biaxial.pressure, params, preset.flexible_relax);
+  std::printf("reload: periodic ratio %.4f, start %.4f, lowest %.4f, at branch %.4f after %.2e strain (%llu steps)%s\n",
+              prep.reload.periodic_ratio, prep.reload.start_ratio, prep.reload.lowest_ratio, prep.reload.ratio,
+              prep.reload.strain, static_cast<unsigned long long>(prep.reload.steps),
+              prep.reload.recovered ? "" : " NOT recovered");
+  // Diagnostics of the conversion (not the paper's boundaries): GRANBEND_SIDES=free-rotation | rigid.
+  if (const char* v = std::getenv("GRANBEND_SIDES")) {
+    const std::string mode = v;
+    for (const auto* side : {&prep.boundary.left, &prep.boundary.right})
+      for (std::uint32_t k : *side)
+        world.particles.dof[k] = mode == "free-rotation" ? kPrescribedX
+                                 : mode == "rigid"       ? kPrescribedX | kPrescribedY | kPrescribedRotation
+                                                         : kPrescribedX | kPrescribedRotation;
+    if (mode == "rigid-ring")
+      for (std::uint32_t k : prep.boundary.chain) {
+        world.particles.dof[k] = kPrescribedX | kPrescribedY | kPrescribedRotation;
+        world.particles.vx[k] = world.particles.vy[k] = world.particles.w[k] = 0.0;
+      }
+    std::printf("sides: %s\n", mode.c_str());
+  }
   const MacroStress s0 = rve_stress(world, prep.rve, RveBoundary::ThroughCenters).boundary_sum;
   const MacroStress e0 = rve_stress(world, prep.rve, RveBoundary::Encompassing).boundary_sum;
   std::printf("state %s: %zu particles, ring %zu (sides %zu + %zu, membrane %zu), outside ring %zu, stopped %zu; "
@@ -70,6 +98,90 @@ int main(int argc, char** argv) {
               "encompassing %.4e %.4e ratio %.4f; rate %.3e\n",
               sp(0, 0), sp(1, 1), sp(0, 0) / sp(1, 1), s0.sigma(0, 0), s0.sigma(1, 1), s0.sigma(0, 0) / s0.sigma(1, 1),
               e0.sigma(0, 0), e0.sigma(1, 1), e0.sigma(0, 0) / e0.sigma(1, 1), params.strain_rate);
+  // Diagnostic of the conversion's shock (--frozen membrane|sides|ring): the forces the ring particles
+  // received across the cell's edges, frozen as dead loads on the named part of the ring in place of
+  // the membrane's pressure (and, on the sides, of their free vertical motion's lack of load), with
+  // the sides held; sigma_11 of the RVE every 100 steps.
+  if (!frozen.empty()) {
+    World pw = periodic;
+    rebuild_pairs(pw);
+    evaluate_contacts(pw);
+    std::vector<Vec2> crossing(pw.particles.count(), Vec2::Zero());
+    for (const Contact& c : pw.contacts)
+      if (c.shift_x != 0 || c.shift_y != 0) {
+        crossing[c.j] += c.force_on_j();
+        crossing[c.i] -= c.force_on_j();
+      }
+    std::vector<std::uint32_t> dead;
+    if (frozen == "membrane" || frozen == "ring") {
+      dead.insert(dead.end(), prep.boundary.top.begin(), prep.boundary.top.end());
+      dead.insert(dead.end(), prep.boundary.bottom.begin(), prep.boundary.bottom.end());
+    }
+    if (frozen == "sides" || frozen == "ring") {
+      dead.insert(dead.end(), prep.boundary.left.begin(), prep.boundary.left.end());
+      dead.insert(dead.end(), prep.boundary.right.begin(), prep.boundary.right.end());
+    }
+    World w = world;
+    FlexibleBoundary b = prep.boundary;
+    if (frozen == "compression") b.eps_rate = -params.strain_rate;
+    if (frozen == "compression") dead.clear();
+    const std::vector<ParticleRole> roles = particle_roles(w, b);
+    bool reported = false;
+    std::printf("frozen %s:", frozen.c_str());
+    for (int s = 0; s <= 64000; ++s) {
+      if (!reported && s % 50 == 0)
+        for (std::size_t k = 0; k < w.particles.count(); ++k) {
+          const double d = std::hypot(w.particles.x[k] - world.particles.x[k], w.particles.y[k] - world.particles.y[k]);
+          if (d < 0.5) continue;
+          int contacts = 0;
+          for (const Contact& c : w.contacts) contacts += (c.i == k || c.j == k);
+          std::printf("\n step %d: particle %zu (role %d, ring index %lld) moved %.3f: v (%.2e, %.2e), f contact (%.2e, %.2e), "
+                      "f ext (%.2e, %.2e), %d contacts\n",
+                      s, k, static_cast<int>(roles[k]),
+                      static_cast<long long>(std::find(b.chain.begin(), b.chain.end(), k) - b.chain.begin()), d,
+                      w.particles.vx[k], w.particles.vy[k], w.particles.fx[k], w.particles.fy[k], w.particles.fx_ext[k],
+                      w.particles.fy_ext[k], contacts);
+          reported = true;
+          break;
+        }
+      if (s % 800 == 0) std::printf(" %.4f", rve_stress(w, prep.rve, RveBoundary::ThroughCenters).boundary_sum.sigma(0, 0) * 1e3);
+      if (std::getenv("GRANBEND_TRACE") && s % 2000 == 0) {
+        auto mean_vy = [&](const std::vector<std::uint32_t>& set) {
+          double v = 0.0, fy = 0.0, fe = 0.0;
+          for (std::uint32_t k : set) {
+            v += w.particles.vy[k];
+            fy += w.particles.fy[k];
+            fe += w.particles.fy_ext[k];
+          }
+          return std::array<double, 3>{v / set.size(), fy, fe};
+        };
+        const auto l = mean_vy(b.left), r = mean_vy(b.right), t = mean_vy(b.top), bo = mean_vy(b.bottom);
+        std::printf("\n  step %d: vy left %.2e (fc %.2e fe %.2e) right %.2e (fc %.2e fe %.2e) top %.2e bottom %.2e",
+                    s, l[0], l[1], l[2], r[0], r[1], r[2], t[0], bo[0]);
+      }
+      apply_flexible_boundary(w, b);
+      if (frozen == "none") dead.clear();
+      for (std::uint32_t k : dead) {
+        w.particles.fy_ext[k] = crossing[k].y();
+        if (!(w.particles.dof[k] & kPrescribedX)) w.particles.fx_ext[k] = crossing[k].x();
+      }
+      step(w);
+    }
+    std::printf("\n");
+    double dy_max = 0.0, dy_mean = 0.0, dx_max = 0.0;
+    std::size_t count = 0;
+    for (const auto* side : {&prep.boundary.left, &prep.boundary.right})
+      for (std::uint32_t k : *side) {
+        const double d = std::abs(w.particles.y[k] - world.particles.y[k]);
+        dy_max = std::max(dy_max, d);
+        dy_mean += d;
+        ++count;
+      }
+    for (const auto* m : {&prep.boundary.top, &prep.boundary.bottom})
+      for (std::uint32_t k : *m) dx_max = std::max(dx_max, std::abs(w.particles.x[k] - world.particles.x[k]));
+    std::printf("side particles |dy|: mean %.2e max %.2e; membrane |dx| max %.2e\n", dy_mean / count, dy_max, dx_max);
+    return 0;
+  }
   std::ofstream csv;
   if (!series.empty()) {
     csv.open(series);
