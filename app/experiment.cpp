@@ -102,6 +102,7 @@ json probe_json(const ProbeResult& r) {
     out["relax_steps"] = r.relax.steps;
   } else {
     out["transient_steps"] = r.transient_steps;
+    out["transient_strain"] = r.transient_strain;
     out["samples"] = r.samples;
   }
   const bool axial = r.kind != ProbeKind::Bending, bending = r.kind == ProbeKind::Bending || r.kind == ProbeKind::Null;

@@ -152,7 +152,7 @@ Preset parse_preset(const std::string& text, const std::string& source) {
   p.probe.max_reload_strain = prc.number("max_reload_strain", 5e-3, 0.0, 0.5);
   if (p.probe.max_reload_strain < p.probe.min_reload_strain)
     prc.fail("max_reload_strain", "a strain >= /probes/continued/min_reload_strain");
-  p.probe.transient_strain = prc.number("transient_strain", 2e-4, 0.0, 0.1);
+  p.probe.transient_transits = prc.number("transient_transits", 3.0, 0.0, 1e4);
   p.probe.sample_interval = static_cast<std::uint64_t>(prc.integer("sample_interval", 20, 1, 1'000'000));
   prc.finish();
   JsonObject pck = pr.object("checks");

@@ -106,6 +106,15 @@ PreparedState prepare_probe_state(World& world, double pressure, const ProbePara
   return s;
 }
 
+double rve_width(const World& world, const Rve& rve) {
+  double lo = 1e300, hi = -1e300;
+  for (std::uint32_t k : rve.peripheral) {
+    lo = std::min(lo, world.particles.x[k]);
+    hi = std::max(hi, world.particles.x[k]);
+  }
+  return hi - lo;
+}
+
 double rve_half_height(const World& world, const Rve& rve) {
   double lo = 1e300, hi = -1e300;
   for (std::uint32_t k : rve.peripheral) {
@@ -255,8 +264,8 @@ ProbeResult run_relaxed(World& world, FlexibleBoundary& boundary, const Rve& rve
 ProbeResult run_continued(World& world, FlexibleBoundary& boundary, const Rve& rve, ProbeKind kind,
                           const ProbeParams& params, const StepObserver& observer, bool keep_series) {
   if (!(params.strain_rate > 0.0)) throw std::invalid_argument("continued probe: strain_rate must be > 0");
-  if (!(params.strain_increment > 0.0 && params.transient_strain >= 0.0))
-    throw std::invalid_argument("continued probe: strain_increment must be > 0 and transient_strain >= 0");
+  if (!(params.strain_increment > 0.0 && params.transient_transits >= 0.0))
+    throw std::invalid_argument("continued probe: strain_increment must be > 0 and transient_transits >= 0");
   ProbeResult r;
   r.kind = kind;
   r.style = ProbeStyle::Continued;
@@ -268,9 +277,11 @@ ProbeResult run_continued(World& world, FlexibleBoundary& boundary, const Rve& r
   boundary.eps_rate = eps_rate;
   boundary.psi_rate = psi_rate;
   const double strain_per_step = params.strain_rate * world.dt;
+  r.transient_strain = params.transient_transits * rve_width(world, rve) /
+                       std::sqrt(world.params.law.kn / world.params.density) * params.strain_rate;
   const auto total =
-      static_cast<std::uint64_t>(std::ceil((params.transient_strain + params.strain_increment) / strain_per_step));
-  r.transient_steps = static_cast<std::uint64_t>(std::ceil(params.transient_strain / strain_per_step));
+      static_cast<std::uint64_t>(std::ceil((r.transient_strain + params.strain_increment) / strain_per_step));
+  r.transient_steps = static_cast<std::uint64_t>(std::ceil(r.transient_strain / strain_per_step));
   const std::uint64_t every = std::max<std::uint64_t>(1, params.sample_interval);
   const Configuration reference = snapshot_configuration(world);
   const std::uint64_t step0 = world.step_count;

@@ -51,13 +51,14 @@ struct ProbeParams {
   // over the last strain_increment, is back to reload_ratio of its value at the conversion, at most
   // max_reload_strain (states that were not
   // loading, the 0 % state, are not reloaded); then per probe a transient left out of the fit,
-  // followed by the fit window of strain_increment, as imposed strains (bending: at the RVE's top
-  // and bottom edges); steps between samples of the fit.
+  // transient_transits times the time an elastic wave takes to cross the RVE (its width over
+  // sqrt(kn / density)), followed by the fit window of strain_increment (bending: the strain at
+  // the RVE's top and bottom edges); steps between samples of the fit.
   double strain_rate = 0.0;
   double reload_ratio = 1.0;
   double min_reload_strain = 5e-4;
   double max_reload_strain = 5e-3;
-  double transient_strain = 2e-4;
+  double transient_transits = 3.0;
   std::uint64_t sample_interval = 20;
 };
 
@@ -95,6 +96,7 @@ struct ProbeResult {
   SideReactions reactions_before, reactions_after;
   RelaxResult relax;
   std::uint64_t steps = 0, transient_steps = 0, samples = 0;
+  double transient_strain = 0.0;          // continued: the transient as imposed strain
   std::vector<ProbeSample> series;        // continued, when ProbeObserver asks to keep it
   double max_mismatch() const;  // largest boundary/contact-sum mismatch, both variants, at the end
 };
@@ -140,8 +142,9 @@ RelaxResult relax_flexible(World& world, FlexibleBoundary& boundary, const Relax
 ProbeResult run_probe(World& world, FlexibleBoundary& boundary, const Rve& rve, ProbeKind kind,
                       const ProbeParams& params, const StepObserver& observer = {}, bool keep_series = false);
 
-// RVE half-height used to scale the bending increment.
+// RVE half-height used to scale the bending increment, and its width (peripheral centres).
 double rve_half_height(const World& world, const Rve& rve);
+double rve_width(const World& world, const Rve& rve);
 
 // Least-squares slope of y against x and its standard error (NaN for fewer than 3 points).
 struct LineFit {

@@ -45,6 +45,14 @@ Rve define_rve(const World& world, const FlexibleBoundary& boundary) {
   std::vector<Vec2> poly;
   for (std::uint32_t k : rve.peripheral) poly.emplace_back(p.x[k], p.y[k]);
   rve.origin = polygon_moments(poly).centroid;
+  double size_sum = 0.0;
+  std::size_t count = 0;
+  for (std::uint32_t k = 0; k < n; ++k)
+    if (rve.member[k]) {
+      size_sum += p.size[k];
+      ++count;
+    }
+  rve.mean_size = size_sum / static_cast<double>(count);
   // A and I22 are the RVE's at its definition: the polygons change when contacts with outside
   // particles open or close, and a modulus must not see that as a stress change.
   for (RveBoundary v : {RveBoundary::ThroughCenters, RveBoundary::Encompassing}) {
@@ -206,18 +214,18 @@ RveStress rve_stress(const World& world, const Rve& rve, RveBoundary variant) {
   if (!(v > 0.0)) throw std::runtime_error("rve_stress: the RVE boundary encloses no area");
   scale(b, v);
   scale(c, v);
-  // Mismatch of the two sums, each relative to its own measure's boundary value. The
-  // encompassing torque-stress is zero by construction (no contact moments); its contact sum is
-  // checked against the other length-weighted measure of the same variant, sigma_jki.
+  // Mismatch of the two sums, each relative to its own measure's boundary value, the
+  // length-weighted ones at least to |sigma| times the members' mean size.
   double d3[2][2][2];
   for (int j = 0; j < 2; ++j)
     for (int k = 0; k < 2; ++k)
       for (int i = 0; i < 2; ++i) d3[j][k][i] = b.sigma3[j][k][i] - c.sigma3[j][k][i];
+  const double s_scale = b.sigma.norm(), l_scale = s_scale * rve.mean_size;
   auto ratio = [](double diff, double scale) { return scale > 0.0 ? diff / scale : (diff > 0.0 ? 1.0 : 0.0); };
-  out.mismatch_sigma = ratio((b.sigma - c.sigma).norm(), b.sigma.norm());
-  out.mismatch_sigma3 = ratio(norm3(d3), norm3(b.sigma3));
-  out.mismatch_couple = ratio((b.couple - c.couple).norm(), b.couple.norm());
-  out.mismatch_torque = ratio((b.torque - c.torque).norm(), b.torque.norm() > 0.0 ? b.torque.norm() : norm3(b.sigma3));
+  out.mismatch_sigma = ratio((b.sigma - c.sigma).norm(), s_scale);
+  out.mismatch_sigma3 = ratio(norm3(d3), std::max(norm3(b.sigma3), l_scale));
+  out.mismatch_couple = ratio((b.couple - c.couple).norm(), std::max(b.couple.norm(), l_scale));
+  out.mismatch_torque = ratio((b.torque - c.torque).norm(), std::max(b.torque.norm(), l_scale));
   return out;
 }
 

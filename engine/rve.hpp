@@ -35,6 +35,7 @@ struct Rve {
   // I22 = integral of x2^2 dA over it about the through-centres centroid.
   double area[2] = {0.0, 0.0};
   double i22[2] = {0.0, 0.0};
+  double mean_size = 0.0;  // of the members (the length that scales the length-weighted mismatches)
   std::size_t members() const { return peripheral.size() + interior.size() + rattlers.size(); }
 };
 
@@ -68,8 +69,10 @@ struct MacroStress {
 struct RveStress {
   MacroStress boundary_sum;  // over boundary forces b
   MacroStress contact_sum;   // over contacts c in the RVE and on its boundary
-  // |boundary - contact| relative to each measure's own boundary value (the
-  // encompassing T, zero by construction, relative to its sigma_jki).
+  // |boundary - contact| relative to each measure's own boundary value; the
+  // length-weighted measures (sigma_jki, mu, T) at least relative to |sigma| times
+  // the members' mean size (they vanish in a uniform state, and the encompassing
+  // T is zero by construction).
   double mismatch_sigma = 0.0, mismatch_sigma3 = 0.0, mismatch_couple = 0.0, mismatch_torque = 0.0;
   double max_mismatch() const;
 };

@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
   app.add_option("--style", style, "relaxed or continued");
   app.add_option("--kinds", kinds_text, "Probe kinds, comma separated");
   app.add_option("--strain", strain, "Continued: imposed strain of the fit window");
-  app.add_option("--transient", transient, "Continued: strain left out of the fit");
+  app.add_option("--transient", transient, "Continued: wave transits of the RVE left out of the fit");
   app.add_option("--sample", sample, "Continued: steps between samples");
   app.add_option("--lx0", lx0, "Cell width at the start of the loading");
   app.add_option("--rate-factor", rate_factor, "Continued: the loading's rate times this");
@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
   ProbeParams params = preset.probe;
   params.style = style == "relaxed" ? ProbeStyle::Relaxed : ProbeStyle::Continued;
   if (strain > 0) params.strain_increment = strain;
-  if (transient >= 0) params.transient_strain = transient;
+  if (transient >= 0) params.transient_transits = transient;
   if (sample > 0) params.sample_interval = sample;
   if (no_reload) params.min_reload_strain = params.max_reload_strain = 0.0;
   params.strain_rate = rate_factor * preset.biaxial.strain_rate * (lx0 > 0 ? lx0 : periodic.cell.lx) / periodic.cell.lx;
