@@ -209,8 +209,8 @@ class LiveTracker {
   void curve(const LiveCurvePoint& p) const {
     if (on() && hooks_->curve) hooks_->curve(p);
   }
-  void probe(double strain, const std::string& kind, const json& record) const {
-    if (on() && hooks_->probe) hooks_->probe({seed_, strain, kind, record});
+  void probe(double strain, const std::string& kind, const json& record, bool primary) const {
+    if (on() && hooks_->probe) hooks_->probe({seed_, strain, kind, record, primary});
   }
   int stages_begun() const { return index_; }
   // An imported assembly without a periodic cell has no biaxial stage (known after the import).
@@ -229,14 +229,16 @@ class LiveTracker {
 
 // Conversion to flexible boundaries, (relaxation,) RVE, probes: one saved state. loading_rate is
 // the initial loading's |d eps_11/dt| at the state (the continued probes carry it on).
-json probe_state(const Preset& preset, const World& periodic_state, double strain, double loading_rate,
+json probe_state(const Preset& preset, ProbeStyle style, const World& periodic_state, double strain, double loading_rate,
                  const ProgressFn& progress, const std::string& tag, std::uint64_t seed, const FrameSink& frames,
                  LiveTracker& live) {
   World world = periodic_state;
   FrameClock clock(frames, preset.frames.every_steps);
-  const bool relaxed = preset.probe.style == ProbeStyle::Relaxed;
+  const bool relaxed = style == ProbeStyle::Relaxed;
+  const bool primary = style == preset.probe.style;
   live.begin("flexible", strain, world, nullptr, nullptr, nullptr, relaxed ? preset.flexible_relax.force_ratio : 0.0);
   ProbeParams params = preset.probe;
+  params.style = style;
   params.strain_rate = loading_rate;
   const PreparedState prepared = prepare_probe_state(
       world, preset.biaxial.pressure, params, preset.flexible_relax,
@@ -251,7 +253,8 @@ json probe_state(const Preset& preset, const World& periodic_state, double strai
   const RelaxResult& settle = prepared.settle;
   if (frames) frames({world, &boundary, &rve, nullptr, seed, "flexible", strain});
   live.check(world, &boundary, &rve, nullptr, 1.0);
-  progress(tag + ": " + strain_tag(strain) + " % converted to flexible boundaries (ring of " +
+  const std::string label = primary ? std::string() : std::string(" (") + to_string(style) + ")";
+  progress(tag + ": " + strain_tag(strain) + " %" + label + " converted to flexible boundaries (ring of " +
            std::to_string(boundary.chain.size()) + ", " + std::to_string(conversion.sides) + " side particles)" +
            (relaxed ? ", relaxed in " + std::to_string(settle.steps) + " steps" + (settle.converged ? "" : " (NOT relaxed)")
                     : ", reloaded over " + std::to_string(prepared.reload.strain * 100.0).substr(0, 5) + " % strain" +
@@ -315,8 +318,8 @@ json probe_state(const Preset& preset, const World& periodic_state, double strai
     state["probes"][to_string(kind)] = probe_json(r);
     state["probes"][to_string(kind)]["flags"] = probe_flags(r, relaxed ? nullptr : &prepared.reload, preset.probe_limits);
     state["probes"][to_string(kind)]["energy_budget"] = energy_json(w);
-    live.probe(strain, to_string(kind), state["probes"][to_string(kind)]);
-    progress(tag + ": " + strain_tag(strain) + " % " + to_string(kind) + " probe done (" + std::to_string(r.steps) +
+    live.probe(strain, to_string(kind), state["probes"][to_string(kind)], primary);
+    progress(tag + ": " + strain_tag(strain) + " %" + label + " " + to_string(kind) + " probe done (" + std::to_string(r.steps) +
              " steps" + (relaxed && !r.relax.converged ? ", NOT relaxed" : "") + ")");
   }
   state["max_sum_mismatch"] = worst;
@@ -329,7 +332,9 @@ int member_stage_count(const Preset& preset, bool periodic_start) {
   int n = 1;  // packing (or import)
   if (preset.biaxial_enabled && periodic_start) {
     const int saves = static_cast<int>(preset.biaxial.save_strains.size());
-    const int per_state = preset.probes_enabled ? 1 + static_cast<int>(preset.probe_kinds.size()) : 0;
+    const int per_state = preset.probes_enabled ? (1 + static_cast<int>(preset.probe_kinds.size())) *
+                                                      (1 + static_cast<int>(preset.compare_styles.size()))
+                                                : 0;
     n += std::max(1, saves) + saves * per_state;
   }
   if (preset.dynamics_steps > 0) ++n;
@@ -421,7 +426,10 @@ json run_member(const Preset& preset, std::uint64_t seed, const std::string& out
       if (preset.probes_enabled) {
         // The loading's true rate at the state: the width shrinks at strain_rate * lx0 per unit time.
         const double rate = preset.biaxial.strain_rate * lx0 / state.cell.lx;
-        s["flexible"] = probe_state(preset, state, strain, rate, progress, tag, seed, frames, live);
+        s["flexible"] = probe_state(preset, preset.probe.style, state, strain, rate, progress, tag, seed, frames, live);
+        for (ProbeStyle other : preset.compare_styles)
+          s[std::string("flexible@") + to_string(other)] =
+              probe_state(preset, other, state, strain, rate, progress, tag, seed, frames, live);
       }
       states.push_back(s);
       if (++saves_done < preset.biaxial.save_strains.size()) live.begin("biaxial", -1.0, state);
@@ -518,11 +526,12 @@ std::vector<const json*> energy_budgets(const json& m) {
   if (m.contains("assembly")) take(m["assembly"]);
   if (m.contains("biaxial")) take(m["biaxial"]);
   if (m.contains("states"))
-    for (const json& s : m["states"]) {
-      if (!s.contains("flexible")) continue;
-      take(s["flexible"]["conversion"]);
-      for (const auto& [kind, probe] : s["flexible"]["probes"].items()) take(probe);
-    }
+    for (const json& s : m["states"])
+      for (const auto& [key, f] : s.items()) {
+        if (key.rfind("flexible", 0) != 0) continue;
+        take(f["conversion"]);
+        for (const auto& [kind, probe] : f["probes"].items()) take(probe);
+      }
   return out;
 }
 
@@ -549,15 +558,17 @@ json aggregate_members(const json& members) {
       else
         ++energy_not_finite;  // never hidden: counted in checks
     }
-    for (const json& s : m["states"]) {
-      if (!s.contains("flexible")) continue;
-      const json& f = s["flexible"];
+    for (const json& s : m["states"])
+      for (const auto& [key, f] : s.items()) {
+      // "flexible": the preset's probe style; "flexible@<style>": a compare_with style.
+      if (key.rfind("flexible", 0) != 0) continue;
+      const std::string style_suffix = key.size() > 8 ? key.substr(8) : "";
       if (f.contains("max_sum_mismatch") && f["max_sum_mismatch"].is_number())
         worst = std::max(worst, f["max_sum_mismatch"].get<double>());
       auto& st = stats[s["strain"].get<double>()];
       const json& probes = f["probes"];
       for (const std::string variant : {"through_centers", "encompassing"}) {
-        const std::string suffix = variant == "through_centers" ? "" : "@encompassing";
+        const std::string suffix = (variant == "through_centers" ? "" : "@encompassing") + style_suffix;
         for (const std::string measure : {"imposed", "measured"}) {
           const std::string ms = measure == "imposed" ? "" : "@measured";
           if (probes.contains("compression"))
@@ -585,8 +596,8 @@ json aggregate_members(const json& members) {
       }
       if (probes.contains("bending")) {
         const json& k = probes["bending"]["kinematics"];
-        st["theta_31_over_minus_psi"].add(num(k["theta_31"]) / -num(probes["bending"]["d_psi_112"]),
-                                          trusted(probes["bending"]));
+        st["theta_31_over_minus_psi" + style_suffix].add(num(k["theta_31"]) / -num(probes["bending"]["d_psi_112"]),
+                                                         trusted(probes["bending"]));
       }
     }
   }

@@ -63,6 +63,7 @@ struct LiveProbe {  // a finished probe, its record as in results.json (members[
   double strain = 0;
   std::string kind;
   nlohmann::json record;
+  bool primary = true;  // of the preset's style (false: a probes.compare_with style)
 };
 struct LiveHooks {
   std::function<void(const LiveStage&)> stage;  // a stage begins (then `check` runs once on its start state)

@@ -1,5 +1,6 @@
 #include "preset.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <limits>
 
@@ -138,6 +139,19 @@ Preset parse_preset(const std::string& text, const std::string& source) {
   }
   p.probe.style = pr.choice("style", "relaxed", {"relaxed", "continued"}) == "continued" ? ProbeStyle::Continued
                                                                                          : ProbeStyle::Relaxed;
+  {
+    const nlohmann::json* also =
+        doc.contains("probes") && doc["probes"].contains("compare_with") ? &doc["probes"]["compare_with"] : nullptr;
+    if (also) {
+      pr.string_array_check("compare_with", {"relaxed", "continued"});
+      for (const auto& k : *also) {
+        const ProbeStyle style = k.get<std::string>() == "continued" ? ProbeStyle::Continued : ProbeStyle::Relaxed;
+        if (style == p.probe.style || std::find(p.compare_styles.begin(), p.compare_styles.end(), style) != p.compare_styles.end())
+          pr.fail("compare_with", "styles other than /probes/style, each once");
+        p.compare_styles.push_back(style);
+      }
+    }
+  }
   p.probe.strain_increment = pr.number("strain_increment", 1e-4, 0.0, 0.1, false);
   p.probe.ramp_steps = static_cast<std::uint64_t>(pr.integer("ramp_steps", 2000, 1, 1'000'000'000));
   JsonObject prr = pr.object("relax");
@@ -147,7 +161,7 @@ Preset parse_preset(const std::string& text, const std::string& source) {
   p.probe.relax.check_interval = static_cast<std::uint64_t>(prr.integer("check_interval", 50, 1, 1'000'000));
   prr.finish();
   JsonObject prc = pr.object("continued");
-  p.probe.reload_ratio = prc.number("reload_ratio", 1.0, 0.0, 2.0);
+  p.probe.reload_ratio = prc.number("reload_ratio", 0.95, 0.0, 2.0);
   p.probe.min_reload_strain = prc.number("min_reload_strain", 5e-4, 0.0, 0.5);
   p.probe.max_reload_strain = prc.number("max_reload_strain", 5e-3, 0.0, 0.5);
   if (p.probe.max_reload_strain < p.probe.min_reload_strain)

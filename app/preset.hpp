@@ -40,7 +40,8 @@ struct Preset {
   // Probes on every saved state of the biaxial stage (flexible boundaries).
   bool probes_enabled = false;
   std::vector<ProbeKind> probe_kinds{ProbeKind::Compression, ProbeKind::Extension, ProbeKind::Bending};
-  ProbeParams probe;
+  ProbeParams probe;            // probe.style: the primary style
+  std::vector<ProbeStyle> compare_styles;  // also run on the same saved states (results keyed "@style")
   ProbeLimits probe_limits;  // when a probe is flagged and left out of the means
   RelaxCriterion flexible_relax;  // after the conversion to flexible boundaries
   std::uint64_t dynamics_steps = 0;  // plain dynamics after everything else

@@ -55,7 +55,7 @@ struct ProbeParams {
   // sqrt(kn / density)), followed by the fit window of strain_increment (bending: the strain at
   // the RVE's top and bottom edges); steps between samples of the fit.
   double strain_rate = 0.0;
-  double reload_ratio = 1.0;
+  double reload_ratio = 0.95;
   double min_reload_strain = 5e-4;
   double max_reload_strain = 5e-3;
   double transient_transits = 3.0;

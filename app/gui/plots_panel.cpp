@@ -135,6 +135,9 @@ PlotsPanel::PlotsPanel(QWidget* parent) : QWidget(parent) {
                                      QScatterSeries::MarkerShapeTriangle, true);
   reference_["K_eps_unload"] = scatter(keps, keps_axes_.x, keps_axes_.y, "paper unload", kUnload, 14,
                                        QScatterSeries::MarkerShapeTriangle, true);
+  // Probes that a check flagged (engine/probe_checks.hpp): drawn, but not in the means.
+  dots_["flagged_K_eps"] = scatter(keps, keps_axes_.x, keps_axes_.y, "flagged (not in the mean)", QColor(150, 150, 150), 8,
+                                   QScatterSeries::MarkerShapeStar, false);
   keps_view_ = make_view(keps, this);
   hide_legend(keps, {dots_["K_eps_load"], dots_["K_eps_unload"], reference_["K_eps_unload"]});
 
@@ -158,6 +161,8 @@ PlotsPanel::PlotsPanel(QWidget* parent) : QWidget(parent) {
                                 QScatterSeries::MarkerShapeTriangle, true);
   reference_["K_theta"] = scatter(kpsi, kpsi_axes_.x, kpsi_axes_.y, "paper K_theta (< 0.001)", kTheta, 14,
                                   QScatterSeries::MarkerShapeTriangle, true);
+  dots_["flagged_K_psi"] = scatter(kpsi, kpsi_axes_.x, kpsi_axes_.y, "flagged (not in the mean)", QColor(150, 150, 150), 8,
+                                   QScatterSeries::MarkerShapeStar, false);
   kpsi_view_ = make_view(kpsi, this);
   hide_legend(kpsi, {dots_["K_psi"], dots_["K_theta"], reference_["K_theta"]});
 
@@ -348,9 +353,9 @@ void PlotsPanel::flush_residuals() {
                         std::pow(10.0, decades_per_tick * std::ceil(hi / decades_per_tick)));
 }
 
-void PlotsPanel::add_modulus_dot(const std::string& which, double x, double value) {
+void PlotsPanel::add_modulus_dot(const std::string& which, double x, double value, bool flagged) {
   if (!std::isfinite(value)) return;
-  dots_[which]->append(x, value);
+  dots_[flagged ? (which.rfind("K_eps", 0) == 0 ? "flagged_K_eps" : "flagged_K_psi") : which]->append(x, value);
   Axes& axes = which.rfind("K_eps", 0) == 0 ? keps_axes_ : kpsi_axes_;
   axes.grow(x, value);
   axes.apply(0.1);
@@ -358,14 +363,16 @@ void PlotsPanel::add_modulus_dot(const std::string& which, double x, double valu
 }
 
 void PlotsPanel::add_probe(const LiveProbe& p) {
+  if (!p.primary) return;  // a comparison style's probe: its means are in the results, not plotted
   const double x = 100.0 * p.strain;
   const nlohmann::json& v = p.record["variants"]["through_centers"];
   auto value = [](const nlohmann::json& j) { return j.is_number() ? j.get<double>() : std::nan(""); };
-  if (p.kind == "compression") add_modulus_dot("K_eps_load", x, value(v["K_eps"]["imposed"]));
-  if (p.kind == "extension") add_modulus_dot("K_eps_unload", x, value(v["K_eps"]["imposed"]));
+  const bool flagged = p.record.contains("flags") && !p.record["flags"].empty();
+  if (p.kind == "compression") add_modulus_dot("K_eps_load", x, value(v["K_eps"]["imposed"]), flagged);
+  if (p.kind == "extension") add_modulus_dot("K_eps_unload", x, value(v["K_eps"]["imposed"]), flagged);
   if (p.kind == "bending") {
-    add_modulus_dot("K_psi", x, value(v["K_psi"]["imposed"]));
-    add_modulus_dot("K_theta", x, value(v["K_theta"]["imposed"]));
+    add_modulus_dot("K_psi", x, value(v["K_psi"]["imposed"]), flagged);
+    add_modulus_dot("K_theta", x, value(v["K_theta"]["imposed"]), flagged);
   }
 }
 

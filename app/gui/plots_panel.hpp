@@ -59,7 +59,7 @@ class PlotsPanel : public QWidget {
   };
   QLineSeries* member_series(std::map<std::uint64_t, QLineSeries*>& map, std::uint64_t seed, QChart* chart,
                              QValueAxis* x, QAbstractSeries* axis_owner, const QString& prefix, bool volumetric);
-  void add_modulus_dot(const std::string& which, double strain_percent, double value);
+  void add_modulus_dot(const std::string& which, double strain_percent, double value, bool flagged);
   void rebuild_means();
 
   QChartView* loading_view_ = nullptr;
