@@ -90,6 +90,7 @@ json probe_json(const ProbeResult& r) {
            {"strain_ratio", number_or_null(r.strain_ratio)},
            {"rotation_ratio", number_or_null(r.rotation_ratio)},
            {"kinetic_ratio", number_or_null(r.kinetic_ratio)},
+           {"voigt_modulus", number_or_null(r.voigt_modulus)},
            {"max_sum_mismatch", r.max_mismatch()},
            {"kinematics",
             {{"displacement_gradient_11", r.kinematics.displacement_gradient(0, 0)},

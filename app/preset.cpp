@@ -174,6 +174,7 @@ Preset parse_preset(const std::string& text, const std::string& source) {
   p.probe_limits.strain_ratio_factor = pck.number("strain_ratio_factor", 2.0, 1.0, 1e6, false);
   p.probe_limits.kinetic_ratio = pck.number("kinetic_ratio", 1e-2, 0.0, 1e300, false);
   p.probe_limits.sum_mismatch = pck.number("sum_mismatch", 1e-2, 0.0, 1e300, false);
+  p.probe_limits.bound_factor = pck.number("bound_factor", 1.2, 0.0, 1e6, false);
   pck.finish();
   pr.finish();
   p.flexible_relax = p.probe.relax;

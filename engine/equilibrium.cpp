@@ -38,7 +38,7 @@ EquilibriumMeasure measure_equilibrium(const World& world) {
     // Kinetic energy of the motion relative to the mean flow (world.hpp, DampingReference): a
     // periodic cell's velocities already are.
     double ux = p.vx[i], uy = p.vy[i], uw = p.w[i];
-    ref.subtract_from(p.x[i], p.y[i], ux, uw);
+    ref.subtract_from(p.x[i], p.y[i], ux, uy, uw);
     m.kinetic_energy += 0.5 * p.mass[i] * (ux * ux + uy * uy) + 0.5 * p.inertia[i] * uw * uw;
   }
   if (m.mean_normal_force <= 0.0) {

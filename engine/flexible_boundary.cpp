@@ -217,6 +217,7 @@ void apply_flexible_boundary(World& world, const FlexibleBoundary& b) {
   ref.origin = b.origin;
   ref.exx = b.eps_rate;
   ref.psi = b.psi_rate;
+  ref.eyy = b.cell_strain_rate.y();
   for (const auto* side : {&b.left, &b.right})
     for (std::uint32_t k : *side) {
       const double x1 = p.x[k] - ox, x2 = p.y[k] - oy;

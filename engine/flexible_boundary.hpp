@@ -77,11 +77,13 @@ struct FlexibleBoundary {
   std::uint64_t ring_builds = 0;          // pair-list build the ring was made at
   double strip_width = 0.0;               // of the membrane's strips (kStripWidth mean sizes)
   // Body damping relative to the boundary's flow (world.hpp, DampingReference): Eqs. (1)-(2)
-  // extended over the assembly, as the periodic cell damps only the motion relative to its
-  // affine field. For probes that continue a moving state; false: damping of the whole motion,
-  // which takes a state to rest (relaxations). The vertical motion is damped whole: the membrane
-  // holds a force, not a rate, and an undamped vertical mean flow runs away (seen: a 256-circle
-  // state at 15 % whose bottom membrane fell off at 0.1 D per unit time).
+  // extended over the assembly and, vertically, the periodic cell's rate at the conversion, as
+  // the periodic cell damps only the motion relative to its affine field. For probes that
+  // continue a moving state; false: damping of the whole motion, which takes a state to rest
+  // (relaxations). The vertical rate is held fixed: the membrane holds a force, not a rate,
+  // and a reference that followed the sample's own vertical motion left it undamped (seen: a
+  // 256-circle state at 15 % whose bottom membrane fell off at 0.1 D per unit time); damping
+  // all the vertical motion drags the dilatancy (sums 1-4 % apart at 1024 particles).
   bool damping_follows_flow = false;
 };
 

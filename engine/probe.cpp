@@ -231,6 +231,7 @@ ProbeResult run_relaxed(World& world, FlexibleBoundary& boundary, const Rve& rve
   const Configuration reference = snapshot_configuration(world);
   for (int v = 0; v < 2; ++v) r.before[v] = rve_stress(world, rve, static_cast<RveBoundary>(v));
   r.reactions_before = side_reactions(world, boundary);
+  r.voigt_modulus = voigt_modulus(world, rve, RveBoundary::ThroughCenters);
   const std::uint64_t step0 = world.step_count;
   // Ramp: constant rates of Eqs. (1)-(2).
   const double duration = static_cast<double>(params.ramp_steps) * world.dt;
@@ -284,6 +285,7 @@ ProbeResult run_continued(World& world, FlexibleBoundary& boundary, const Rve& r
   r.transient_steps = static_cast<std::uint64_t>(std::ceil(r.transient_strain / strain_per_step));
   const std::uint64_t every = std::max<std::uint64_t>(1, params.sample_interval);
   const Configuration reference = snapshot_configuration(world);
+  r.voigt_modulus = voigt_modulus(world, rve, RveBoundary::ThroughCenters);
   const std::uint64_t step0 = world.step_count;
   const double t0 = world.time;
   // The null probe's drift is expressed against the strain a compression and a bending probe

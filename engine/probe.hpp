@@ -93,6 +93,7 @@ struct ProbeResult {
   double strain_ratio = 0.0;
   double rotation_ratio = 0.0;            // bending: theta_3,1 measured / (-d psi)
   double kinetic_ratio = 0.0;             // at the end (equilibrium.hpp)
+  double voigt_modulus = 0.0;             // through centres, at the start (rve.hpp): no modulus above it
   SideReactions reactions_before, reactions_after;
   RelaxResult relax;
   std::uint64_t steps = 0, transient_steps = 0, samples = 0;

@@ -25,6 +25,9 @@ std::vector<std::string> probe_flags(const ProbeResult& r, const Reload* reload,
   const double mismatch = std::max(r.after[0].mismatch_sigma, r.after[1].mismatch_sigma);
   if (!(mismatch <= limits.sum_mismatch)) flags.push_back("sum_mismatch");
   if (r.style == ProbeStyle::Continued && reload && reload->loading && !reload->recovered) flags.push_back("not_reloaded");
+  const double k = r.kind == ProbeKind::Bending ? r.k_psi[tc].imposed : r.k_eps[tc].imposed;
+  const bool must_be_positive = r.kind != ProbeKind::Compression;  // unloading and bending
+  if (!(std::abs(k) <= limits.bound_factor * r.voigt_modulus) || (must_be_positive && !(k > 0.0))) flags.push_back("out_of_bounds");
   return flags;
 }
 

@@ -16,6 +16,11 @@
 //                           sum_mismatch at the end: the RVE is not near equilibrium.
 //  - "not_reloaded"         (continued, on every probe of the state) the RVE's stress ratio did not
 //                           come back to its value at the conversion within the reloading's limit.
+//  - "out_of_bounds"        the probe's modulus (through centres, imposed) outside its physical
+//                           bounds: above bound_factor times the RVE's affine (Voigt) bound in
+//                           magnitude (an elastic lattice reaches the bound itself; the margin
+//                           is for a fit's noise), or an unloading or bending modulus that is not
+//                           positive.
 #include <string>
 #include <vector>
 
@@ -28,6 +33,7 @@ struct ProbeLimits {
   double strain_ratio_factor = 2.0;
   double kinetic_ratio = 1e-2;
   double sum_mismatch = 1e-2;
+  double bound_factor = 1.2;
 };
 
 std::vector<std::string> probe_flags(const ProbeResult& probe, const Reload* reload, const ProbeLimits& limits);

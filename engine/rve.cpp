@@ -229,6 +229,17 @@ RveStress rve_stress(const World& world, const Rve& rve, RveBoundary variant) {
   return out;
 }
 
+double voigt_modulus(const World& world, const Rve& rve, RveBoundary variant) {
+  const ContactLaw& law = world.params.law;
+  double sum = 0.0;
+  for (const Contact& c : world.contacts) {
+    if (!rve.member[c.i] && !rve.member[c.j]) continue;
+    const Vec2 n = c.normal, t = perp(c.normal);
+    sum += c.branch.x() * c.branch.x() * (law.kn * n.x() * n.x() + law.kt * t.x() * t.x());  // affine d f_1 l_1 / d eps_11
+  }
+  return sum / (law.kn * rve.area[static_cast<int>(variant)]);
+}
+
 double RveStress::max_mismatch() const {
   return std::max({mismatch_sigma, mismatch_sigma3, mismatch_couple, mismatch_torque});
 }

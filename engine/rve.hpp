@@ -79,6 +79,12 @@ struct RveStress {
 
 RveStress rve_stress(const World& world, const Rve& rve, RveBoundary variant);
 
+// The affine (Voigt) bound of the RVE's incremental modulus d sigma_11 / d eps_11 over k: every
+// contact touching a member deformed by the uniform strain eps_11, with no sliding and no
+// relaxation, (1/(k V)) sum_c l_1^2 (kn n_1^2 + kt t_1^2) (branches centre to centre, V of the
+// variant). Young's modulus at constant sigma_22 and the bending modulus are below it.
+double voigt_modulus(const World& world, const Rve& rve, RveBoundary variant);
+
 // RVE kinematics between a reference and the current configuration.
 struct RveKinematics {
   Mat2 displacement_gradient = Mat2::Zero();  // (1/A) sum_edges u_i n_j |L| (boundary average), (i, j)

@@ -314,7 +314,7 @@ void integrate_impl(World& world) {
     double dx = 0.0, dy = 0.0, dz = 0.0;  // damping forces
     // Velocities relative to the mean flow (DampingReference): what damping acts on.
     double ux = p.vx[i], uy = p.vy[i], uw = p.w[i];
-    ref.subtract_from(p.x[i], p.y[i], ux, uw);
+    ref.subtract_from(p.x[i], p.y[i], ux, uy, uw);
     if (style == DampingStyle::CundallLocal && fcx == 0.0 && fcy == 0.0 && tcz == 0.0) {
       dx = -free_drag * p.mass[i] * ux;  // no contact: viscous drag (WorldParams::free_drag)
       dy = -free_drag * p.mass[i] * uy;

@@ -61,17 +61,18 @@ class NumericalBlowup : public std::runtime_error {
 // assembly gives its field here, else local damping drags the whole flow (a body force
 // alpha |F| against the motion, seen as a 5-13 % difference between the RVE's boundary and
 // contact sums). Damping then acts on
-//   v_1 - (exx (x_1 - o_1) + psi (x_1 - o_1)(x_2 - o_2)),   v_2,   w + psi (x_1 - o_1)
-// (the flexible boundary's Eqs. 1-2).
+//   v_1 - (exx (x_1 - o_1) + psi (x_1 - o_1)(x_2 - o_2)),   v_2 - eyy (x_2 - o_2),   w + psi (x_1 - o_1)
+// (the flexible boundary's Eqs. 1-2, and a vertical rate it holds fixed).
 struct DampingReference {
   bool active = false;
   Vec2 origin = Vec2::Zero();
-  double exx = 0.0, psi = 0.0;
-  // The velocity (vx, w) of a particle at (x, y) made relative to the flow, in place.
-  void subtract_from(double x, double y, double& vx, double& w) const {
+  double exx = 0.0, psi = 0.0, eyy = 0.0;
+  // The velocity (vx, vy, w) of a particle at (x, y) made relative to the flow, in place.
+  void subtract_from(double x, double y, double& vx, double& vy, double& w) const {
     if (!active) return;
     const double rx = x - origin.x(), ry = y - origin.y();
     vx -= exx * rx + psi * rx * ry;
+    vy -= eyy * ry;
     w += psi * rx;
   }
 };

@@ -320,6 +320,7 @@ TEST(ProbeChecks, FlagWhatTheyName) {
   r.kinetic_ratio = 1e-9;
   r.k_eps[0] = {0.4, 0.4};
   r.k_eps_ramp[0] = {0.45, 0.45};
+  r.voigt_modulus = 2.5;
   const ProbeLimits limits;
   EXPECT_TRUE(probe_flags(r, nullptr, limits).empty());
   auto only = [&](const ProbeResult& q, const Reload* reload, const char* name) {
@@ -342,6 +343,13 @@ TEST(ProbeChecks, FlagWhatTheyName) {
   q = r;
   q.after[1].mismatch_sigma = 0.02;
   only(q, nullptr, "sum_mismatch");
+  q = r;
+  q.k_eps[0].imposed = q.k_eps_ramp[0].imposed = 3.1;  // above 1.2 times the affine bound
+  only(q, nullptr, "out_of_bounds");
+  q = r;
+  q.kind = ProbeKind::Extension;
+  q.k_eps[0].imposed = q.k_eps_ramp[0].imposed = -0.1;  // an unloading modulus must be positive
+  only(q, nullptr, "out_of_bounds");
   q = r;
   q.style = ProbeStyle::Continued;
   Reload reload;

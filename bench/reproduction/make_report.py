@@ -4,7 +4,11 @@
 Usage: make_report.py RESULTS_ROOT > tables.md
 RESULTS_ROOT holds output directories named <shape>_<particles> (from
 `granbend-gui --headless --preset presets/paper/<shape>_<particles>.json --out ROOT/<shape>_<particles>`).
-Writes ROOT/initial_loading.png (needs python3-matplotlib) and prints Markdown tables.
+The presets run the paper's continued probes and, on the same states, the relaxed ones
+(`probes.compare_with`): each table gives the paper, then granbend's continued and relaxed
+moduli (mean ± standard error over the unflagged members, n, and how many were flagged).
+An entry matches when it is within two standard errors or 10 % of the paper's value.
+Writes ROOT/initial_loading.png when python3-matplotlib is there.
 """
 import csv
 import glob
@@ -34,6 +38,7 @@ PAPER_T4 = {  # shape -> size -> (mean K_eps, K_psi) at 1 %
     "nobby": {256: (0.612, 0.832), 1024: (0.538, 0.720), 4096: (0.497, 0.673)},
 }
 SHAPES = ["circle", "oval", "nobby"]
+STYLES = [("", "continued"), ("@relaxed", "relaxed")]
 
 
 def load(root):
@@ -43,51 +48,113 @@ def load(root):
         if not os.path.isfile(f):
             continue
         shape, n = os.path.basename(d).rsplit("_", 1)
+        if not n.isdigit():
+            continue
         runs[(shape, int(n))] = json.load(open(f))
     return runs
 
 
-def stat(m, key):
-    s = m.get(key)
-    if not s or s.get("mean") is None:
-        return "n/a"
-    if s.get("n", 0) < 2:
-        return f"{s['mean']:.3f} (one member: no error bar)"
-    return f"{s['mean']:.3f} ± {s['stderr']:.3f}"
-
-
 def state(r, strain_percent):
+    if not r:
+        return None
     for s in r["by_state"]:
         if abs(100 * s["strain"] - strain_percent) < 1e-6:
             return s["moduli"]
     return None
 
 
-def seconds(r):
-    return sum(m.get("wall_seconds", 0) for m in r["members"] if "error" not in m)
+class Tally:
+    """Counts the entries that match the paper (within 2 standard errors or 10 %)."""
+
+    def __init__(self):
+        self.rows = []  # (table, label, matched)
+
+    def add(self, table, label, paper, s):
+        if not s or s.get("mean") is None:
+            return ""
+        se = s.get("stderr") or 0.0
+        ok = abs(s["mean"] - paper) <= max(2.0 * se, 0.1 * abs(paper))
+        self.rows.append((table, label, ok))
+        return " ✓" if ok else ""
 
 
-def table_by_strain(runs, paper, keys, header):
-    out = [header, "|---|---|---|---|---|---|---|"]
+def cell(s, tally, table, label, paper):
+    if not s or s.get("mean") is None:
+        return "not run"
+    flagged = s.get("flagged", 0)
+    mark = tally.add(table, label, paper, s) if tally else ""
+    err = f" ± {s['stderr']:.3f}" if s.get("n", 0) > 1 else " (one member)"
+    return f"{s['mean']:.3f}{err}{mark} ({s['n']}{f', {flagged} flagged' if flagged else ''})"
+
+
+def table(runs, paper, keys, names, by, tally, title):
+    out = [f"| shape | {by} | paper {names[0]} | continued | relaxed | paper {names[1]} | continued | relaxed |",
+           "|---|---|---|---|---|---|---|---|"]
     for shape in SHAPES:
-        r = runs.get((shape, 1024))
-        for strain, ref in paper[shape].items():
-            m = state(r, strain) if r else None
-            n = m[keys[0]]["n"] if m and keys[0] in m else 0
-            ours = [stat(m, k) if m else "not run" for k in keys]
-            out.append(f"| {shape} | {strain} % | {ref[0]:.3f} | {ours[0]} | {ref[1]:.3f} | {ours[1]} | {n} |")
+        for x, ref in paper[shape].items():
+            r = runs.get((shape, 1024 if by == "strain" else x))
+            m = state(r, x if by == "strain" else 1) or {}
+            cols = []
+            for i, key in enumerate(keys):
+                for suffix, style in STYLES:
+                    label = f"{shape} {x}{' %' if by == 'strain' else ''} {names[i]} ({style})"
+                    cols.append(cell(m.get(key + suffix), tally if suffix == "" else None, title, label, ref[i]))
+            unit = " %" if by == "strain" else ""
+            out.append(f"| {shape} | {x}{unit} | {ref[0]:.3f} | {cols[0]} | {cols[1]} | {ref[1]:.3f} | {cols[2]} | {cols[3]} |")
     return "\n".join(out)
 
 
-def table_by_size(runs, paper, keys, header):
-    out = [header, "|---|---|---|---|---|---|---|"]
-    for shape in SHAPES:
-        for size, ref in paper[shape].items():
-            r = runs.get((shape, size))
-            m = state(r, 1) if r else None
-            n = m[keys[0]]["n"] if m and keys[0] in m else 0
-            ours = [stat(m, k) if m else "not run" for k in keys]
-            out.append(f"| {shape} | {size} | {ref[0]:.3f} | {ours[0]} | {ref[1]:.3f} | {ours[1]} | {n} |")
+def ratios(runs, tally):
+    """The central finding: K_psi over the mean K_eps at 1 % and 2 %, by the paper's ratios."""
+    out = ["| run | strain | paper K_psi / mean K_eps | continued | relaxed | continued, encompassing | "
+           "K_theta (continued) | measured theta_3,1 / imposed | RVE particles | not reloaded / members |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
+    for (shape, n), r in sorted(runs.items()):
+        for s in r["by_state"]:
+            m = s["moduli"]
+            strain = round(100 * s["strain"])
+            ref = None
+            if n == 1024 and strain in PAPER_T3[shape]:
+                ref = PAPER_T3[shape][strain][1] / PAPER_T3[shape][strain][0]
+            elif strain == 1 and n in PAPER_T4[shape]:
+                ref = PAPER_T4[shape][n][1] / PAPER_T4[shape][n][0]
+
+            def ratio(a, b):
+                if not m.get(a) or not m.get(b) or m[a]["mean"] is None or m[b]["mean"] is None or m[b]["mean"] == 0:
+                    return None
+                return m[a]["mean"] / m[b]["mean"]
+
+            cont, rel, enc = ratio("K_psi", "K_eps_mean"), ratio("K_psi@relaxed", "K_eps_mean@relaxed"), \
+                ratio("K_psi@encompassing", "K_eps_mean@encompassing")
+            mark = ""
+            if ref and cont and strain in (1, 2):
+                ok = abs(cont - ref) <= 0.1 * ref
+                tally.rows.append(("ratios", f"{shape} {n} {strain} %", ok))
+                mark = " ✓" if ok else ""
+            fmt = lambda v: f"{v:.2f}" if v else "n/a"
+            rve = [st["flexible"]["rve"]["members"] for mem in r["members"] if "error" not in mem
+                   for st in mem["states"] if "flexible" in st and abs(st["strain"] - s["strain"]) < 1e-9]
+            parts = [st["flexible"]["conversion"]["particles"] for mem in r["members"] if "error" not in mem
+                     for st in mem["states"] if "flexible" in st and abs(st["strain"] - s["strain"]) < 1e-9]
+            reload = [st["flexible"].get("reload", {}) for mem in r["members"] if "error" not in mem
+                      for st in mem["states"] if "flexible" in st and abs(st["strain"] - s["strain"]) < 1e-9]
+            failed = sum(1 for x in reload if x.get("loading") and not x.get("recovered"))
+            kt = m.get("K_theta")
+            kt_s = f"{kt['mean']:.4f} ± {kt['stderr']:.4f}" if kt and kt.get("mean") is not None else "n/a"
+            th = m.get("theta_31_over_minus_psi")
+            th_s = f"{th['mean']:.2f} ± {th['stderr']:.2f}" if th and th.get("mean") is not None else "n/a"
+            out.append(f"| {shape} {n} | {strain} % | {fmt(ref)} | {fmt(cont)}{mark} | {fmt(rel)} | {fmt(enc)} | "
+                       f"{kt_s} | {th_s} | {sum(rve) / max(1, len(rve)):.0f} of {sum(parts) / max(1, len(parts)):.0f} | "
+                       f"{failed} / {len(reload)} |")
+    return "\n".join(out)
+
+
+def costs(runs):
+    out = ["| run | members | largest sum mismatch | wall time per member |", "|---|---|---|---|"]
+    for (shape, n), r in sorted(runs.items()):
+        done = [m for m in r["members"] if "error" not in m]
+        wall = sum(m.get("wall_seconds", 0) for m in done) / max(1, len(done))
+        out.append(f"| {shape} {n} | {r['members_finished']} | {r['checks']['max_sum_mismatch']:.1e} | {wall:.0f} s |")
     return "\n".join(out)
 
 
@@ -130,43 +197,27 @@ def plot_curves(root, runs):
 def main():
     root = sys.argv[1]
     runs = load(root)
-    print(table_by_strain(runs, PAPER_T1, ["K_eps_load", "K_eps_unload"],
-                          "| shape | strain | paper K_load | granbend K_load | paper K_unload | granbend K_unload | n |"))
-    print()
-    print(table_by_size(runs, PAPER_T2, ["K_eps_load", "K_eps_unload"],
-                        "| shape | size | paper K_load | granbend K_load | paper K_unload | granbend K_unload | n |"))
-    print()
-    print(table_by_strain(runs, PAPER_T3, ["K_eps_mean", "K_psi"],
-                          "| shape | strain | paper mean K_eps | granbend mean K_eps | paper K_psi | granbend K_psi | n |"))
-    print()
-    print(table_by_size(runs, PAPER_T4, ["K_eps_mean", "K_psi"],
-                        "| shape | size | paper mean K_eps | granbend mean K_eps | paper K_psi | granbend K_psi | n |"))
-    print()
-    print("| run | members | K_theta (through centres), by strain | largest sum mismatch | wall time per member |")
-    print("|---|---|---|---|---|")
-    for (shape, n), r in sorted(runs.items()):
-        kt = ", ".join(f"{100 * s['strain']:g} %: {stat(s['moduli'], 'K_theta')}" for s in r["by_state"])
-        print(f"| {shape} {n} | {r['members_finished']} | {kt} | {r['checks']['max_sum_mismatch']:.1e} | "
-              f"{seconds(r) / max(1, r['members_finished']):.0f} s |")
-    print()
-    print("| run | strain | K_psi / mean K_eps (through centres) | same, encompassing | K_mu (Eq. 7 as written) | "
-          "measured theta_3,1 / imposed | RVE particles |")
-    print("|---|---|---|---|---|---|---|")
-    for (shape, n), r in sorted(runs.items()):
-        for s in r["by_state"]:
-            m = s["moduli"]
-            def ratio(a, b):
-                if not m.get(a) or not m.get(b) or m[a]["mean"] is None or m[b]["mean"] is None:
-                    return "n/a"
-                return f"{m[a]['mean'] / m[b]['mean']:.2f}"
-            rve = [st["flexible"]["rve"]["members"] for mem in r["members"] if "error" not in mem
-                   for st in mem["states"] if "flexible" in st and abs(st["strain"] - s["strain"]) < 1e-9]
-            parts = [st["flexible"]["conversion"]["particles"] for mem in r["members"] if "error" not in mem
-                     for st in mem["states"] if "flexible" in st and abs(st["strain"] - s["strain"]) < 1e-9]
-            print(f"| {shape} {n} | {100 * s['strain']:g} % | {ratio('K_psi', 'K_eps_mean')} | "
-                  f"{ratio('K_psi@encompassing', 'K_eps_mean@encompassing')} | {stat(m, 'K_mu')} | "
-                  f"{stat(m, 'theta_31_over_minus_psi')} | "
-                  f"{sum(rve) / max(1, len(rve)):.0f} of {sum(parts) / max(1, len(parts)):.0f} |")
+    tally = Tally()
+    body = [
+        "## Table 1: K_eps, 1024 particles", "",
+        table(runs, PAPER_T1, ["K_eps_load", "K_eps_unload"], ["K_load", "K_unload"], "strain", tally, "T1"), "",
+        "## Table 2: K_eps against size, 1 % strain", "",
+        table(runs, PAPER_T2, ["K_eps_load", "K_eps_unload"], ["K_load", "K_unload"], "size", tally, "T2"), "",
+        "## Table 3: mean K_eps and K_psi, 1024 particles", "",
+        table(runs, PAPER_T3, ["K_eps_mean", "K_psi"], ["mean K_eps", "K_psi"], "strain", tally, "T3"), "",
+        "## Table 4: mean K_eps and K_psi against size, 1 % strain", "",
+        table(runs, PAPER_T4, ["K_eps_mean", "K_psi"], ["mean K_eps", "K_psi"], "size", tally, "T4"), "",
+        "## The central finding, K_theta, kinematics", "", ratios(runs, tally), "",
+        "## Checks and cost", "", costs(runs)]
+    matched = sum(1 for _, _, ok in tally.rows if ok)
+    print(f"**{matched} of {len(tally.rows)} entries match the paper** (continued probes; within two standard errors or "
+          f"10 % of the paper's value, ✓; for the ratios, within 10 %).\n")
+    by_table = {}
+    for t, _, ok in tally.rows:
+        a, b = by_table.get(t, (0, 0))
+        by_table[t] = (a + ok, b + 1)
+    print(", ".join(f"{t}: {a} of {b}" for t, (a, b) in by_table.items()) + "\n")
+    print("\n".join(body))
     png = plot_curves(root, runs)
     if png:
         print(f"\n(curve written to {png})")
