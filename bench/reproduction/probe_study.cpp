@@ -23,6 +23,7 @@
 #include "app/preset.hpp"
 #include "engine/probe.hpp"
 #include "engine/state_file.hpp"
+#include "engine/equilibrium.hpp"
 #include "engine/stress.hpp"
 
 using namespace granbend;
@@ -180,6 +181,27 @@ int main(int argc, char** argv) {
     for (const auto* m : {&prep.boundary.top, &prep.boundary.bottom})
       for (std::uint32_t k : *m) dx_max = std::max(dx_max, std::abs(w.particles.x[k] - world.particles.x[k]));
     std::printf("side particles |dy|: mean %.2e max %.2e; membrane |dx| max %.2e\n", dy_mean / count, dy_max, dx_max);
+    {
+      std::vector<std::pair<double, std::size_t>> ke;
+      double total = 0.0;
+      for (std::size_t k = 0; k < w.particles.count(); ++k) {
+        double ux = w.particles.vx[k], uy = w.particles.vy[k], uw = w.particles.w[k];
+        w.damping_reference.subtract_from(w.particles.x[k], w.particles.y[k], ux, uy, uw);
+        const double e = 0.5 * w.particles.mass[k] * (ux * ux + uy * uy) + 0.5 * w.particles.inertia[k] * uw * uw;
+        ke.emplace_back(e, k);
+        total += e;
+      }
+      std::sort(ke.rbegin(), ke.rend());
+      const EquilibriumMeasure eq = measure_equilibrium(w);
+      std::printf("kinetic %.3e (ratio %.2e), elastic %.3e; largest:", total, eq.kinetic_ratio(), eq.elastic_energy);
+      for (int q = 0; q < 5; ++q) {
+        const std::size_t k = ke[q].second;
+        std::printf(" [%zu role %d: %.1f%% v (%.2e %.2e) w %.2e fc (%.1e %.1e) fe (%.1e %.1e)]", k, static_cast<int>(roles[k]),
+                    100.0 * ke[q].first / total, w.particles.vx[k], w.particles.vy[k], w.particles.w[k], w.particles.fx[k],
+                    w.particles.fy[k], w.particles.fx_ext[k], w.particles.fy_ext[k]);
+      }
+      std::printf("\n");
+    }
     return 0;
   }
   std::ofstream csv;
