@@ -53,6 +53,25 @@ EquilibriumMeasure measure_equilibrium(const World& world) {
   return m;
 }
 
+double kinetic_ratio_of(const World& world, const std::vector<std::uint32_t>& members) {
+  const Particles& p = world.particles;
+  const ContactLaw& law = world.params.law;
+  std::vector<bool> in(p.count(), false);
+  double kinetic = 0.0, elastic = 0.0;
+  for (std::uint32_t k : members) {
+    in[k] = true;
+    double ux = p.vx[k], uy = p.vy[k], uw = p.w[k];
+    world.damping_reference.subtract_from(p.x[k], p.y[k], ux, uy, uw);
+    kinetic += 0.5 * p.mass[k] * (ux * ux + uy * uy) + 0.5 * p.inertia[k] * uw * uw;
+  }
+  for (const Contact& c : world.contacts) {
+    if (!in[c.i] && !in[c.j]) continue;
+    elastic += 0.5 * law.kn * c.overlap * c.overlap;
+    if (law.kt > 0.0) elastic += 0.5 * c.ft * c.ft / law.kt;
+  }
+  return elastic > 0.0 ? kinetic / elastic : kinetic > 0.0 ? 1e300 : 0.0;
+}
+
 EnergyMeasure measure_energy(const World& world) {
   const Particles& p = world.particles;
   const ContactLaw& law = world.params.law;

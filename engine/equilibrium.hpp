@@ -6,6 +6,9 @@
 // (the "unbalanced force ratio" of PFC-style codes), and the kinetic energy
 // against the elastic energy of the contacts: a particle that lost its
 // contacts and flies has no net force, so only the kinetic ratio sees it.
+#include <cstdint>
+#include <vector>
+
 #include "world.hpp"
 
 namespace granbend {
@@ -21,6 +24,12 @@ struct EquilibriumMeasure {
 };
 
 EquilibriumMeasure measure_equilibrium(const World& world);
+
+// The kinetic ratio of a sub-assembly (an RVE): the kinetic energy of `members` relative to the
+// mean flow over the elastic energy of the contacts that touch them. A probe measures the RVE, so
+// it is the RVE that must be quasi-static; a ring particle rolling off a corner of the membrane
+// (seen: a 256-nobby state at 0 %, 99.7 % of the assembly's kinetic energy) does not enter it.
+double kinetic_ratio_of(const World& world, const std::vector<std::uint32_t>& members);
 
 struct EnergyMeasure {
   double kinetic = 0.0;   // sum 1/2 m v^2 + 1/2 I w^2 (non-affine velocities)

@@ -49,6 +49,9 @@ void set_ring(const World& world, FlexibleBoundary& b, std::vector<std::uint32_t
   for (std::uint32_t k : b.chain)
     if (!(p.dof[k] & kPrescribedX)) (p.y[k] < b.origin.y() ? b.bottom : b.top).push_back(k);
   b.ring_builds = world.pair_list.builds;
+  // Which particles carry the boundary's loads until the ring is found again: those touching now.
+  b.load_bearing.assign(p.count(), 0);
+  for (const Contact& c : world.contacts) b.load_bearing[c.i] = b.load_bearing[c.j] = 1;
 }
 
 }  // namespace
@@ -170,6 +173,13 @@ void apply_flexible_boundary(World& world, const FlexibleBoundary& b) {
     return *std::max_element(side.begin(), side.end(),
                              [&](std::uint32_t a, std::uint32_t c) { return sign * p.y[a] < sign * p.y[c]; });
   };
+  // Only particles that touch another carry the membrane's and the sides' loads: a contact-free
+  // one (a rattler on the surface) has nothing to hold a load with and would fly under it (seen:
+  // side rattlers of a 256-nobby state at 0 % sliding at 7e-4 D per unit time, 40 times the flow).
+  // The set is the one of the last ring refresh (FlexibleBoundary::load_bearing): taken afresh at
+  // every step, a particle at the edge of a contact switched its load on and off and a relaxed
+  // 120-disk bending probe never settled (force ratio 1.7-4.6e-4 after 2e6 steps).
+  auto touching = [&](std::uint32_t k) { return b.load_bearing.empty() || b.load_bearing[k] != 0; };
   const std::uint32_t tl = extreme(b.left, 1.0), bl = extreme(b.left, -1.0);
   const std::uint32_t tr = extreme(b.right, 1.0), br = extreme(b.right, -1.0);
   constexpr std::uint32_t kNone = UINT32_MAX;
@@ -180,6 +190,8 @@ void apply_flexible_boundary(World& world, const FlexibleBoundary& b) {
     std::vector<double> reach(strips, -1e300);
     std::vector<std::uint32_t> winner(strips, kNone);
     for (std::uint32_t k : b.chain) {
+      if (!touching(k)) continue;
+      if ((p.y[k] < b.origin.y()) != (sign > 0.0)) continue;  // the top's strips are the upper half's to reach
       const double r = p.bound_radius[k], xk = p.x[k], yk = -sign * p.y[k];  // the top's height, or minus the bottom's depth
       // Strips whose centres x0 + (j + 1/2) w lie within the circle's shadow.
       const double lo = std::max(0.0, std::ceil((xk - r - x0) / w - 0.5));
@@ -209,8 +221,14 @@ void apply_flexible_boundary(World& world, const FlexibleBoundary& b) {
   press(p.x[bl], p.x[br], 1.0);
   // The sides close the boundary: the traction of their links, p times the x-offset between their
   // ends, in equal shares over their particles, so that the loads have no net force.
-  for (std::uint32_t k : b.right) p.fy_ext[k] += b.pressure * (p.x[tr] - p.x[br]) / static_cast<double>(b.right.size());
-  for (std::uint32_t k : b.left) p.fy_ext[k] += b.pressure * (p.x[bl] - p.x[tl]) / static_cast<double>(b.left.size());
+  auto share = [&](const std::vector<std::uint32_t>& side, double force) {
+    std::size_t n = 0;
+    for (std::uint32_t k : side) n += touching(k);
+    for (std::uint32_t k : side)
+      if (touching(k) || n == 0) p.fy_ext[k] += force / static_cast<double>(n ? n : side.size());
+  };
+  share(b.right, b.pressure * (p.x[tr] - p.x[br]));
+  share(b.left, b.pressure * (p.x[bl] - p.x[tl]));
   const double ox = b.origin.x(), oy = b.origin.y();
   DampingReference& ref = world.damping_reference;
   ref.active = b.damping_follows_flow;

@@ -29,12 +29,13 @@
 //    centers of neighboring peripheral boundary particles". The pressure acts
 //    on what it touches: in each vertical strip of width w (kStripWidth mean
 //    sizes) between the sides' top ends (their highest particles), the ring
-//    particle whose bounding circle reaches highest takes the force p w
+//    particle with a contact whose bounding circle reaches highest takes the force p w
 //    downward, and between the bottom ends the one reaching lowest p w upward
 //    (a strip that none reaches is bridged to its nearest neighbour's). This is
 //    the traction -p n_2 of sigma_22 = -p on the top and bottom; the sides
 //    close the boundary with that of their links, p times the x-offset of
-//    their ends, in equal shares over their particles (vertical: their x is
+//    their ends, in equal shares over their particles with contacts (a
+//    contact-free one has nothing to hold a load with) (vertical: their x is
 //    prescribed), so the loads have no net force and the sample, free to move
 //    vertically, does not drift. Links between centres were tried first and fail on their
 //    own geometry: a particle lying in a dent between its ring neighbours is
@@ -76,6 +77,9 @@ struct FlexibleBoundary {
   double eps_rate = 0.0, psi_rate = 0.0;  // current rates of Eqs. (1)-(2)
   std::uint64_t ring_builds = 0;          // pair-list build the ring was made at
   double strip_width = 0.0;               // of the membrane's strips (kStripWidth mean sizes)
+  // Per particle, 1 if it touched another at the last ring refresh: only these take the
+  // membrane's and the sides' loads (empty: all do).
+  std::vector<std::uint8_t> load_bearing;
   // Body damping relative to the boundary's flow (world.hpp, DampingReference): Eqs. (1)-(2)
   // extended over the assembly and, vertically, the periodic cell's rate at the conversion, as
   // the periodic cell damps only the motion relative to its affine field. For probes that

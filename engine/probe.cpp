@@ -218,7 +218,14 @@ void set_ratios(ProbeResult& r) {
   if (r.kind != ProbeKind::Bending) r.rotation_ratio = nan;
 }
 
-double kinetic_ratio_now(const World& w) { return measure_equilibrium(w).kinetic_ratio(); }
+// Of the RVE (equilibrium.hpp): the probe measures it, so it is what must be quasi-static.
+std::vector<std::uint32_t> rve_members(const Rve& rve) {
+  std::vector<std::uint32_t> m(rve.peripheral);
+  m.insert(m.end(), rve.interior.begin(), rve.interior.end());
+  m.insert(m.end(), rve.rattlers.begin(), rve.rattlers.end());
+  return m;
+}
+double kinetic_ratio_now(const World& w, const Rve& rve) { return kinetic_ratio_of(w, rve_members(rve)); }
 
 ProbeResult run_relaxed(World& world, FlexibleBoundary& boundary, const Rve& rve, ProbeKind kind,
                         const ProbeParams& params, const StepObserver& observer) {
@@ -247,7 +254,7 @@ ProbeResult run_relaxed(World& world, FlexibleBoundary& boundary, const Rve& rve
   for (int v = 0; v < 2; ++v) r.after[v] = rve_stress(world, rve, static_cast<RveBoundary>(v));
   r.reactions_after = side_reactions(world, boundary);
   r.kinematics = rve_kinematics(reference, world, rve);
-  r.kinetic_ratio = kinetic_ratio_now(world);
+  r.kinetic_ratio = kinetic_ratio_now(world, rve);
   // A null probe's drift is expressed over the increments a compression and a bending probe impose.
   double d_eps = r.d_eps, d_psi = r.d_psi;
   if (kind == ProbeKind::Null) {
@@ -295,6 +302,7 @@ ProbeResult run_continued(World& world, FlexibleBoundary& boundary, const Rve& r
     pseudo_eps_rate = -params.strain_rate;
     pseudo_psi_rate = params.strain_rate / h;
   }
+  const std::vector<std::uint32_t> members = rve_members(rve);
   std::vector<double> x_eps, x_psi, m_eps, m_psi, m_theta;
   std::array<std::vector<double>, 2> s11, s121, t13, mu13;
   bool first_in_window = true;
@@ -308,7 +316,7 @@ ProbeResult run_continued(World& world, FlexibleBoundary& boundary, const Rve& r
         q.psi = pseudo_psi_rate * t;
         q.kinematics = rve_kinematics(reference, world, rve);
         const EquilibriumMeasure eq = measure_equilibrium(world);
-        q.kinetic_ratio = eq.kinetic_ratio();
+        q.kinetic_ratio = kinetic_ratio_of(world, members);
         q.force_ratio = eq.force_ratio;
         std::array<RveStress, 2> full;
         for (int v = 0; v < 2; ++v) {

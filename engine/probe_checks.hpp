@@ -9,9 +9,10 @@
 //  - "strain_ratio"         the RVE's measured strain (eps_11, or psi_112 for bending) over the
 //                           imposed one outside [1/strain_ratio_factor, strain_ratio_factor]: the
 //                           RVE did not follow its boundary.
-//  - "kinetic"              kinetic over elastic energy (relative to the boundary's flow) above
-//                           kinetic_ratio at the end: something still moves fast (a particle
-//                           that flies, a collapse).
+//  - "kinetic"              the RVE's kinetic energy (relative to the boundary's flow) over the
+//                           elastic energy of its contacts above kinetic_ratio at the end: something
+//                           in the measured sub-assembly still moves fast (a particle that flies,
+//                           a collapse). The ring is left out: it is the boundary, not the measure.
 //  - "sum_mismatch"         the boundary and contact sums of sigma (Eq. 5) differ by more than
 //                           sum_mismatch at the end: the RVE is not near equilibrium.
 //  - "not_reloaded"         (continued, on every probe of the state) the RVE's stress ratio did not

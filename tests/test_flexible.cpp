@@ -139,6 +139,7 @@ TEST(FlexibleBoundary, MembraneIsTheTractionOfSigma22WithNoNetForce) {
   FlexibleBoundary b;
   b.pressure = p;
   b.strip_width = 0.01;
+  b.origin = Vec2(2.5 * d, 1.0 * d);
   for (int row = 0; row < 3; ++row) {
     b.left.push_back(static_cast<std::uint32_t>(row * 6));
     b.right.push_back(static_cast<std::uint32_t>(row * 6 + 5));
@@ -168,6 +169,17 @@ TEST(FlexibleBoundary, MembraneIsTheTractionOfSigma22WithNoNetForce) {
     EXPECT_NEAR(q.fy_ext[static_cast<std::size_t>(col)], share, 1e-12) << col;       // bottom: up
   }
   EXPECT_EQ(q.fy_ext[6], 0.0);  // the middle row: the sides' ends are in line, no share
+  // A ring particle without contacts takes no load: its strips go to those that bear (not to the
+  // bottom, which reaches them from below), and the top still carries p times its width.
+  b.load_bearing.assign(q.count(), 1);
+  b.load_bearing[14] = 0;
+  apply_flexible_boundary(w, b);
+  double top = 0.0;
+  for (int col = 0; col < 6; ++col) top += q.fy_ext[static_cast<std::size_t>(12 + col)];
+  EXPECT_EQ(q.fy_ext[14], 0.0);
+  EXPECT_NEAR(top, -p * 5.0 * d, 1e-12);
+  EXPECT_NEAR(q.fy_ext[13], -1.5 * p * d, 1e-12);  // its own shadow is bridged to its neighbours
+  EXPECT_NEAR(q.fy_ext[15], -1.5 * p * d, 1e-12);
 }
 
 TEST(FlexibleBoundary, EquationsOneAndTwoAreMeasuredFromTheRveCentroid) {

@@ -74,7 +74,8 @@ TEST(RveStress, BoundarySumsEqualContactSumsAtEquilibrium) {
     World w = p.world;
     FlexibleBoundary b = p.boundary;
     const ProbeResult r = run_probe(w, b, p.rve, ProbeKind::Bending, prm);
-    EXPECT_TRUE(r.relax.converged);
+    EXPECT_TRUE(r.relax.converged) << r.relax.steps << " steps, force ratio " << r.relax.measure.force_ratio << ", moment ratio "
+                                   << r.relax.measure.moment_ratio << ", kinetic ratio " << r.relax.measure.kinetic_ratio();
     expect_sums_agree(w, p.rve, 1e-3);
   }
 }

@@ -214,7 +214,22 @@ int main(int argc, char** argv) {
   for (ProbeKind kind : kinds) {
     World w = world;
     FlexibleBoundary b = prep.boundary;
-    const ProbeResult r = run_probe(w, b, prep.rve, kind, params, {}, !series.empty());
+    StepObserver track;
+    if (const char* t = std::getenv("GRANBEND_TRACK")) {  // one particle's path during the probe
+      const std::size_t k = std::stoul(t);
+      track = [k, n = 0](const World& v) mutable {
+        if (n++ % 10 != 0) return true;
+        int contacts = 0;
+        double fn = 0.0;
+        for (const Contact& c : v.contacts)
+          if (c.i == k || c.j == k) ++contacts, fn += c.fn;
+        std::printf("  t %.1f: x (%.4f %.4f) v (%.2e %.2e) w %.2e, %d contacts (fn %.2e), f ext (%.2e %.2e)\n", v.time, v.particles.x[k],
+                    v.particles.y[k], v.particles.vx[k], v.particles.vy[k], v.particles.w[k], contacts, fn, v.particles.fx_ext[k],
+                    v.particles.fy_ext[k]);
+        return true;
+      };
+    }
+    const ProbeResult r = run_probe(w, b, prep.rve, kind, params, track, !series.empty());
     const int tc = 0, en = 1;
     std::printf("%-11s steps %6llu  K_eps %.4f (enc %.4f, meas %.4f, ramp/secant %.4f)  K_psi %.4f (enc %.4f, meas %.4f, "
                 "ramp/secant %.4f)  K_theta %.4f  stderr %.4f  strain ratio %.3f  rot ratio %.3f  kin %.2e  mismatch %.2e\n",
@@ -222,6 +237,27 @@ int main(int argc, char** argv) {
                 r.k_eps[tc].measured, r.k_eps_ramp[tc].imposed, r.k_psi[tc].imposed, r.k_psi[en].imposed,
                 r.k_psi[tc].measured, r.k_psi_ramp[tc].imposed, r.k_theta[tc].imposed, r.slope_stderr[tc], r.strain_ratio,
                 r.rotation_ratio, r.kinetic_ratio, r.max_mismatch());
+    if (std::getenv("GRANBEND_KINETIC")) {  // who carries the kinetic energy at the probe's end
+      std::vector<std::pair<double, std::size_t>> ke;
+      double total = 0.0;
+      for (std::size_t k = 0; k < w.particles.count(); ++k) {
+        double ux = w.particles.vx[k], uy = w.particles.vy[k], uw = w.particles.w[k];
+        w.damping_reference.subtract_from(w.particles.x[k], w.particles.y[k], ux, uy, uw);
+        const double e = 0.5 * w.particles.mass[k] * (ux * ux + uy * uy) + 0.5 * w.particles.inertia[k] * uw * uw;
+        ke.emplace_back(e, k);
+        total += e;
+      }
+      std::sort(ke.rbegin(), ke.rend());
+      const std::vector<ParticleRole> roles = particle_roles(w, b);
+      std::printf("  kinetic %.3e; largest:", total);
+      for (int q = 0; q < 5; ++q) {
+        const std::size_t k = ke[q].second;
+        std::printf(" [%zu role %d: %.1f%% v (%.2e %.2e) w %.2e]", k, static_cast<int>(roles[k]), 100.0 * ke[q].first / total,
+                    w.particles.vx[k], w.particles.vy[k], w.particles.w[k]);
+      }
+      std::printf("\n  reference exx %.3e eyy %.3e psi %.3e\n", w.damping_reference.exx, w.damping_reference.eyy,
+                  w.damping_reference.psi);
+    }
     for (const ProbeSample& q : r.series)
       csv << to_string(kind) << ',' << q.step << ',' << q.eps << ',' << q.psi << ',' << q.kinematics.displacement_gradient(0, 0)
           << ',' << q.kinematics.psi_112 << ',' << q.kinematics.theta_31 << ',' << q.stress[0].sigma(0, 0) << ','
