@@ -107,8 +107,9 @@ def table(runs, paper, keys, names, by, tally, title):
 def ratios(runs, tally):
     """The central finding: K_psi over the mean K_eps at 1 % and 2 %, by the paper's ratios."""
     out = ["| run | strain | paper K_psi / mean K_eps | continued | relaxed | continued, encompassing | "
+           "simple material: paper | simple material: continued | "
            "K_theta (continued) | measured theta_3,1 / imposed | RVE particles | not reloaded / members |",
-           "|---|---|---|---|---|---|---|---|---|---|"]
+           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for (shape, n), r in sorted(runs.items()):
         for s in r["by_state"]:
             m = s["moduli"]
@@ -132,6 +133,21 @@ def ratios(runs, tally):
                 tally.rows.append(("ratios", f"{shape} {n} {strain} %", ok))
                 mark = " ✓" if ok else ""
             fmt = lambda v: f"{v:.2f}" if v else "n/a"
+            # What a simple (local) material with the loading modulus in the compressed half and the
+            # unloading one in the extended half gives: a bimodular beam's reduced modulus
+            # 4 E_l E_u / (sqrt E_l + sqrt E_u)^2 (Timoshenko, Strength of Materials I, beams of two
+            # moduli), over the mean of the two.
+            def simple(kl, ku):
+                if kl is None or ku is None or kl <= 0 or ku <= 0:
+                    return None
+                return 4 * kl * ku / (kl ** 0.5 + ku ** 0.5) ** 2 / (0.5 * (kl + ku))
+            paper_simple = None
+            if n == 1024 and strain in PAPER_T1[shape]:
+                paper_simple = simple(*PAPER_T1[shape][strain])
+            elif strain == 1 and n in PAPER_T2[shape]:
+                paper_simple = simple(*PAPER_T2[shape][n])
+            get = lambda key: m[key]["mean"] if m.get(key) else None
+            ours_simple = simple(get("K_eps_load"), get("K_eps_unload"))
             rve = [st["flexible"]["rve"]["members"] for mem in r["members"] if "error" not in mem
                    for st in mem["states"] if "flexible" in st and abs(st["strain"] - s["strain"]) < 1e-9]
             parts = [st["flexible"]["conversion"]["particles"] for mem in r["members"] if "error" not in mem
@@ -144,7 +160,7 @@ def ratios(runs, tally):
             th = m.get("theta_31_over_minus_psi")
             th_s = f"{th['mean']:.2f} ± {th['stderr']:.2f}" if th and th.get("mean") is not None else "n/a"
             out.append(f"| {shape} {n} | {strain} % | {fmt(ref)} | {fmt(cont)}{mark} | {fmt(rel)} | {fmt(enc)} | "
-                       f"{kt_s} | {th_s} | {sum(rve) / max(1, len(rve)):.0f} of {sum(parts) / max(1, len(parts)):.0f} | "
+                       f"{fmt(paper_simple)} | {fmt(ours_simple)} | {kt_s} | {th_s} | {sum(rve) / max(1, len(rve)):.0f} of {sum(parts) / max(1, len(parts)):.0f} | "
                        f"{failed} / {len(reload)} |")
     return "\n".join(out)
 

@@ -59,7 +59,8 @@ def run(args):
             json.dump(p, f, indent=2)
         out = os.path.join(args.root, p["name"])
         print(f"{p['name']}: running", file=sys.stderr, flush=True)
-        subprocess.run([GUI, "--headless", "-q", "--resume", "--preset", path, "--out", out], check=False)
+        subprocess.run([GUI, "--headless", "-q", "--resume", "--threads", str(args.threads), "--preset", path, "--out", out],
+                       check=False)
 
 
 def mean_curve(d, step=0.0005, smooth=5):
@@ -119,6 +120,7 @@ def main():
     r.add_argument("--shape", default="nobby", choices=sorted(DEFAULT_GRID))
     r.add_argument("--count", type=int, default=1024)
     r.add_argument("--members", type=int, default=4)
+    r.add_argument("--threads", type=int, default=0, help="members in parallel (0: all cores)")
     r.add_argument("--strain", type=float, default=0.03, help="loading up to this strain (the last saved state)")
     r.add_argument("--grid", default="", help="templates rho:d (nobby) or aspect:end_radius_factor (oval), comma separated")
     p = sub.add_parser("report")
