@@ -162,8 +162,8 @@ Preset parse_preset(const std::string& text, const std::string& source) {
   prr.finish();
   JsonObject prc = pr.object("continued");
   p.probe.reload_ratio = prc.number("reload_ratio", 0.95, 0.0, 2.0);
-  p.probe.min_reload_strain = prc.number("min_reload_strain", 5e-4, 0.0, 0.5);
-  p.probe.max_reload_strain = prc.number("max_reload_strain", 5e-3, 0.0, 0.5);
+  p.probe.min_reload_strain = prc.number("min_reload_strain", 2e-3, 0.0, 0.5);
+  p.probe.max_reload_strain = prc.number("max_reload_strain", 2e-3, 0.0, 0.5);
   if (p.probe.max_reload_strain < p.probe.min_reload_strain)
     prc.fail("max_reload_strain", "a strain >= /probes/continued/min_reload_strain");
   p.probe.transient_transits = prc.number("transient_transits", 3.0, 0.0, 1e4);

@@ -49,15 +49,18 @@ struct ProbeParams {
   // reloading after the conversion: the loading continues under the flexible boundaries for at
   // least min_reload_strain (the conversion's shock), then until the RVE's stress ratio, averaged
   // over the last strain_increment, is back to reload_ratio of its value at the conversion, at most
-  // max_reload_strain (states that were not
-  // loading, the 0 % state, are not reloaded); then per probe a transient left out of the fit,
+  // max_reload_strain (states that were not loading, the 0 % state, are not reloaded). The
+  // defaults make it a fixed reload (min = max), the ratio only checked at its end: a reload that
+  // stops when the ratio crosses the threshold starts every probe on a rise of the sawtooth the
+  // stress follows under continued loading (an optional-stopping bias; 2e-3 covers the recovery
+  // strains measured at 1024 circles, 5e-4 to 1.3e-3); then per probe a transient left out of the fit,
   // transient_transits times the time an elastic wave takes to cross the RVE (its width over
   // sqrt(kn / density)), followed by the fit window of strain_increment (bending: the strain at
   // the RVE's top and bottom edges); steps between samples of the fit.
   double strain_rate = 0.0;
   double reload_ratio = 0.95;
-  double min_reload_strain = 5e-4;
-  double max_reload_strain = 5e-3;
+  double min_reload_strain = 2e-3;
+  double max_reload_strain = 2e-3;
   double transient_transits = 3.0;
   std::uint64_t sample_interval = 20;
 };
