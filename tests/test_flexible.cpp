@@ -13,6 +13,7 @@
 #include <cstdio>
 
 #include "engine/biaxial_loading.hpp"
+#include "engine/equilibrium.hpp"
 #include "engine/packing.hpp"
 #include "engine/polygon.hpp"
 #include "engine/probe.hpp"
@@ -302,6 +303,26 @@ TEST(Damping, ParticleWithoutContactsStopsUnderTheFreeDrag) {
   EXPECT_LT(w.particles.vx[0], 1e-3 * std::exp(-0.9 * c * steps * w.dt));
 }
 
+TEST(Equilibrium, KineticRatioOfTheRveLeavesTheRingOut) {
+  // Two pressed disks (the RVE) at rest and a third, out of it, flying: the RVE's kinetic ratio
+  // sees only its own members' motion, over the elastic energy of their contact.
+  World w;
+  w.cell.periodic = false;
+  const int sp = add_shape(w, ShapeSpec{});
+  add_particle(w, sp, 1.0, {0.0, 0.0}, 0.0);
+  add_particle(w, sp, 1.0, {0.99, 0.0}, 0.0);
+  add_particle(w, sp, 1.0, {5.0, 0.0}, 0.0);
+  evaluate_contacts(w);
+  ASSERT_EQ(w.contacts.size(), 1u);
+  w.particles.vx[2] = 1e-2;
+  EXPECT_EQ(kinetic_ratio_of(w, {0, 1}), 0.0);
+  EXPECT_GT(measure_equilibrium(w).kinetic_ratio(), 0.5);  // the whole assembly's sees the flier
+  w.particles.vx[1] = 1e-4;
+  const double elastic = 0.5 * w.params.law.kn * w.contacts[0].overlap * w.contacts[0].overlap +
+                         0.5 * w.contacts[0].ft * w.contacts[0].ft / w.params.law.kt;
+  EXPECT_NEAR(kinetic_ratio_of(w, {0, 1}), 0.5 * w.particles.mass[1] * 1e-8 / elastic, 1e-12);
+}
+
 TEST(StateFile, ReloadedStateGivesTheSameProbesBitForBit) {
   // A saved loading state carries everything the continued probes need (the cell's motion too).
   const World state = loaded(150, 6, 0.005, 5e-5);
@@ -309,7 +330,7 @@ TEST(StateFile, ReloadedStateGivesTheSameProbesBitForBit) {
   const World reloaded = deserialize_state(serialize_state(state), "test");
   EXPECT_EQ(reloaded.cell.lx_rate, state.cell.lx_rate);
   ProbeParams prm = continued(5e-5);
-  prm.max_reload_strain = 1e-3;
+  prm.min_reload_strain = prm.max_reload_strain = 1e-3;
   auto probe = [&](World w) {
     PreparedState s = prepare_probe_state(w, 1e-3, prm, tight());
     return run_probe(w, s.boundary, s.rve, ProbeKind::Bending, prm);
