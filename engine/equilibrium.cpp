@@ -5,17 +5,30 @@
 
 namespace granbend {
 
+namespace {
+double contact_elastic_energy(const ContactLaw& law, const Contact& c) {
+  double e = 0.5 * law.kn * c.overlap * c.overlap;     // normal spring
+  if (law.kt > 0.0) e += 0.5 * c.ft * c.ft / law.kt;  // tangential spring
+  return e;
+}
+}  // namespace
+
+double relative_kinetic_energy(const World& world, std::size_t k) {
+  const Particles& p = world.particles;
+  double ux = p.vx[k], uy = p.vy[k], uw = p.w[k];
+  world.damping_reference.subtract_from(p.x[k], p.y[k], ux, uy, uw);
+  return 0.5 * p.mass[k] * (ux * ux + uy * uy) + 0.5 * p.inertia[k] * uw * uw;
+}
+
 EquilibriumMeasure measure_equilibrium(const World& world) {
   const Particles& p = world.particles;
-  const DampingReference& ref = world.damping_reference;
   EquilibriumMeasure m;
   m.contacts = world.contacts.size();
   double fn_sum = 0.0;
   const ContactLaw& law = world.params.law;
   for (const Contact& c : world.contacts) {
     fn_sum += c.fn;
-    m.elastic_energy += 0.5 * law.kn * c.overlap * c.overlap;  // normal spring
-    if (law.kt > 0.0) m.elastic_energy += 0.5 * c.ft * c.ft / law.kt;  // tangential spring
+    m.elastic_energy += contact_elastic_energy(law, c);
   }
   m.mean_normal_force = m.contacts ? fn_sum / static_cast<double>(m.contacts) : 0.0;
   double force_sum = 0.0, moment_sum = 0.0, radius_sum = 0.0;
@@ -35,11 +48,8 @@ EquilibriumMeasure measure_equilibrium(const World& world) {
       ++moment_dofs;
     }
     radius_sum += 0.5 * p.size[i];
-    // Kinetic energy of the motion relative to the mean flow (world.hpp, DampingReference): a
-    // periodic cell's velocities already are.
-    double ux = p.vx[i], uy = p.vy[i], uw = p.w[i];
-    ref.subtract_from(p.x[i], p.y[i], ux, uy, uw);
-    m.kinetic_energy += 0.5 * p.mass[i] * (ux * ux + uy * uy) + 0.5 * p.inertia[i] * uw * uw;
+    // Relative to the mean flow: a periodic cell's velocities already are.
+    m.kinetic_energy += relative_kinetic_energy(world, i);
   }
   if (m.mean_normal_force <= 0.0) {
     // No load carried: equilibrium is undefined, never "reached".
@@ -54,21 +64,14 @@ EquilibriumMeasure measure_equilibrium(const World& world) {
 }
 
 double kinetic_ratio_of(const World& world, const std::vector<std::uint32_t>& members) {
-  const Particles& p = world.particles;
-  const ContactLaw& law = world.params.law;
-  std::vector<bool> in(p.count(), false);
+  std::vector<bool> in(world.particles.count(), false);
   double kinetic = 0.0, elastic = 0.0;
   for (std::uint32_t k : members) {
     in[k] = true;
-    double ux = p.vx[k], uy = p.vy[k], uw = p.w[k];
-    world.damping_reference.subtract_from(p.x[k], p.y[k], ux, uy, uw);
-    kinetic += 0.5 * p.mass[k] * (ux * ux + uy * uy) + 0.5 * p.inertia[k] * uw * uw;
+    kinetic += relative_kinetic_energy(world, k);
   }
-  for (const Contact& c : world.contacts) {
-    if (!in[c.i] && !in[c.j]) continue;
-    elastic += 0.5 * law.kn * c.overlap * c.overlap;
-    if (law.kt > 0.0) elastic += 0.5 * c.ft * c.ft / law.kt;
-  }
+  for (const Contact& c : world.contacts)
+    if (in[c.i] || in[c.j]) elastic += contact_elastic_energy(world.params.law, c);
   return elastic > 0.0 ? kinetic / elastic : kinetic > 0.0 ? 1e300 : 0.0;
 }
 
@@ -78,10 +81,7 @@ EnergyMeasure measure_energy(const World& world) {
   EnergyMeasure e;
   for (std::size_t i = 0; i < p.count(); ++i)
     e.kinetic += 0.5 * p.mass[i] * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]) + 0.5 * p.inertia[i] * p.w[i] * p.w[i];
-  for (const Contact& c : world.contacts) {
-    e.elastic += 0.5 * law.kn * c.overlap * c.overlap;  // normal spring
-    if (law.kt > 0.0) e.elastic += 0.5 * c.ft * c.ft / law.kt;  // tangential spring
-  }
+  for (const Contact& c : world.contacts) e.elastic += contact_elastic_energy(law, c);
   return e;
 }
 

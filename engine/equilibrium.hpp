@@ -25,6 +25,9 @@ struct EquilibriumMeasure {
 
 EquilibriumMeasure measure_equilibrium(const World& world);
 
+// Kinetic energy of particle k relative to the mean flow (world.hpp, DampingReference).
+double relative_kinetic_energy(const World& world, std::size_t k);
+
 // The kinetic ratio of a sub-assembly (an RVE): the kinetic energy of `members` relative to the
 // mean flow over the elastic energy of the contacts that touch them. A probe measures the RVE, so
 // it is the RVE that must be quasi-static; a ring particle rolling off a corner of the membrane

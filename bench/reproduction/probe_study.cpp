@@ -28,6 +28,20 @@
 
 using namespace granbend;
 
+namespace {
+// The particles by kinetic energy relative to the flow, largest first, and their total.
+std::vector<std::pair<double, std::size_t>> by_kinetic_energy(const World& w, double& total) {
+  std::vector<std::pair<double, std::size_t>> ke;
+  total = 0.0;
+  for (std::size_t k = 0; k < w.particles.count(); ++k) {
+    ke.emplace_back(relative_kinetic_energy(w, k), k);
+    total += ke.back().first;
+  }
+  std::sort(ke.rbegin(), ke.rend());
+  return ke;
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"probe_study: probes of one saved state"};
   std::string frozen;
@@ -182,16 +196,8 @@ int main(int argc, char** argv) {
       for (std::uint32_t k : *m) dx_max = std::max(dx_max, std::abs(w.particles.x[k] - world.particles.x[k]));
     std::printf("side particles |dy|: mean %.2e max %.2e; membrane |dx| max %.2e\n", dy_mean / count, dy_max, dx_max);
     {
-      std::vector<std::pair<double, std::size_t>> ke;
       double total = 0.0;
-      for (std::size_t k = 0; k < w.particles.count(); ++k) {
-        double ux = w.particles.vx[k], uy = w.particles.vy[k], uw = w.particles.w[k];
-        w.damping_reference.subtract_from(w.particles.x[k], w.particles.y[k], ux, uy, uw);
-        const double e = 0.5 * w.particles.mass[k] * (ux * ux + uy * uy) + 0.5 * w.particles.inertia[k] * uw * uw;
-        ke.emplace_back(e, k);
-        total += e;
-      }
-      std::sort(ke.rbegin(), ke.rend());
+      const auto ke = by_kinetic_energy(w, total);
       const EquilibriumMeasure eq = measure_equilibrium(w);
       std::printf("kinetic %.3e (ratio %.2e), elastic %.3e; largest:", total, eq.kinetic_ratio(), eq.elastic_energy);
       for (int q = 0; q < 5; ++q) {
@@ -238,16 +244,8 @@ int main(int argc, char** argv) {
                 r.k_psi[tc].measured, r.k_psi_ramp[tc].imposed, r.k_theta[tc].imposed, r.slope_stderr[tc], r.strain_ratio,
                 r.rotation_ratio, r.kinetic_ratio, r.max_mismatch());
     if (std::getenv("GRANBEND_KINETIC")) {  // who carries the kinetic energy at the probe's end
-      std::vector<std::pair<double, std::size_t>> ke;
       double total = 0.0;
-      for (std::size_t k = 0; k < w.particles.count(); ++k) {
-        double ux = w.particles.vx[k], uy = w.particles.vy[k], uw = w.particles.w[k];
-        w.damping_reference.subtract_from(w.particles.x[k], w.particles.y[k], ux, uy, uw);
-        const double e = 0.5 * w.particles.mass[k] * (ux * ux + uy * uy) + 0.5 * w.particles.inertia[k] * uw * uw;
-        ke.emplace_back(e, k);
-        total += e;
-      }
-      std::sort(ke.rbegin(), ke.rend());
+      const auto ke = by_kinetic_energy(w, total);
       const std::vector<ParticleRole> roles = particle_roles(w, b);
       std::printf("  kinetic %.3e; largest:", total);
       for (int q = 0; q < 5; ++q) {
