@@ -34,6 +34,10 @@ TEST(Preset, DefaultsFollowThePaper) {
   EXPECT_EQ(p.packing.sizes.max, 1.7);
   EXPECT_EQ(p.shapes.oval.oval.aspect_ratio, 1.3);
   EXPECT_EQ(p.biaxial.save_strains, (std::vector<double>{0.0, 0.01, 0.02, 0.15}));
+  // A fixed reload after the conversion, no stopping rule on the stress ratio (docs/reproduction.md).
+  EXPECT_GT(p.probe.min_reload_strain, 0.0);
+  EXPECT_EQ(p.probe.min_reload_strain, p.probe.max_reload_strain);
+  EXPECT_EQ(ProbeParams{}.min_reload_strain, ProbeParams{}.max_reload_strain);
 }
 
 TEST(Preset, ErrorsNameTheJsonPath) {
