@@ -1,4 +1,5 @@
 #include "probe.hpp"
+#include "stiffness.hpp"
 
 #include "stress.hpp"
 
@@ -19,7 +20,14 @@ const char* to_string(ProbeKind kind) {
   return "?";
 }
 
-const char* to_string(ProbeStyle style) { return style == ProbeStyle::Continued ? "continued" : "relaxed"; }
+const char* to_string(ProbeStyle style) {
+  switch (style) {
+    case ProbeStyle::Relaxed: return "relaxed";
+    case ProbeStyle::Continued: return "continued";
+    case ProbeStyle::Stiffness: return "stiffness";
+  }
+  return "?";
+}
 
 double ProbeResult::max_mismatch() const { return std::max(after[0].max_mismatch(), after[1].max_mismatch()); }
 
@@ -408,10 +416,68 @@ ProbeResult run_continued(World& world, FlexibleBoundary& boundary, const Rve& r
 
 }  // namespace
 
+// The stiffness probe's increment, as a fraction of the nominal one (run_stiffness_probe).
+constexpr double kLinear = 1e-4;
+
+ProbeResult run_stiffness_probe(const World& world, const FlexibleBoundary& boundary, const Rve& rve, ProbeKind kind,
+                                const ProbeParams& params, StiffnessSolution* solution) {
+  ProbeResult r;
+  r.kind = kind;
+  r.style = ProbeStyle::Stiffness;
+  const double k = world.params.law.kn;
+  const double h = rve_half_height(world, rve);
+  imposed_increments(kind, params.strain_increment, h, r.d_eps, r.d_psi);
+  const Configuration reference = snapshot_configuration(world);
+  for (int v = 0; v < 2; ++v) r.before[v] = rve_stress(world, rve, static_cast<RveBoundary>(v));
+  r.voigt_modulus = voigt_modulus(world, rve, RveBoundary::ThroughCenters);
+  // The response is linear in the increment: it is applied scaled by kLinear, so that the
+  // positions' own change (second order, a relative 2e-4 between compression and extension at
+  // the nominal 1e-4) stays out of the sums, and the measures are scaled back.
+  StiffnessSolution s = solve_stiffness_increment(world, boundary, kLinear * r.d_eps, kLinear * r.d_psi);
+  const World after = apply_increment(world, s);
+  auto extrapolate = [](const MacroStress& before, MacroStress& a) {
+    const MacroStress d = difference(before, a);
+    a.sigma = before.sigma + d.sigma / kLinear;
+    for (int j = 0; j < 2; ++j)
+      for (int l = 0; l < 2; ++l)
+        for (int i = 0; i < 2; ++i) a.sigma3[j][l][i] = before.sigma3[j][l][i] + d.sigma3[j][l][i] / kLinear;
+    a.couple = before.couple + d.couple / kLinear;
+    a.torque = before.torque + d.torque / kLinear;
+  };
+  for (int v = 0; v < 2; ++v) {
+    r.after[v] = rve_stress(after, rve, static_cast<RveBoundary>(v));  // mismatches: of the state after kLinear
+    extrapolate(r.before[v].boundary_sum, r.after[v].boundary_sum);
+    extrapolate(r.before[v].contact_sum, r.after[v].contact_sum);
+  }
+  r.kinematics = rve_kinematics(reference, after, rve);
+  r.kinematics.displacement_gradient /= kLinear;
+  r.kinematics.psi_112 /= kLinear;
+  r.kinematics.rotation /= kLinear;
+  r.kinematics.theta_31 /= kLinear;
+  r.kinematics.theta_32 /= kLinear;
+  r.steps = static_cast<std::uint64_t>(s.iterations);  // solves of the active set
+  // A null probe imposes nothing: its change is zero by construction (no drift without dynamics).
+  double d_eps = r.d_eps, d_psi = r.d_psi;
+  if (kind == ProbeKind::Null) {
+    d_eps = -params.strain_increment;
+    d_psi = params.strain_increment / h;
+  }
+  std::array<MacroStress, 2> change;
+  for (int v = 0; v < 2; ++v) change[v] = difference(r.before[v].boundary_sum, r.after[v].boundary_sum);
+  set_moduli(r, rve, k, change, d_eps, d_psi, r.kinematics, r.k_eps, r.k_psi, r.k_theta, &r.k_mu);
+  set_ratios(r);
+  if (solution) *solution = std::move(s);
+  return r;
+}
+
 ProbeResult run_probe(World& world, FlexibleBoundary& boundary, const Rve& rve, ProbeKind kind,
                       const ProbeParams& params, const StepObserver& observer, bool keep_series) {
-  return params.style == ProbeStyle::Continued ? run_continued(world, boundary, rve, kind, params, observer, keep_series)
-                                               : run_relaxed(world, boundary, rve, kind, params, observer);
+  switch (params.style) {
+    case ProbeStyle::Continued: return run_continued(world, boundary, rve, kind, params, observer, keep_series);
+    case ProbeStyle::Stiffness: return run_stiffness_probe(world, boundary, rve, kind, params);
+    case ProbeStyle::Relaxed: break;
+  }
+  return run_relaxed(world, boundary, rve, kind, params, observer);
 }
 
 }  // namespace granbend

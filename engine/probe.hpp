@@ -34,7 +34,8 @@ namespace granbend {
 
 enum class ProbeKind { Compression, Extension, Bending, Null };
 const char* to_string(ProbeKind kind);
-enum class ProbeStyle { Relaxed, Continued };
+// Stiffness: the quasi-static tangent of the state's contact network (stiffness.hpp), no dynamics.
+enum class ProbeStyle { Relaxed, Continued, Stiffness };
 const char* to_string(ProbeStyle style);
 
 struct ProbeParams {
@@ -145,6 +146,12 @@ RelaxResult relax_flexible(World& world, FlexibleBoundary& boundary, const Relax
 // probe's samples go into ProbeResult::series.
 ProbeResult run_probe(World& world, FlexibleBoundary& boundary, const Rve& rve, ProbeKind kind,
                       const ProbeParams& params, const StepObserver& observer = {}, bool keep_series = false);
+
+// The quasi-static probe of a state (stiffness.hpp): the increment of the contact network's tangent
+// stiffness under the probe's imposed increments, measured by the same RVE sums and kinematics.
+struct StiffnessSolution;
+ProbeResult run_stiffness_probe(const World& world, const FlexibleBoundary& boundary, const Rve& rve, ProbeKind kind,
+                                const ProbeParams& params, StiffnessSolution* solution = nullptr);
 
 // RVE half-height used to scale the bending increment, and its width (peripheral centres).
 double rve_half_height(const World& world, const Rve& rve);
