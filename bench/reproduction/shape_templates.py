@@ -32,7 +32,7 @@ DEFAULT_GRID = {
 }
 
 
-def preset(shape, template, count, members, base):
+def preset(shape, template, count, members, base, states=None):
     with open(os.path.join(TOP, "presets", "paper", f"{shape}_1024.json")) as f:
         p = json.load(f)
     a, b = template.split(":")
@@ -43,7 +43,8 @@ def preset(shape, template, count, members, base):
         p["shapes"] = {"nobby": {"satellite_radius_ratio": float(a), "satellite_distance_ratio": float(b)}}
     elif shape == "oval":
         p["shapes"] = {"oval": {"aspect_ratio": float(a), "end_radius_factor": float(b)}}
-    p["biaxial"]["save_strains"] = [0.0, base]
+    # The peak needs the loading curve up to `base`; `states` probes other states instead.
+    p["biaxial"]["save_strains"] = states if states else [0.0, base]
     p["probes"]["compare_with"] = ["relaxed"]
     p["output"] = {"export_csv": False, "save_states": False}
     return p
@@ -53,7 +54,8 @@ def run(args):
     os.makedirs(os.path.join(args.root, "presets"), exist_ok=True)
     grid = args.grid.split(",") if args.grid else DEFAULT_GRID[args.shape]
     for t in grid:
-        p = preset(args.shape, t, args.count, args.members, args.strain)
+        states = [float(x) for x in args.states.split(",")] if args.states else None
+        p = preset(args.shape, t, args.count, args.members, args.strain, states)
         path = os.path.join(args.root, "presets", p["name"] + ".json")
         with open(path, "w") as f:
             json.dump(p, f, indent=2)
@@ -92,7 +94,7 @@ def mean_curve(d, step=0.0005, smooth=5):
 
 
 def report(args):
-    print("| template | members | peak strain | peak stress ratio | K_eps 0 % load (continued) | unload | load (relaxed) | unload |")
+    print(f"| template | members | peak strain | peak stress ratio | K_eps {100 * args.at:g} % load (continued) | unload | load (relaxed) | unload |")
     print("|---|---|---|---|---|---|---|---|")
     for d in sorted(glob.glob(os.path.join(args.root, "template_*"))):
         if not os.path.isfile(os.path.join(d, "results.json")):
@@ -101,7 +103,7 @@ def report(args):
             r = json.load(f)
         curve = mean_curve(d)
         peak = max(curve, key=lambda t: t[1]) if curve else (float("nan"), float("nan"))
-        m0 = next((s["moduli"] for s in r["by_state"] if s["strain"] == 0.0), {})
+        m0 = next((s["moduli"] for s in r["by_state"] if abs(s["strain"] - args.at) < 1e-12), {})
 
         def cell(key):
             s = m0.get(key, {})
@@ -122,9 +124,11 @@ def main():
     r.add_argument("--members", type=int, default=4)
     r.add_argument("--threads", type=int, default=0, help="members in parallel (0: all cores)")
     r.add_argument("--strain", type=float, default=0.03, help="loading up to this strain (the last saved state)")
+    r.add_argument("--states", default="", help="probe these strains instead of 0 and --strain (comma separated)")
     r.add_argument("--grid", default="", help="templates rho:d (nobby) or aspect:end_radius_factor (oval), comma separated")
     p = sub.add_parser("report")
     p.add_argument("root")
+    p.add_argument("--at", type=float, default=0.0, help="the moduli of this state (strain)")
     a = ap.parse_args()
     run(a) if a.cmd == "run" else report(a)
 
