@@ -23,6 +23,7 @@
 #include "app/preset.hpp"
 #include "engine/probe.hpp"
 #include "engine/state_file.hpp"
+#include "engine/stiffness.hpp"
 #include "engine/equilibrium.hpp"
 #include "engine/stress.hpp"
 
@@ -57,7 +58,8 @@ int main(int argc, char** argv) {
   app.add_option("--sample", sample, "Continued: steps between samples");
   app.add_option("--lx0", lx0, "Cell width at the start of the loading");
   app.add_option("--rate-factor", rate_factor, "Continued: the loading's rate times this");
-  bool no_reload = false;
+  bool no_reload = false, stiffness = false;
+  app.add_flag("--stiffness", stiffness, "Also the stiffness probes (engine/stiffness.hpp) of the prepared state, then the dynamic ones");
   app.add_flag("--no-reload", no_reload, "Continued: branch the probes right at the conversion");
   app.add_option("--series", series, "CSV of the continued probes' samples");
   app.add_option("--frozen", frozen, "Diagnostic: membrane, sides or ring under the frozen crossing forces");
@@ -216,6 +218,20 @@ int main(int argc, char** argv) {
     csv << "kind,step,eps,psi,eps_measured,psi_measured,theta31_measured,sigma11_tc,sigma22_tc,sigma121_tc,T13_tc,"
            "sigma11_enc,sigma121_enc,kinetic_ratio,force_ratio,sigma11_tc_contact,sigma121_tc_contact,sigma11_enc_contact\n";
     csv.precision(10);
+  }
+  if (stiffness) {
+    // The tangent of the prepared state's contact network (static after a relaxed preparation; the
+    // moving, reloaded state of a continued one, its contacts as they are).
+    for (ProbeKind kind : kinds) {
+      if (kind == ProbeKind::Null) continue;
+      StiffnessSolution sol;
+      const ProbeResult r = run_stiffness_probe(world, prep.boundary, prep.rve, kind, params, &sol);
+      std::printf("stiffness %-11s K_eps %.4f (enc %.4f, meas %.4f)  K_psi %.4f (enc %.4f, meas %.4f)  K_theta %.4f  "
+                  "contacts %zu at the limit %zu sliding %zu  solves %d%s\n",
+                  to_string(kind), r.k_eps[0].imposed, r.k_eps[1].imposed, r.k_eps[0].measured, r.k_psi[0].imposed,
+                  r.k_psi[1].imposed, r.k_psi[0].measured, r.k_theta[0].imposed, sol.contacts, sol.limit_contacts,
+                  sol.sliding_contacts, sol.iterations, sol.converged ? "" : " (active set NOT converged)");
+    }
   }
   for (ProbeKind kind : kinds) {
     World w = world;
