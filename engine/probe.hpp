@@ -103,6 +103,7 @@ struct ProbeResult {
   std::uint64_t steps = 0, transient_steps = 0, samples = 0;
   double transient_strain = 0.0;          // continued: the transient as imposed strain
   std::vector<ProbeSample> series;        // continued, when ProbeObserver asks to keep it
+  bool active_set_converged = true;       // stiffness: the sliding contacts settled (stiffness.hpp)
   double max_mismatch() const;  // largest boundary/contact-sum mismatch, both variants, at the end
 };
 

@@ -19,6 +19,8 @@ std::vector<std::string> probe_flags(const ProbeResult& r, const Reload* reload,
     if (!same_sign || ratio > limits.relaxation_factor || ratio < 1.0 / limits.relaxation_factor)
       flags.push_back("relaxation_dominated");
   }
+  // An active set that cycles gives the last solve's moduli, not a consistent tangent.
+  if (r.style == ProbeStyle::Stiffness && !r.active_set_converged) flags.push_back("active_set");
   if (!(r.strain_ratio >= 1.0 / limits.strain_ratio_factor && r.strain_ratio <= limits.strain_ratio_factor))
     flags.push_back("strain_ratio");
   if (!(r.kinetic_ratio <= limits.kinetic_ratio)) flags.push_back("kinetic");

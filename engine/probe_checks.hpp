@@ -17,6 +17,8 @@
 //                           sum_mismatch at the end: the RVE is not near equilibrium.
 //  - "not_reloaded"         (continued, on every probe of the state) the RVE's stress ratio did not
 //                           come back to its value at the conversion within the reloading's limit.
+//  - "active_set"           (stiffness) the sliding contacts did not settle within the solver's
+//                           iterations (they cycle): no consistent tangent was found.
 //  - "out_of_bounds"        the probe's modulus (through centres, imposed) outside its physical
 //                           bounds: above bound_factor times the RVE's affine (Voigt) bound in
 //                           magnitude (an elastic lattice reaches the bound itself; the margin

@@ -12,6 +12,7 @@
 #include "engine/biaxial_loading.hpp"
 #include "engine/packing.hpp"
 #include "engine/probe.hpp"
+#include "engine/probe_checks.hpp"
 #include "engine/stiffness.hpp"
 #include "engine/stress.hpp"
 
@@ -255,4 +256,17 @@ TEST(Stiffness, RelaxedProbesConvergeToTheTangent) {
     EXPECT_NEAR(kd, ks, 0.03 * ks) << to_string(kind);
     EXPECT_LT(kd, ks) << to_string(kind);  // a secant of a softening response
   }
+}
+
+TEST(Stiffness, ACyclingActiveSetIsFlagged) {
+  ProbeResult r;
+  r.kind = ProbeKind::Compression;
+  r.style = ProbeStyle::Stiffness;
+  r.strain_ratio = 1.0;
+  r.voigt_modulus = 2.0;
+  r.k_eps[0].imposed = 0.5;
+  EXPECT_TRUE(probe_flags(r, nullptr, ProbeLimits{}).empty());
+  r.active_set_converged = false;
+  const std::vector<std::string> f = probe_flags(r, nullptr, ProbeLimits{});
+  EXPECT_EQ(f, std::vector<std::string>{"active_set"});
 }
