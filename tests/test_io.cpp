@@ -9,13 +9,14 @@
 #include "engine/input_error.hpp"
 #include "engine/packing.hpp"
 #include "engine/state_file.hpp"
+#include "tests/scratch_dir.hpp"
 
 using namespace granbend;
 namespace fs = std::filesystem;
 
 namespace {
 fs::path temp_file(const std::string& name, const std::string& contents = "") {
-  const fs::path p = fs::temp_directory_path() / ("granbend_test_" + std::to_string(::getpid()) + "_" + name);
+  const fs::path p = granbend::test::scratch_path(name);
   if (!contents.empty()) std::ofstream(p) << contents;
   return p;
 }

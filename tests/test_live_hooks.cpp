@@ -10,6 +10,7 @@
 
 #include "app/experiment.hpp"
 #include "app/preset.hpp"
+#include "tests/scratch_dir.hpp"
 
 using namespace granbend;
 namespace fs = std::filesystem;
@@ -17,7 +18,7 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("granbend_live_" + std::to_string(::getpid()) + "_" + name);
+  const fs::path p = granbend::test::scratch_path(name);
   fs::create_directories(p);
   return p;
 }

@@ -10,6 +10,7 @@
 
 #include "app/preset.hpp"
 #include "engine/input_error.hpp"
+#include "tests/scratch_dir.hpp"
 
 using namespace granbend;
 namespace fs = std::filesystem;
@@ -66,7 +67,7 @@ TEST(Preset, ShippedPresetsParse) {
 }
 
 TEST(Headless, RunsAPresetAndWritesResults) {
-  const fs::path out = fs::temp_directory_path() / ("granbend_headless_" + std::to_string(::getpid()));
+  const fs::path out = granbend::test::scratch_path("headless");
   fs::remove_all(out);
   const std::string cmd = std::string(GRANBEND_GUI_PATH) + " --headless -q --preset " + GRANBEND_SOURCE_DIR +
                           "/tests/data/tiny_compress.json --out " + out.string() + " > /dev/null";
@@ -87,10 +88,10 @@ TEST(Headless, RunsAPresetAndWritesResults) {
 }
 
 TEST(Headless, BadPresetExitsWithCode2AndNamesThePath) {
-  const fs::path bad = fs::temp_directory_path() / ("granbend_bad_" + std::to_string(::getpid()) + ".json");
+  const fs::path bad = granbend::test::scratch_path("bad.json");
   std::ofstream(bad) << R"({"integration": {"damping": "magic"}})";
   const std::string cmd = std::string(GRANBEND_GUI_PATH) + " --headless --preset " + bad.string() + " --out " +
-                          (fs::temp_directory_path() / "granbend_bad_out").string() + " 2> " + bad.string() + ".err";
+                          granbend::test::scratch_path("bad_out").string() + " 2> " + bad.string() + ".err";
   const int status = std::system(cmd.c_str());
   EXPECT_EQ(WEXITSTATUS(status), 2);
   std::ifstream err(bad.string() + ".err");
@@ -110,7 +111,7 @@ int run_gui(const std::string& args) {
 }  // namespace
 
 TEST(Headless, BendPresetGivesModuliWithErrorBars) {
-  const fs::path out = fs::temp_directory_path() / ("granbend_bend_" + std::to_string(::getpid()));
+  const fs::path out = granbend::test::scratch_path("bend");
   fs::remove_all(out);
   const std::string preset = std::string(GRANBEND_SOURCE_DIR) + "/tests/data/tiny_bend.json";
   ASSERT_EQ(run_gui("--preset " + preset + " --out " + out.string()), 0);
@@ -199,7 +200,7 @@ TEST(Preset, SchemaAndParserAgreeOnKeys) {
 }
 
 TEST(Headless, FramesAndVtkWithoutADisplay) {
-  const fs::path out = fs::temp_directory_path() / ("granbend_frames_" + std::to_string(::getpid()));
+  const fs::path out = granbend::test::scratch_path("frames");
   fs::remove_all(out);
   const std::string cmd = "env -u DISPLAY " + std::string(GRANBEND_GUI_PATH) + " --headless -q --preset " +
                           GRANBEND_SOURCE_DIR + "/tests/data/tiny_compress.json --frames --size 200x160 --vtk --out " +

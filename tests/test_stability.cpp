@@ -17,6 +17,7 @@
 #include "engine/packing.hpp"
 #include "engine/random.hpp"
 #include "engine/relax.hpp"
+#include "tests/scratch_dir.hpp"
 
 using namespace granbend;
 namespace fs = std::filesystem;
@@ -106,7 +107,7 @@ TEST(Stability, GrowthCheckIgnoresAOneOffKick) {
 
 namespace {
 fs::path write_temp(const std::string& name, const std::string& text) {
-  const fs::path p = fs::temp_directory_path() / ("granbend_stab_" + std::to_string(::getpid()) + "_" + name);
+  const fs::path p = granbend::test::scratch_path(name);
   std::ofstream(p) << text;
   return p;
 }
@@ -243,7 +244,7 @@ TEST(Stability, ElongatedOvalsConserveEnergyWithoutBlowUp) {
 }
 
 TEST(Stability, HeadlessBlowUpExitsWithCode3AndNoNaN) {
-  const fs::path dir = fs::temp_directory_path() / ("granbend_stab_blowup_" + std::to_string(::getpid()));
+  const fs::path dir = granbend::test::scratch_path("blowup");
   fs::remove_all(dir);
   fs::create_directories(dir);
   // The largest time-step safety factor the schema allows, undamped.

@@ -1,0 +1,15 @@
+# ctest's temp folder for the suite (tests/CMakeLists.txt): MODE=prepare empties DIR, MODE=check
+# fails naming whatever a test left in it.
+if(MODE STREQUAL "prepare")
+  file(REMOVE_RECURSE "${DIR}")
+  file(MAKE_DIRECTORY "${DIR}")
+elseif(MODE STREQUAL "check")
+  file(GLOB left RELATIVE "${DIR}" "${DIR}/*")
+  if(left)
+    list(JOIN left "\n  " names)
+    message(FATAL_ERROR "tests left these in their temp folder ${DIR}:\n  ${names}")
+  endif()
+  message(STATUS "temp folder ${DIR} is clean")
+else()
+  message(FATAL_ERROR "MODE must be prepare or check")
+endif()
