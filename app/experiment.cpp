@@ -7,8 +7,11 @@
 #include <iomanip>
 #include <map>
 #include <sstream>
+#include <stdexcept>
+#include <string_view>
 
 #include "engine/energy_budget.hpp"
+#include "engine/input_error.hpp"
 #include "engine/equilibrium.hpp"
 #include "engine/state_file.hpp"
 #include "engine/stress.hpp"
@@ -342,8 +345,55 @@ int member_stage_count(const Preset& preset, bool periodic_start) {
   return n;
 }
 
+namespace {
+
+// rebuild_pairs (engine/broad_phase.cpp) throws invalid_argument when a periodic cell is narrower
+// than twice the interaction range: the particles would meet their own images. That is the
+// input's doing, not a failure of the run: too few particles for their sizes in a generated
+// packing, or a too small cell in an imported one.
+bool cell_too_small(const std::invalid_argument& e) {
+  return std::string_view(e.what()).find("smaller than twice the interaction range") != std::string_view::npos;
+}
+
+// The count at which a generated packing's cell stays wide enough: the cell of n particles of
+// mean square size E[s^2] at a solid fraction of ~0.85 (jammed, frictionless), shortened by the
+// biaxial stage's last strain, must be twice the largest possible interaction range wide.
+std::size_t count_for_cell(const Preset& preset) {
+  const SizeDistribution& d = preset.packing.sizes;
+  const double q = d.exponent(), a = d.min, b = d.max - d.min;
+  const double mean_square = a * a + 2.0 * a * b / (q + 1.0) + b * b / (2.0 * q + 1.0);
+  const ShapeTemplate t = make_shape(preset.packing.shape);
+  const double range = 2.0 * t.bounding_radius * d.max + preset.world.skin;
+  const double strain = preset.biaxial_enabled && !preset.biaxial.save_strains.empty() ? preset.biaxial.save_strains.back() : 0.0;
+  const double side = 2.0 * range / (1.0 - strain);
+  return static_cast<std::size_t>(std::ceil(side * side * 0.85 / (t.area * mean_square)));
+}
+
+json run_member_stages(const Preset& preset, std::uint64_t seed, const std::string& out_dir, const ProgressFn& progress,
+                       const FrameSink& frames, const LiveHooks* live_hooks);
+
+}  // namespace
+
 json run_member(const Preset& preset, std::uint64_t seed, const std::string& out_dir, const ProgressFn& progress,
                 const FrameSink& frames, const LiveHooks* live_hooks) {
+  try {
+    return run_member_stages(preset, seed, out_dir, progress, frames, live_hooks);
+  } catch (const std::invalid_argument& e) {
+    if (!cell_too_small(e)) throw;
+    if (!preset.import_csv.empty())
+      throw InputError(preset.import_csv + ": expected a periodic cell at least twice the interaction range wide (" +
+                       e.what() + ")");
+    throw InputError(preset.source + ": /assembly/count: expected enough particles for a periodic cell at least twice "
+                     "the interaction range wide, about " + std::to_string(count_for_cell(preset)) +
+                     " or more with these sizes and this shape (seed " + std::to_string(seed) + ": " + e.what() +
+                     "), got " + std::to_string(preset.packing.count));
+  }
+}
+
+namespace {
+
+json run_member_stages(const Preset& preset, std::uint64_t seed, const std::string& out_dir, const ProgressFn& progress,
+                       const FrameSink& frames, const LiveHooks* live_hooks) {
   LiveTracker live(live_hooks, preset, seed);
   const fs::path out(out_dir);
   json member{{"seed", seed}};
@@ -480,6 +530,8 @@ json run_member(const Preset& preset, std::uint64_t seed, const std::string& out
   member["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return member;
 }
+
+}  // namespace
 
 namespace {
 

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <mutex>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -13,6 +14,7 @@
 #include "engine/text_file.hpp"
 #include "engine/world.hpp"
 #include "experiment.hpp"
+#include "json_reader.hpp"
 #include "preset.hpp"
 
 namespace granbend {
@@ -42,15 +44,26 @@ fs::path member_file(const fs::path& out, std::uint64_t seed) {
   return out / "members" / ("seed" + std::to_string(seed) + ".json");
 }
 
-json read_json(const fs::path& p) { return json::parse(read_file(p.string())); }
+json read_json(const fs::path& p) { return parse_json_text(read_file(p.string()), p.string()); }
 
-// Members found under out/members, sorted by seed.
-json collect_members(const std::vector<fs::path>& dirs) {
+json read_member(const fs::path& p, const Preset& preset) { return parse_member_record(read_file(p.string()), p.string(), preset); }
+
+// Members found under DIR/members, sorted by seed. `unreadable`: null to throw at the first file
+// that is not a member record; else such files are left out and named there (once each).
+json collect_members(const std::vector<fs::path>& dirs, const Preset& preset, std::set<std::string>* unreadable = nullptr) {
   json members = json::array();
   for (const fs::path& d : dirs) {
     if (!fs::exists(d / "members")) continue;
-    for (const auto& e : fs::directory_iterator(d / "members"))
-      if (e.path().extension() == ".json") members.push_back(read_json(e.path()));
+    for (const auto& e : fs::directory_iterator(d / "members")) {
+      if (e.path().extension() != ".json") continue;
+      try {
+        members.push_back(read_member(e.path(), preset));
+      } catch (const InputError& error) {
+        if (unreadable == nullptr) throw;
+        if (unreadable->insert(e.path().string()).second)
+          std::fprintf(stderr, "granbend: warning: %s; left out of results.json\n", error.what());
+      }
+    }
   }
   std::sort(members.begin(), members.end(),
             [](const json& a, const json& b) { return a["seed"].get<std::uint64_t>() < b["seed"].get<std::uint64_t>(); });
@@ -99,6 +112,21 @@ void print_summary(const Preset& preset, const fs::path& out) {
 
 }  // namespace
 
+json parse_member_record(const std::string& text, const std::string& path, const Preset& preset) {
+  json m = parse_json_text(text, path);
+  const std::string stem = fs::path(path).stem().string();  // "seed<N>"
+  if (!m.is_object()) throw InputError(path + ": /: expected a member record (an object), got " + m.type_name());
+  if (!m.contains("seed") || !m["seed"].is_number_unsigned() || "seed" + std::to_string(m["seed"].get<std::uint64_t>()) != stem)
+    throw InputError(path + ": /seed: expected the seed of the file's name (" + (stem.rfind("seed", 0) == 0 ? stem.substr(4) : stem) +
+                     ")" + (m.contains("seed") ? ", got " + m["seed"].dump() : std::string(", got none")));
+  try {
+    (void)assemble_results(preset, json::array({m}));
+  } catch (const json::exception& e) {
+    throw InputError(path + ": expected a member record of granbend-results 1 (" + e.what() + ")");
+  }
+  return m;
+}
+
 int run_headless(const HeadlessOptions& options) {
   Progress progress(options.quiet);
   Preset preset;
@@ -128,9 +156,21 @@ int run_headless(const HeadlessOptions& options) {
     frames = options.make_frame_sink(preset, out.string());
   }
   std::vector<std::uint64_t> todo;
+  // Member files that are not member records: run again, and kept out of results.json until then.
+  std::set<std::string> unreadable;
   for (std::size_t k = 0; k < preset.seeds.size(); ++k) {
     if (static_cast<int>(k % static_cast<std::size_t>(options.shard_count)) != options.shard_index) continue;
-    if (options.resume && fs::exists(member_file(out, preset.seeds[k]))) continue;
+    const fs::path file = member_file(out, preset.seeds[k]);
+    if (options.resume && fs::exists(file)) {
+      try {
+        read_member(file, preset);
+        continue;  // finished
+      } catch (const InputError& e) {
+        unreadable.insert(file.string());
+        std::fprintf(stderr, "granbend: warning: %s; member seed %llu is run again\n", e.what(),
+                     static_cast<unsigned long long>(preset.seeds[k]));
+      }
+    }
     todo.push_back(preset.seeds[k]);
   }
   try {
@@ -160,7 +200,8 @@ int run_headless(const HeadlessOptions& options) {
                                              {"message", e.what()}}}};
         worst_exit = std::max(worst_exit.load(), static_cast<int>(kExitNumericalBlowup));
       } catch (const InputError& e) {
-        progress.say(std::string("error: ") + e.what());
+        // Not through `progress`: -q silences progress, not the reason for exit code 2.
+        std::fprintf(stderr, "granbend: error: %s\n", e.what());
         worst_exit = std::max(worst_exit.load(), static_cast<int>(kExitInputError));
         continue;
       } catch (const std::exception& e) {
@@ -171,7 +212,7 @@ int run_headless(const HeadlessOptions& options) {
       const std::lock_guard<std::mutex> lock(results_mutex);
       try {
         write_file_atomically(member_file(out, seed).string(), member.dump(2) + "\n");
-        write_results(preset, out, collect_members({out}));
+        write_results(preset, out, collect_members({out}, preset, &unreadable));
       } catch (const std::exception& e) {
         progress.say(std::string("error writing results: ") + e.what());
         worst_exit = std::max(worst_exit.load(), static_cast<int>(kExitRuntimeError));
@@ -183,7 +224,7 @@ int run_headless(const HeadlessOptions& options) {
   for (auto& t : pool) t.join();
   if (worst_exit == kExitInputError) return kExitInputError;
   try {
-    write_results(preset, out, collect_members({out}));
+    write_results(preset, out, collect_members({out}, preset, &unreadable));
     print_summary(preset, out);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "granbend: error: %s\n", e.what());
@@ -202,12 +243,15 @@ int merge_results(const std::vector<std::string>& inputs, const std::string& out
   }
   std::vector<fs::path> dirs(inputs.begin(), inputs.end());
   try {
-    const json members = collect_members(dirs);
+    const json members = collect_members(dirs, preset);
     fs::create_directories(fs::path(out_dir) / "members");
     for (const json& m : members)
       write_file_atomically(member_file(out_dir, m["seed"].get<std::uint64_t>()).string(), m.dump(2) + "\n");
     write_results(preset, out_dir, members);
     print_summary(preset, out_dir);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "granbend: error: merge: %s\n", e.what());
+    return kExitInputError;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "granbend: error: merge: %s\n", e.what());
     return kExitRuntimeError;

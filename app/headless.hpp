@@ -41,6 +41,12 @@ struct HeadlessOptions {
 
 int run_headless(const HeadlessOptions& options);
 
+// The member record in `text`, the file `path` (DIR/members/seed<N>.json), as run_member wrote
+// it: an object whose seed is the file's, that assemble_results can read. Anything else (a file
+// cut short, an editor's leftovers, another program's JSON) throws InputError naming the file,
+// the JSON path and what was expected: --resume runs such a member again, --merge stops (exit 2).
+nlohmann::json parse_member_record(const std::string& text, const std::string& path, const Preset& preset);
+
 // Combines DIR/members/*.json of each input directory into out_dir/results.json.
 int merge_results(const std::vector<std::string>& inputs, const std::string& out_dir, const std::string& preset_path);
 

@@ -6,6 +6,94 @@
 
 namespace granbend {
 
+namespace {
+
+// Counts levels as nlohmann's lexer reports them; stops (returns false) at the first container
+// one level too deep, keeping where it is as a JSON pointer.
+class DepthScan final : public nlohmann::json_sax<nlohmann::json> {
+ public:
+  explicit DepthScan(std::size_t max_depth) : max_depth_(max_depth) {}
+  std::optional<std::string> too_deep;
+
+  bool null() override { return element(); }
+  bool boolean(bool) override { return element(); }
+  bool number_integer(number_integer_t) override { return element(); }
+  bool number_unsigned(number_unsigned_t) override { return element(); }
+  bool number_float(number_float_t, const string_t&) override { return element(); }
+  bool string(string_t&) override { return element(); }
+  bool binary(binary_t&) override { return element(); }
+  bool start_object(std::size_t) override { return open(false); }
+  bool key(string_t& k) override {
+    levels_.back().key = k;
+    return true;
+  }
+  bool end_object() override { return close(); }
+  bool start_array(std::size_t) override { return open(true); }
+  bool end_array() override { return close(); }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override { return false; }
+
+ private:
+  struct Level {
+    bool array = false;
+    std::size_t elements = 0;  // arrays: elements begun so far
+    std::string key;           // objects: the current key
+  };
+  bool element() {
+    if (!levels_.empty() && levels_.back().array) ++levels_.back().elements;
+    return true;
+  }
+  bool open(bool array) {
+    element();
+    if (levels_.size() >= max_depth_) {
+      too_deep = pointer();
+      return false;
+    }
+    levels_.push_back({array, 0, {}});
+    return true;
+  }
+  bool close() {
+    levels_.pop_back();
+    return true;
+  }
+  std::string pointer() const {
+    std::string out;
+    for (const Level& l : levels_) {
+      out += '/';
+      if (l.array) {
+        out += std::to_string(l.elements - 1);
+        continue;
+      }
+      for (char c : l.key) out += c == '~' ? std::string("~0") : c == '/' ? std::string("~1") : std::string(1, c);
+    }
+    return out;
+  }
+  std::size_t max_depth_;
+  std::vector<Level> levels_;
+};
+
+}  // namespace
+
+std::optional<std::string> json_nested_too_deep(const std::string& text, std::size_t max_depth) {
+  DepthScan scan(max_depth);
+  nlohmann::json::sax_parse(text, &scan);
+  return scan.too_deep;
+}
+
+nlohmann::json parse_json_text(const std::string& text, const std::string& source) {
+  if (const auto where = json_nested_too_deep(text)) {
+    // The pointer of a deep file is as long as the file is deep: its start says where.
+    std::string at = *where;
+    if (at.size() > 80) at = at.substr(0, 60) + "/...";
+    throw InputError(source + ": " + at + ": expected at most " + std::to_string(kMaxJsonDepth) +
+                     " levels of nested arrays and objects, got deeper");
+  }
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for a number like 1e999
+    throw InputError(source + ": not valid JSON: " + e.what());
+  }
+}
+
 JsonObject::JsonObject(const nlohmann::json& value, std::string file, std::string path)
     : value_(value), file_(std::move(file)), path_(std::move(path)) {
   if (!value_.is_object())

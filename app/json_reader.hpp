@@ -2,7 +2,9 @@
 // Validating reader over a JSON object: every value is read with its type
 // and range, defaults fill what is absent, unknown keys are errors, and every
 // error names the file, the JSON path and what was expected.
+#include <cstddef>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -10,6 +12,23 @@
 #include "engine/input_error.hpp"
 
 namespace granbend {
+
+// The deepest nesting of arrays and objects granbend reads (presets, member and results files,
+// the GUI's raw JSON). nlohmann's parser itself is iterative, but copying, comparing and dumping
+// a value recurse once per level, so a valid file nested a few hundred thousand levels deep
+// overflowed the stack (SIGSEGV, issue 14). The files granbend writes nest at most 13 levels
+// (results.json of a preset with probes).
+inline constexpr std::size_t kMaxJsonDepth = 64;
+
+// The JSON pointer of the first array or object nested deeper than max_depth levels, or nothing
+// (also for text that is not JSON: parsing it says why). A SAX pass of nlohmann's lexer: no
+// value is built and nothing recurses.
+std::optional<std::string> json_nested_too_deep(const std::string& text, std::size_t max_depth = kMaxJsonDepth);
+
+// The text of the file `source` as JSON. Throws InputError naming the file for text that is not
+// JSON (with line and column), a number beyond double range, or nesting deeper than
+// kMaxJsonDepth (with the JSON pointer where it goes deeper).
+nlohmann::json parse_json_text(const std::string& text, const std::string& source);
 
 class JsonObject {
  public:

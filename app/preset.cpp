@@ -41,12 +41,7 @@ void read_shapes(JsonObject& shapes, ShapeLibrary& lib) {
 }  // namespace
 
 Preset parse_preset(const std::string& text, const std::string& source) {
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for a number like 1e999
-    throw InputError(source + ": not valid JSON: " + e.what());
-  }
+  nlohmann::json doc = parse_json_text(text, source);
   Preset p;
   p.source = source;
   JsonObject root(doc, source, "");

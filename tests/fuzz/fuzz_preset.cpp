@@ -9,6 +9,7 @@
 
 #include "app/preset.hpp"
 #include "engine/input_error.hpp"
+#include "tests/fuzz/json_mutator.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
