@@ -584,6 +584,23 @@ struct Scene::Impl {
     }
   }
 
+  // A band's quad, `half` wide on each side, at d (xyz) and rgb; both advance.
+  static void quad(const Band& b, double half, const Rgb8& colour, float*& d, unsigned char*& rgb, float z = 0.0f) {
+    Vec2 dir = b.p1 - b.p0;
+    const double len = dir.norm();
+    dir = len > 1e-12 ? Vec2(dir / len) : Vec2(1.0, 0.0);
+    const Vec2 side = half * perp(dir);
+    const Vec2 q[4] = {b.p0 - side, b.p1 - side, b.p1 + side, b.p0 + side};
+    for (const Vec2& v : q) {
+      d[0] = static_cast<float>(v.x());
+      d[1] = static_cast<float>(v.y());
+      d[2] = z;
+      d += 3;
+      set_rgb(rgb, colour);
+      rgb += 3;
+    }
+  }
+
   void update_forces(const Snapshot& s, const SceneOptions& o) {
     const double threshold = o.force_threshold * s.mean_fn;
     std::vector<std::uint32_t> visible;
@@ -596,13 +613,20 @@ struct Scene::Impl {
       visible.push_back(k);
       topo.push_back(std::uint64_t{c.i} << 34 | std::uint64_t{c.j} << 2 | std::uint64_t{c.via_point} << 1 |
                      std::uint64_t{c.wrapped()});
+      if (o.sliding_distinct && c.sliding) topo.push_back(std::uint64_t{1} << 63 | k);
     }
+    // Sliding contacts keep their band coloured by force and get a square at the contact point
+    // on top: drawn in the sliding colour instead, a stage where most contacts slide (the packing
+    // before friction was on: issue 14) lost its force network.
+    std::vector<std::uint32_t> sliding;
     std::vector<Band> bands;
     std::size_t nbands = 0;
     for (std::uint32_t k : visible) {
       contact_bands(s.contacts[k], 0.0, bands);
       nbands += bands.size();
+      if (o.sliding_distinct && s.contacts[k].sliding) sliding.push_back(k);
     }
+    nbands += sliding.size();
     // Two triangles per band; the connectivity depends only on the number of bands. A new set of
     // contacts (every check of a packing or a relaxation) rewrites the arrays of the existing
     // polydata in place: no new actor, mapper or buffers, only a new index list when the count
@@ -646,24 +670,17 @@ struct Scene::Impl {
       const SnapshotContact& c = s.contacts[k];
       const double rel = s.mean_fn > 0.0 ? c.fn / s.mean_fn : 1.0;
       const double half = 0.5 * std::clamp(base * rel, thinnest, widest);
-      const Rgb8 colour = (o.sliding_distinct && c.sliding) ? palette::sliding_contact
-                                                            : map_colour(ColourMap::Force, s.max_fn > 0.0 ? c.fn / s.max_fn : 1.0);
+      const Rgb8 colour = map_colour(ColourMap::Force, s.max_fn > 0.0 ? c.fn / s.max_fn : 1.0);
       contact_bands(c, half, bands);
-      for (const Band& b : bands) {
-        Vec2 dir = b.p1 - b.p0;
-        const double len = dir.norm();
-        dir = len > 1e-12 ? Vec2(dir / len) : Vec2(1.0, 0.0);
-        const Vec2 side = half * perp(dir);
-        const Vec2 q[4] = {b.p0 - side, b.p1 - side, b.p1 + side, b.p0 + side};
-        for (const Vec2& v : q) {
-          d[0] = static_cast<float>(v.x());
-          d[1] = static_cast<float>(v.y());
-          d[2] = 0.0f;
-          d += 3;
-          set_rgb(rgb, colour);
-          rgb += 3;
-        }
-      }
+      for (const Band& b : bands) quad(b, half, colour, d, rgb);
+    }
+    for (std::uint32_t k : sliding) {  // after the bands: drawn over them
+      const SnapshotContact& c = s.contacts[k];
+      const double rel = s.mean_fn > 0.0 ? c.fn / s.mean_fn : 1.0;
+      const double half = std::clamp(1.3 * 0.5 * std::clamp(base * rel, thinnest, widest), 2.0 / ppu, 0.12 * s.mean_size);
+      // Above the bands (same mesh, same depth would leave the square under them), below the
+      // next layer (kZChain).
+      quad({c.point - half * c.normal, c.point + half * c.normal}, half, palette::sliding_contact, d, rgb, 0.02f);
     }
     forces->modified();
   }
@@ -1134,7 +1151,7 @@ struct Scene::Impl {
       b.hi = s.max_fn;
       bool any_sliding = false;
       for (const SnapshotContact& c : s.contacts) any_sliding = any_sliding || c.sliding;
-      if (o.sliding_distinct && any_sliding) b.entries.push_back({SwatchStyle::Line, palette::sliding_contact, "sliding"});
+      if (o.sliding_distinct && any_sliding) b.entries.push_back({SwatchStyle::Fill, palette::sliding_contact, "sliding"});
       blocks.push_back(std::move(b));
     }
     {

@@ -5,7 +5,7 @@
 // scalar with a colour bar), rotation (the inner part of each outline coloured by the rotation
 // since the reference, diverging map centred on 0), orientation marks (centre to outline along
 // the body x axis), force chains (one band per contact, width proportional to fn / mean fn,
-// coloured by fn; sliding contacts in their own colour), the flexible boundary chain, the periodic
+// coloured by fn; sliding contacts marked by a square at the contact point), the flexible boundary chain, the periodic
 // cell, the RVE's encompassing polygon (dashed) and through-centres polygon (solid), the text.
 // Keys (legends, colour bars) sit in a strip on the right, the text in a strip at the top; the
 // camera is a parallel projection fitted to the rest of the viewport with a margin.
@@ -74,7 +74,7 @@ struct SceneOptions {
   double force_threshold = 0.0;  ///< hide contacts with fn < threshold * mean fn
   double force_width = 0.12;     ///< band width at fn = mean fn, in mean particle sizes
   double force_width_max = 0.45; ///< the widest band, in mean particle sizes
-  bool sliding_distinct = true;  ///< sliding contacts in palette::sliding_contact instead of by force
+  bool sliding_distinct = true;  ///< a square in palette::sliding_contact on each sliding contact
 
   // Rotation since the snapshot's reference (built only when the snapshot has one).
   bool rotation = false;

@@ -258,7 +258,9 @@ Snapshot make_snapshot(const World& world, const FlexibleBoundary* boundary, con
     q.normal = c.normal;
     q.fn = c.fn;
     q.ft = c.ft;
-    q.sliding = c.sliding;
+    // Without friction every contact is at its Coulomb limit of zero; "sliding" means the
+    // frictional limit mu fn > 0 is reached, which is what the picture and the VTK files mark.
+    q.sliding = c.sliding && world.params.law.mu > 0.0 && c.fn > 0.0;
     q.via_point = s.templates[p.shape[c.i]].kind == ShapeKind::Nobby || s.templates[p.shape[c.j]].kind == ShapeKind::Nobby;
     // j's image is x_j + shift L (engine collide), so j itself is at the image - shift L.
     if (c.shift_x != 0 || c.shift_y != 0) q.image_offset = -Vec2(c.shift_x * world.cell.lx, c.shift_y * world.cell.ly);

@@ -65,7 +65,7 @@ struct SnapshotContact {
   Vec2 point = Vec2::Zero();      ///< contact point, in i's frame
   Vec2 normal = Vec2::Zero();     ///< unit, from i towards j
   double fn = 0.0, ft = 0.0;      ///< normal force (>= 0) and tangential force on j along perp(normal)
-  bool sliding = false;
+  bool sliding = false;           ///< at a positive Coulomb limit (mu fn > 0 reached; never without friction)
   /// Drawn through the contact point (a -> point -> b): a nobby's centre-to-centre line can run
   /// outside both bodies. Straight a -> b for convex pairs.
   bool via_point = false;

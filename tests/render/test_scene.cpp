@@ -9,6 +9,7 @@
 #include <vtkPolyData.h>
 #include <vtkRenderer.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <set>
 
@@ -174,6 +175,45 @@ TEST(Scene, HiddenOverlaysLeaveNoPixelsOfTheirColour) {
   EXPECT_GT(gt::count_colour(all, gr::palette::role_rve_peripheral), 100u);
   EXPECT_EQ(gt::count_colour(bare, gr::palette::role_rve_peripheral), 0u);
   EXPECT_EQ(gt::count_colour(bare, gr::palette::particle_edge), 0u);
+}
+
+// Issue 14: a sliding contact was drawn in the sliding colour instead of by force, so a stage in
+// which most contacts slide (every contact of the frictionless packing counted) showed no force
+// network. Now every band is coloured by force and sliding contacts get a square on top.
+TEST(Scene, ForceNetworkStaysWhenEveryContactSlides) {
+  gr::Snapshot s = bending_snapshot();
+  ASSERT_GT(s.contacts.size(), 20u);
+  for (gr::SnapshotContact& c : s.contacts) c.sliding = true;
+  gr::SceneOptions o = everything();
+  o.particles = false;  // the bands and squares alone
+  o.rotation = o.orientation = o.rve_through_centres = o.rve_encompassing = o.flexible_chain = false;
+  gr::FrameRenderer frames(400, 400);
+  const gr::RgbaImage image = frames.render(s, o);
+  gr::write_png(image, output_dir / "all_sliding.png");
+  // Pixels of the force colour map (any force), and of the sliding colour.
+  std::vector<gr::Rgb8> map;
+  for (int k = 0; k <= 50; ++k) map.push_back(gr::map_colour(gr::ColourMap::Force, k / 50.0));
+  std::size_t force_coloured = 0;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x)
+      force_coloured += std::any_of(map.begin(), map.end(), [&](const gr::Rgb8& c) { return gt::near_rgb(image.at(x, y), c, 4); });
+  const std::size_t sliding = gt::count_colour(image, gr::palette::sliding_contact);
+  // The strongest contacts' colour is there: with sliding drawn instead of force, none was.
+  EXPECT_GT(gt::count_colour(image, gr::map_colour(gr::ColourMap::Force, 1.0), 3), 10u);
+  EXPECT_GT(sliding, 5u * s.contacts.size() / 2);  // a square per contact (some overlap)
+  EXPECT_GT(force_coloured, 2 * sliding);         // the squares mark the bands, they do not hide them
+}
+
+TEST(Snapshot, NoContactSlidesWithoutFriction) {
+  World w = gt::bending_case().after;
+  ASSERT_GT(w.contacts.size(), 20u);
+  for (auto& c : w.contacts) c.sliding = true;  // as collide() marks them at a Coulomb limit of 0
+  w.params.law.mu = 0.0;
+  for (const gr::SnapshotContact& c : gr::make_snapshot(w, nullptr, nullptr, nullptr, {}).contacts) EXPECT_FALSE(c.sliding);
+  w.params.law.mu = 0.5;
+  std::size_t sliding = 0;
+  for (const gr::SnapshotContact& c : gr::make_snapshot(w, nullptr, nullptr, nullptr, {}).contacts) sliding += c.sliding;
+  EXPECT_GT(sliding, 20u);  // with friction the engine's flag is kept (contacts with fn > 0)
 }
 
 TEST(Scene, FrameIsNotBlank) {
