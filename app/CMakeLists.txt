@@ -1,6 +1,6 @@
 # Presets (JSON), the experiment runner and the headless orchestration, shared
 # by the GUI and the tests; no rendering in here (app_core stays GL-free).
-add_library(granbend_app_core STATIC json_reader.cpp preset.cpp experiment.cpp headless.cpp)
+add_library(granbend_app_core STATIC json_reader.cpp preset.cpp preset_docs.cpp experiment.cpp headless.cpp)
 target_link_libraries(granbend_app_core PUBLIC Threads::Threads)
 target_include_directories(granbend_app_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(granbend_app_core PUBLIC granbend::engine nlohmann_json::nlohmann_json)

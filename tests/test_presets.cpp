@@ -6,9 +6,12 @@
 #include <filesystem>
 #include <functional>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "app/preset.hpp"
+#include "app/preset_docs.hpp"
 #include "engine/input_error.hpp"
 #include "tests/scratch_dir.hpp"
 
@@ -222,4 +225,36 @@ TEST(Headless, FramesAndVtkWithoutADisplay) {
   EXPECT_EQ(pngs, 3u);  // packed, and the two saved states (no probes in this preset)
   EXPECT_TRUE(fs::exists(out / "vtk" / "seed5_particles.pvd"));
   EXPECT_TRUE(fs::exists(out / "vtk" / "seed5_contacts_000002.vtp"));
+}
+
+// presets/schema.json's descriptions are docs/presets.md's meanings with the key's unit, so that
+// an editor reading the schema tells what the docs tell (they were all empty: issue 14); every
+// key of the schema has its row in the docs and every row its key.
+TEST(Preset, SchemaDescriptionsAreTheDocs) {
+  std::ifstream in(fs::path(GRANBEND_SOURCE_DIR) / "presets" / "schema.json");
+  const nlohmann::json schema = nlohmann::json::parse(in);
+  std::ifstream md_in(fs::path(GRANBEND_SOURCE_DIR) / "docs" / "presets.md");
+  const std::string md((std::istreambuf_iterator<char>(md_in)), std::istreambuf_iterator<char>());
+  const auto docs = parse_preset_docs(md);
+  std::set<std::string> leaves;
+  std::function<void(const nlohmann::json&, const std::string&)> visit = [&](const nlohmann::json& node,
+                                                                             const std::string& path) {
+    for (const auto& [key, sub] : node["properties"].items()) {
+      const std::string p = path + "/" + key;
+      EXPECT_FALSE(sub.value("description", "").empty()) << p << ": empty description";
+      if (sub.value("type", "") == "object") {
+        visit(sub, p);
+        continue;
+      }
+      leaves.insert(p);
+      const auto doc = docs.find(p);
+      ASSERT_NE(doc, docs.end()) << p << " has no row in docs/presets.md";
+      const std::string unit = preset_key_unit(p);
+      EXPECT_EQ(sub.value("description", ""), doc->second.meaning + (unit.empty() ? "" : " [" + unit + "]")) << p;
+    }
+  };
+  visit(schema, "");
+  for (const auto& [path, doc] : docs) EXPECT_TRUE(leaves.count(path)) << path << " is in docs/presets.md, not in the schema";
+  EXPECT_EQ(docs.at("/assembly/count").meaning, "number of particles");
+  EXPECT_EQ(preset_key_unit("/assembly/pressure"), "k");
 }
