@@ -30,6 +30,7 @@ if(GRANBEND_HAVE_GUI)
     gui/main_window.cpp
     gui/plots_panel.cpp
     gui/preset_form.cpp
+    gui/preview.cpp
     gui/vtk_view.cpp
     ${PROJECT_SOURCE_DIR}/app/frame_writer.cpp)
   set_target_properties(granbend_gui PROPERTIES AUTOMOC ON)

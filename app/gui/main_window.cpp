@@ -20,6 +20,7 @@
 #include <QPainter>
 #include <QPlainTextEdit>
 #include <QProgressBar>
+#include <QRegularExpression>
 #include <QSettings>
 #include <QSplitter>
 #include <QStandardPaths>
@@ -125,6 +126,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   update_options();
   update_controls();
   update_title();
+  view_->set_hint("Open a preset (File > Presets, or Open: Ctrl+O)\nto see its packing here; Run (F5) then runs it.");
 }
 
 MainWindow::~MainWindow() { worker_.reset(); }
@@ -139,9 +141,11 @@ void MainWindow::build_docks() {
   connect(form_, &PresetForm::validated, this, [this](bool ok, const QString& message) {
     if (ok) {
       if (banner_label_->property("kind").toString() == "preset") banner_->hide();
+      request_preview();
     } else {
       show_banner(message);
       banner_label_->setProperty("kind", "preset");
+      if (!run_shown_) view_->set_hint("The preset has an error (see the red banner above):\nfix it to see its packing here.");
     }
   });
   connect(form_, &PresetForm::modified_changed, this, [this](bool) { update_title(); });
@@ -169,6 +173,7 @@ void MainWindow::build_actions() {
   add("new", "&New", QStyle::SP_FileIcon, QKeySequence::New, "New preset (all defaults)", [this] {
     if (!confirm_discard()) return;
     file_path_.clear();
+    if (!worker_.active()) run_shown_ = false;
     form_->set_text("{\n  \"name\": \"untitled\"\n}\n", "untitled.json");
     update_title();
   });
@@ -339,12 +344,39 @@ void MainWindow::add_recent(const QString& path) {
   fill_recent_menu();
 }
 
+void MainWindow::request_preview() {
+  if (run_shown_ || worker_.active()) return;
+  Preset preset;
+  try {
+    preset = parse_preset(form_->text().toStdString(), form_->source().toStdString());
+  } catch (const std::exception&) {
+    return;  // the form shows why
+  }
+  plots_->reset(std::string(to_string(preset.packing.shape.kind)), preset.packing.count, preset.biaxial.save_strains);
+  const QString what = preset.import_csv.empty()
+                           ? QString("%1 %2 particles").arg(preset.packing.count).arg(QString::fromStdString(std::string(to_string(preset.packing.shape.kind))))
+                           : QString("the assembly of %1").arg(QFileInfo(QString::fromStdString(preset.import_csv)).fileName());
+  view_->set_hint(QString("%1: %2, %3 member(s)\n\nRun (F5) packs %4 and runs the preset's stages;\n"
+                          "Step (F7) stops at the first state.\n\nMaking the preview of the packing...")
+                      .arg(QString::fromStdString(preset.name), what)
+                      .arg(preset.seeds.size())
+                      .arg(preset.import_csv.empty() ? "them" : "it"));
+  preview_.request(preset, view_->outline_pixels());
+}
+
+bool MainWindow::showing_preview() const { return !run_shown_ && view_->snapshot() != nullptr; }
+
+QString MainWindow::runs_root() {
+  return QDir(QStandardPaths::writableLocation(QStandardPaths::AppDataLocation)).filePath("runs");
+}
+
 bool MainWindow::open_preset(const QString& path) {
   QFile f(path);
   if (!f.open(QIODevice::ReadOnly)) {
     show_banner(path + ": cannot be read (" + f.errorString() + ")");
     return false;
   }
+  if (!worker_.active()) run_shown_ = false;  // the view turns to the new preset's preview
   file_path_ = path;
   form_->set_text(QString::fromUtf8(f.readAll()), path);
   add_recent(path);
@@ -430,18 +462,27 @@ void MainWindow::log(const QString& line) {
 }
 
 bool MainWindow::start(bool paused) {
+  const bool was_shown = run_shown_;
+  run_shown_ = true;  // no preview request from this validation
   std::optional<Preset> preset = form_->validate();
-  if (!preset) return false;  // the banner and the field say why
-  const QString base = QStandardPaths::writableLocation(QStandardPaths::TempLocation);
-  run_dir_ = QDir(base).filePath(QString("granbend-gui-%1/%2").arg(QCoreApplication::applicationPid()).arg(
-      QString::fromStdString(preset->name)));
+  if (!preset) {
+    run_shown_ = was_shown;
+    return false;  // the banner and the field say why
+  }
+  preview_.cancel();
+  // A folder of the user's that outlives the session (the temp folder did not, and nothing
+  // removed it): runs/<start time>_<preset>, a second counter when two start in one second.
+  QString name = QDateTime::currentDateTime().toString("yyyy-MM-dd_hh-mm-ss") + "_" +
+                 QString::fromStdString(preset->name).replace(QRegularExpression("[^A-Za-z0-9._-]"), "_");
+  for (int k = 2; QDir(runs_root()).exists(name); ++k) name = name.section("~", 0, 0) + QString("~%1").arg(k);
+  run_dir_ = QDir(runs_root()).filePath(name);
   try {
     std::filesystem::create_directories(run_dir_.toStdString());
   } catch (const std::exception& e) {
     show_banner("cannot create the run folder " + run_dir_ + ": " + e.what());
     return false;
   }
-  plots_->reset(std::string(to_string(preset->packing.shape.kind)), preset->packing.count);
+  plots_->reset(std::string(to_string(preset->packing.shape.kind)), preset->packing.count, preset->biaxial.save_strains);
   results_ = nlohmann::json();
   finished_ = false;
   running_preset_ = preset;
@@ -556,6 +597,14 @@ void MainWindow::handle(const EngineEvent& e) {
 }
 
 void MainWindow::poll() {
+  if (auto p = preview_.take(); p && !run_shown_) {
+    if (p->snapshot) {
+      view_->fit();
+      view_->show_snapshot(p->snapshot);
+      ++previews_shown_;
+    } else
+      view_->set_hint("No preview: " + QString::fromStdString(p->error) + "\n\nRun (F5) would stop with this error.");
+  }
   worker_.set_view_pixels(view_->outline_pixels());
   // The engine makes snapshots no faster than the view takes them into its scene.
   worker_.set_snapshot_interval(std::chrono::milliseconds(view_->update_interval_ms()));

@@ -11,6 +11,7 @@
 
 #include "app/preset.hpp"
 #include "engine_worker.hpp"
+#include "preview.hpp"
 
 class QAction;
 class QLabel;
@@ -69,6 +70,17 @@ class MainWindow : public QMainWindow {
   /// Takes the engine's output now (the timer does this every 30 ms).
   void poll();
   bool run_finished() const { return finished_; }
+  /// The folder of the current (or last) run's files ("" before the first run).
+  const QString& run_dir() const { return run_dir_; }
+  /// Where the GUI keeps its runs: one folder per run, named by its start time and preset
+  /// (docs/gui.md, "Where runs go").
+  static QString runs_root();
+  /// The view shows the preset's preview (before Run), not a run.
+  bool showing_preview() const;
+  /// A preview is being made.
+  bool preview_busy() const { return preview_.busy(); }
+  /// Previews handed to the view so far.
+  int previews_shown() const { return previews_shown_; }
   /// Hides the docks and the plots (the view takes the window; --bench-view).
   void show_view_only();
 
@@ -82,6 +94,7 @@ class MainWindow : public QMainWindow {
   void update_options();
   void update_controls();
   void update_title();
+  void request_preview();
   void show_banner(const QString& text);
   void log(const QString& line);
   void handle(const EngineEvent& e);
@@ -93,6 +106,9 @@ class MainWindow : public QMainWindow {
   bool confirm_discard();
 
   EngineWorker worker_;
+  PreviewMaker preview_;
+  bool run_shown_ = false;  // the view shows a run (not the preview of the preset)
+  int previews_shown_ = 0;
   VtkView* view_ = nullptr;   // owned by view_box_
   QWidget* view_box_ = nullptr;
   PlotsPanel* plots_ = nullptr;

@@ -85,13 +85,66 @@ void PlotsPanel::Axes::grow(double px, double py) {
   x0 = std::min(x0, px), x1 = std::max(x1, px), y0 = std::min(y0, py), y1 = std::max(y1, py);
 }
 
+namespace {
+
+// The shortest label format that gives every tick a label of its own, within a hundredth of the
+// tick spacing of the tick's value, and without an exponent ("%.2g" printed 0.9999..1.0001 as "1"
+// five times, and a tick at min + k * interval = -2.8e-17 as that): "%.<p>g" first (0.5, not
+// 0.50: narrow axes elide long labels), else "%.<d>f".
+void set_label_decimals(QValueAxis* axis) {
+  const int ticks = std::max(2, axis->tickCount());
+  const double lo = axis->min(), step = (axis->max() - axis->min()) / (ticks - 1);
+  auto fits = [&](const QString& format) {
+    QStringList labels;
+    for (int k = 0; k < ticks; ++k) {
+      const double v = lo + k * step;
+      const QString label = QString::asprintf(format.toLatin1().constData(), v);
+      if (labels.contains(label) || label.contains('e') || std::abs(label.toDouble() - v) > 0.01 * step) return false;
+      labels << label;
+    }
+    return true;
+  };
+  for (int p = 1; p <= 6; ++p)
+    if (fits(QString("%.%1g").arg(p))) return axis->setLabelFormat(QString("%.%1g").arg(p));
+  for (int d = 0; d <= 8; ++d)
+    if (fits(QString("%.%1f").arg(d)) || d == 8) return axis->setLabelFormat(QString("%.%1f").arg(d));
+}
+
+// [lo, hi] padded, at least `span` wide (centred on the data), then rounded to nice numbers.
+void set_nice_range(QValueAxis* axis, double lo, double hi, double span, double pad) {
+  if (hi - lo < span) {
+    const double mid = 0.5 * (lo + hi);
+    lo = mid - 0.5 * span;
+    hi = mid + 0.5 * span;
+  }
+  const double d = hi - lo;
+  axis->setRange(lo - pad * d, hi + pad * d);
+  axis->applyNiceNumbers();
+  set_label_decimals(axis);
+}
+
+}  // namespace
+
 void PlotsPanel::Axes::apply(double pad) {
+  if (empty && fixed_x.empty()) return;
+  double xa = empty ? fixed_x.front() : x0, xb = empty ? fixed_x.front() : x1;
+  for (double v : fixed_x) xa = std::min(xa, v), xb = std::max(xb, v);
+  if (x_from_zero) xa = std::min(xa, 0.0), xb = std::max(xb, 0.0);
+  double xspan = min_dx;
+  // From zero: the span grows upward, so 0 stays the left end rather than the centre.
+  if (x_from_zero && xb - xa < min_dx && xa >= 0.0) xb = xa + min_dx, xspan = 0.0;
+  set_nice_range(x, xa, xb, xspan, pad);
   if (empty) return;
-  const double dx = std::max(x1 - x0, 1e-3), dy = std::max(y1 - y0, 1e-3 * std::max(1.0, std::abs(y1)));
-  x->setRange(x0 - pad * dx, x1 + pad * dx);
-  y->setRange(y0 - pad * dy, y1 + pad * dy);
-  x->applyNiceNumbers();
-  y->applyNiceNumbers();
+  set_nice_range(y, y0, y1, std::max(1e-3, 0.05 * std::max(std::abs(y0), std::abs(y1))), pad);
+}
+
+QStringList PlotsPanel::tick_labels(const QValueAxis* axis) {
+  QStringList out;
+  const int ticks = std::max(2, axis->tickCount());
+  const QByteArray format = axis->labelFormat().toLatin1();
+  for (int k = 0; k < ticks; ++k)
+    out << QString::asprintf(format.constData(), axis->min() + k * (axis->max() - axis->min()) / (ticks - 1));
+  return out;
 }
 
 PlotsPanel::PlotsPanel(QWidget* parent) : QWidget(parent) {
@@ -110,6 +163,7 @@ PlotsPanel::PlotsPanel(QWidget* parent) : QWidget(parent) {
   volumetric_axis_ = value_axis("vol. strain [%]");
   volumetric_axis_->setLinePenColor(kVolumetric);
   volumetric_axis_->setLabelsColor(kVolumetric);
+  volumetric_axis_->setTickCount(3);  // the right axis is narrow: five ticks elided "-0.25" to "-0...."
   loading->addAxis(loading_axes_.x, Qt::AlignBottom);
   loading->addAxis(loading_axes_.y, Qt::AlignLeft);
   loading->addAxis(volumetric_axis_, Qt::AlignRight);
@@ -121,6 +175,8 @@ PlotsPanel::PlotsPanel(QWidget* parent) : QWidget(parent) {
   keps_axes_.x = value_axis("state strain [%]");
   keps_axes_.y = value_axis("K_eps / k");
   keps_axes_.y->setLabelFormat("%.2f");  // "%.2g" printed the tick at min + k * interval = -2.8e-17
+  keps_axes_.x_from_zero = true;
+  keps_axes_.min_dx = 1.0;  // % strain
   keps->addAxis(keps_axes_.x, Qt::AlignBottom);
   keps->addAxis(keps_axes_.y, Qt::AlignLeft);
   dots_["K_eps_load"] = scatter(keps, keps_axes_.x, keps_axes_.y, "load (members)", kLoad.lighter(140), 6,
@@ -147,6 +203,8 @@ PlotsPanel::PlotsPanel(QWidget* parent) : QWidget(parent) {
   kpsi_axes_.x = value_axis("state strain [%]");
   kpsi_axes_.y = value_axis("modulus / k");
   kpsi_axes_.y->setLabelFormat("%.2f");
+  kpsi_axes_.x_from_zero = true;
+  kpsi_axes_.min_dx = 1.0;
   kpsi->addAxis(kpsi_axes_.x, Qt::AlignBottom);
   kpsi->addAxis(kpsi_axes_.y, Qt::AlignLeft);
   dots_["K_psi"] = scatter(kpsi, kpsi_axes_.x, kpsi_axes_.y, "K_psi (members)", kPsi.lighter(140), 6,
@@ -204,7 +262,7 @@ PlotsPanel::PlotsPanel(QWidget* parent) : QWidget(parent) {
   reset("circle", 256);
 }
 
-void PlotsPanel::reset(const std::string& shape, std::size_t particles) {
+void PlotsPanel::reset(const std::string& shape, std::size_t particles, const std::vector<double>& state_strains) {
   pending_residuals_.clear();
   residual_timer_->stop();
   QChart* loading = loading_view_->chart();
@@ -228,10 +286,16 @@ void PlotsPanel::reset(const std::string& shape, std::size_t particles) {
   }
   error_bars_.clear();
   keps_axes_.empty = kpsi_axes_.empty = true;
+  keps_axes_.fixed_x.clear();
+  for (double e : state_strains) keps_axes_.fixed_x.push_back(100.0 * e);
+  kpsi_axes_.fixed_x = keps_axes_.fixed_x;
   force_residual_->clear();
   moment_residual_->clear();
   residual_min_ = 1e300, residual_max_ = 0, residual_steps_ = 0;
   residual_seed_ = ~0ull;
+  residual_x_->setRange(0, 1000);
+  residual_y_->setBase(100.0);  // until the first points: 1e-06 ... 1e+00, the range of a relaxation
+  residual_y_->setRange(1e-6, 1.0);
   counts_ = {{"loading", 0}, {"K_eps", 0}, {"K_psi", 0}, {"residual", 0}};
   // The paper's values for this shape and (nearest) size.
   for (const PaperModuli& m : paper_moduli_for(shape, particles)) {
@@ -247,6 +311,7 @@ void PlotsPanel::reset(const std::string& shape, std::size_t particles) {
   }
   keps_axes_.apply(0.1);
   kpsi_axes_.apply(0.1);
+  for (QValueAxis* a : {loading_axes_.x, loading_axes_.y, volumetric_axis_}) set_label_decimals(a);
 }
 
 QLineSeries* PlotsPanel::member_series(std::map<std::uint64_t, QLineSeries*>& map, std::uint64_t seed, QChart* chart,
@@ -299,6 +364,7 @@ void PlotsPanel::add_curve_point(const LiveCurvePoint& p) {
   const double dv = std::max(vol1_ - vol0_, 0.05);
   volumetric_axis_->setRange(vol0_ - 0.05 * dv, vol1_ + 0.05 * dv);
   volumetric_axis_->applyNiceNumbers();
+  set_label_decimals(volumetric_axis_);
   ++counts_["loading"];
 }
 
@@ -343,7 +409,7 @@ void PlotsPanel::flush_residuals() {
     }
   }
   if (!(residual_max_ > 0.0)) return;
-  residual_x_->setRange(0, std::max(1.0, residual_steps_));
+  residual_x_->setRange(0, std::max(100.0, residual_steps_));  // "%.0f" of 0, 0.5, 1 read "0 0 1"
   // At most ~4 labelled ticks: Qt Charts elides a log axis' labels to "..." when the ticks are
   // closer than a label's height, so a wide range gets a tick every 2, 3, ... decades.
   const double lo = std::floor(std::log10(residual_min_)), hi = std::ceil(std::log10(residual_max_ * 1.0001));

@@ -5,6 +5,7 @@
 // members finish, the paper's values as reference markers), and the equilibrium residual (log
 // axis) against the member's steps. The panel only displays numbers computed elsewhere
 // (run_member, aggregate_members); it computes no physics.
+#include <QStringList>
 #include <QWidget>
 #include <map>
 #include <vector>
@@ -30,8 +31,9 @@ class PlotsPanel : public QWidget {
  public:
   explicit PlotsPanel(QWidget* parent = nullptr);
 
-  /// Clears everything; `shape` and `particles` pick the paper's reference rows.
-  void reset(const std::string& shape, std::size_t particles);
+  /// Clears everything; `shape` and `particles` pick the paper's reference rows, and the
+  /// moduli plots' strain axes span the saved states' strains (`state_strains`, fractions).
+  void reset(const std::string& shape, std::size_t particles, const std::vector<double>& state_strains = {});
   void add_curve_point(const LiveCurvePoint& p);
   void add_residual(const LiveResidual& r);
   void member_begins(std::uint64_t seed);
@@ -47,6 +49,8 @@ class PlotsPanel : public QWidget {
   void flush_residuals();
   static constexpr int kResidualBatchMs = 250;
   QChartView* chart_view(const std::string& name) const;
+  /// The tick labels of a chart's axis as Qt draws them (tests: distinct, in order).
+  static QStringList tick_labels(const QValueAxis* axis);
 
  private:
   struct Axes {
@@ -54,6 +58,11 @@ class PlotsPanel : public QWidget {
     QValueAxis* y = nullptr;
     double x0 = 0, x1 = 0, y0 = 0, y1 = 0;
     bool empty = true;
+    // The narrowest x span shown (data units), and whether x = 0 is always in view (the
+    // moduli's state strains: one saved state alone spanned 2e-4 % and read "1 1 1 1 1").
+    double min_dx = 1e-3;
+    bool x_from_zero = false;
+    std::vector<double> fixed_x;  // x values always in view (the preset's state strains)
     void grow(double x, double y);
     void apply(double pad_fraction = 0.05);
   };

@@ -16,9 +16,14 @@
 #include <QTimer>
 #include <QVBoxLayout>
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <functional>
+#include <limits>
 #include <sstream>
 
+#include "app/json_reader.hpp"
+#include "app/preset_docs.hpp"
 #include "engine/input_error.hpp"
 
 namespace granbend::gui {
@@ -33,57 +38,24 @@ QString read_resource(const QString& name) {
   return QString::fromUtf8(f.readAll());
 }
 
-// docs/presets.md's key tables: "## `section`..." then "| `key` | default | meaning |" rows.
-std::map<std::string, std::pair<std::string, std::string>> parse_docs(const QString& md) {
-  std::map<std::string, std::pair<std::string, std::string>> out;
-  std::vector<std::string> sections;  // backticked names of the current "##" heading
-  static const QRegularExpression tick("`([^`]+)`");
-  for (const QString& line : md.split('\n')) {
-    if (line.startsWith("## ")) {
-      sections.clear();
-      const QString head = line.section(':', 0, 0);
-      for (auto it = tick.globalMatch(head); it.hasNext();) sections.push_back(it.next().captured(1).toStdString());
-      continue;
-    }
-    if (!line.startsWith("| `")) continue;
-    const QStringList cells = line.split('|');
-    if (cells.size() < 5) continue;
-    const std::string def = cells[2].trimmed().remove('`').toStdString();
-    const std::string meaning = cells[3].trimmed().remove('`').toStdString();
-    for (auto it = tick.globalMatch(cells[1]); it.hasNext();) {
-      std::string key = it.next().captured(1).toStdString();
-      if (key.find('*') != std::string::npos) continue;
-      std::string path;
-      const std::string first = key.substr(0, key.find('.'));
-      if (sections.size() > 1 && std::find(sections.begin(), sections.end(), first) != sections.end())
-        path = "/" + key;  // "dynamics.steps" under "## `dynamics`, `output`"
-      else if (sections.size() == 1)
-        path = "/" + sections[0] + "/" + key;
-      else
-        path = "/" + key;  // top level
-      for (char& c : path)
-        if (c == '.') c = '/';
-      out[path] = {def, meaning};
+QString unit_of(const std::string& path) { return QString::fromStdString(preset_key_unit(path)); }
+
+// A schema bound as a person reads it: the seed's maximum 9223372036854775807 as 2^63 - 1, and
+// 10000000 as 1e7.
+QString bound_text(const json& v) {
+  const bool whole_float = v.is_number_float() && std::abs(v.get<double>()) < 9e18 &&
+                           v.get<double>() == std::floor(v.get<double>());
+  if (v.is_number_integer() || whole_float) {
+    const auto i = v.is_number_integer() ? v.get<std::int64_t>() : static_cast<std::int64_t>(v.get<double>());
+    if (i == std::numeric_limits<std::int64_t>::max()) return "2^63 - 1";
+    if (std::abs(i) >= 1'000'000) {
+      int e = 0;
+      std::int64_t m = i;
+      while (m % 10 == 0) m /= 10, ++e;
+      if (e >= 6) return QString("%1e%2").arg(m).arg(e);
     }
   }
-  return out;
-}
-
-// Units of the quantities (README "Units and conventions": D = 1, k = 1).
-QString unit_of(const std::string& path) {
-  const auto ends = [&](const char* s) {
-    const std::string t(s);
-    return path.size() >= t.size() && path.compare(path.size() - t.size(), t.size(), t) == 0;
-  };
-  if (ends("pressure")) return "k";
-  if (ends("kn") || ends("kt")) return "k";
-  if (ends("_rate") || ends("servo_max_rate")) return "1/time";
-  if (ends("/min") || ends("/max") || ends("skin")) return "D";
-  if (ends("steps") || ends("interval") || ends("ramp_steps")) return "steps";
-  if (ends("density")) return "mass/D²";
-  if (ends("save_strains") || ends("strain_increment")) return "strain";
-  if (ends("width") || ends("height")) return "px";
-  return {};
+  return QString::fromStdString(v.dump());
 }
 
 json parse_loose(const QString& text) {
@@ -136,7 +108,8 @@ const char* kErrorStyle = "border: 2px solid #d62728; background: #fff0f0;";
 }  // namespace
 
 PresetForm::PresetForm(QWidget* parent) : QWidget(parent) {
-  docs_ = parse_docs(read_resource(":/granbend/docs/presets.md"));
+  for (const auto& [path, doc] : parse_preset_docs(read_resource(":/granbend/docs/presets.md").toStdString()))
+    docs_[path] = {doc.default_text, doc.meaning};
   // The form and the raw JSON are tabs of the dock: side by side, both were truncated in a dock
   // of a sensible width (docs/images/gui.png at 1600 x 1000).
   tabs_ = new QTabWidget(this);
@@ -225,14 +198,17 @@ void PresetForm::build_object(const json& schema, const std::string& path, QForm
     // Tooltip: the docs' meaning, the schema's description, default, range, unit.
     QStringList tip;
     const auto doc = docs_.find(p);
-    if (doc != docs_.end() && !doc->second.second.empty()) tip << QString::fromStdString(doc->second.second);
-    if (!s.value("description", "").empty()) tip << QString::fromStdString(s["description"].get<std::string>());
+    // The schema's description is the docs' meaning with its unit (tests/test_presets.cpp).
+    if (!s.value("description", "").empty())
+      tip << QString::fromStdString(s["description"].get<std::string>());
+    else if (doc != docs_.end() && !doc->second.second.empty())
+      tip << QString::fromStdString(doc->second.second);
     QString range;
     if (s.contains("minimum") || s.contains("exclusiveMinimum") || s.contains("maximum")) {
-      const QString lo = s.contains("minimum")            ? "[" + QString::fromStdString(s["minimum"].dump())
-                         : s.contains("exclusiveMinimum") ? "(" + QString::fromStdString(s["exclusiveMinimum"].dump())
+      const QString lo = s.contains("minimum")            ? "[" + bound_text(s["minimum"])
+                         : s.contains("exclusiveMinimum") ? "(" + bound_text(s["exclusiveMinimum"])
                                                           : "(-inf";
-      const QString hi = s.contains("maximum") ? QString::fromStdString(s["maximum"].dump()) + "]" : "inf)";
+      const QString hi = s.contains("maximum") ? bound_text(s["maximum"]) + "]" : "inf)";
       range = lo + ", " + hi;
     }
     QString def = s.contains("default") ? QString::fromStdString(to_field_text(s["default"])) : QString();
@@ -332,6 +308,21 @@ void PresetForm::form_changed() {
 void PresetForm::raw_changed() {
   const std::string text = raw_->toPlainText().toStdString();
   json v;
+  if (const auto deep = json_nested_too_deep(text)) {
+    // Before any value is built: copying or dumping one that deep overflowed the stack.
+    const QString at = QString::fromStdString(deep->size() > 80 ? deep->substr(0, 60) + "/..." : *deep);
+    const QString msg = QString("%1: %2: expected at most %3 levels of nested arrays and objects, got deeper")
+                            .arg(source_, at).arg(kMaxJsonDepth);
+    raw_error_->setText(msg);
+    raw_error_->show();
+    tabs_->setCurrentIndex(1);
+    tabs_->setTabText(1, "Raw JSON (error)");
+    raw_->setExtraSelections({});
+    error_ = msg;
+    error_path_.clear();
+    Q_EMIT validated(false, msg);
+    return;  // the form keeps its values
+  }
   try {
     v = json::parse(text);
   } catch (const json::exception& e) {

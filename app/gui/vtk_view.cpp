@@ -15,6 +15,8 @@
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkOpenGLState.h>
 #include <vtkRenderer.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
 
 namespace granbend::gui {
 
@@ -59,6 +61,16 @@ VtkView::VtkView() : QOpenGLWindow(QOpenGLWindow::NoPartialUpdate) {
   ic->SetCallback(is_current);
   ic->SetClientData(this);
   window_->AddObserver(vtkCommand::WindowIsCurrentEvent, ic);
+  hint_actor_ = vtkTextActor::New();
+  hint_actor_->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+  hint_actor_->SetPosition(0.5, 0.5);
+  vtkTextProperty* tp = hint_actor_->GetTextProperty();
+  tp->SetJustificationToCentered();
+  tp->SetVerticalJustificationToCentered();
+  tp->SetColor(0.25, 0.27, 0.32);
+  tp->SetLineSpacing(1.3);
+  hint_actor_->SetVisibility(false);
+  scene_.renderer().AddActor2D(hint_actor_);
   setMinimumSize(QSize(200, 200));
   clock_.start();
   due_timer_ = new QTimer(this);
@@ -80,7 +92,15 @@ VtkView::~VtkView() {
   } else {
     window_->RemoveRenderer(&scene_.renderer());
   }
+  scene_.renderer().RemoveActor2D(hint_actor_);
+  hint_actor_->Delete();
   window_->Delete();
+}
+
+void VtkView::set_hint(const QString& text) {
+  hint_ = text;
+  hint_actor_->SetInput(text.toUtf8().constData());
+  update();
 }
 
 int VtkView::device_width() const { return std::max(1, static_cast<int>(std::lround(width() * devicePixelRatio()))); }
@@ -187,6 +207,8 @@ void VtkView::paintGL() {
     scene_dirty_ = false;
     updated = true;
   }
+  hint_actor_->SetVisibility(!snapshot_ && !hint_.isEmpty());
+  hint_actor_->GetTextProperty()->SetFontSize(std::clamp(h / 40, 12, 28));
   const qint64 t_update = timer.nsecsElapsed();
   const double cpu1 = thread_cpu_ms();
   vtkOpenGLState* state = window_->GetState();

@@ -27,6 +27,7 @@
 #include "render/snapshot.hpp"
 
 class vtkGenericOpenGLRenderWindow;
+class vtkTextActor;
 class QTimer;
 
 namespace granbend::gui {
@@ -70,6 +71,11 @@ class VtkView : public QOpenGLWindow {
   /// The frame size the snapshots' outlines should be sampled for: the view's smaller side times
   /// the zoom since the last fit (particles drawn larger need more outline points).
   int outline_pixels() const;
+
+  /// Text shown centred in the view while it has no snapshot (before the first preview or run:
+  /// what Run does, or why there is nothing to show).
+  void set_hint(const QString& text);
+  const QString& hint() const { return hint_; }
 
   void set_options(const render::SceneOptions& options);
   /// The options as the scene uses them (fit_camera off after a pan or zoom, until fit()).
@@ -130,6 +136,8 @@ class VtkView : public QOpenGLWindow {
   double update_cost_ms_ = 0.0;  // smoothed extra cost of a paint with a scene update
   double render_ms_ = -1.0;      // smoothed render time of a paint without one (< 0: none yet)
   QTimer* due_timer_ = nullptr;
+  vtkTextActor* hint_actor_ = nullptr;  // owned (VTK reference count)
+  QString hint_;
   bool gl_ready_ = false;
   bool dragging_ = false;
   QPoint last_mouse_;

@@ -26,6 +26,12 @@ if(GRANBEND_XVFB_RUN)
 else()
   add_test(NAME granbend_gui_tests COMMAND $<TARGET_FILE:granbend_gui_tests>)
 endif()
-# Fresh settings (recent files) per run, and no inherited display when Xvfb is missing.
+# Fresh settings (recent files) and runs folder (XDG_DATA_HOME) per run, the suite's temp folder
+# (tests/CMakeLists.txt: the GUI leaves nothing there either), and no inherited display when Xvfb
+# is missing.
+# Qt's runtime folder (else TMPDIR/runtime-<user>) must be the user's alone.
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/runtime)
+file(CHMOD ${CMAKE_CURRENT_BINARY_DIR}/runtime PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE)
 set_tests_properties(granbend_gui_tests PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS "gui;xvfb"
-  ENVIRONMENT "XDG_CONFIG_HOME=${CMAKE_CURRENT_BINARY_DIR}/config")
+  FIXTURES_REQUIRED granbend_tmp
+  ENVIRONMENT "XDG_CONFIG_HOME=${CMAKE_CURRENT_BINARY_DIR}/config;XDG_DATA_HOME=${CMAKE_CURRENT_BINARY_DIR}/data;XDG_RUNTIME_DIR=${CMAKE_CURRENT_BINARY_DIR}/runtime;TMPDIR=${GRANBEND_TEST_TMPDIR}")

@@ -9,7 +9,12 @@
 #include <QDir>
 #include <QElapsedTimer>
 #include <QFileInfo>
+#include <QSet>
+#include <QStandardPaths>
 #include <QTest>
+#include <QValueAxis>
+#include <QChart>
+#include <QChartView>
 #include <QWheelEvent>
 #include <vtkCamera.h>
 #include <vtkRenderer.h>
@@ -118,6 +123,65 @@ class GuiTest : public QObject {
   void cleanupTestCase() {
     window_->worker().reset();
     delete window_;
+    QDir(MainWindow::runs_root()).removeRecursively();  // the runs this test made
+  }
+
+  // Issue 14: opened on a preset, the view was an empty white area until Run, and the moduli
+  // plots' strain axis read "1 1 1 1 1" with a single saved state. Every shipped preset, before
+  // Run: the view shows the packing's first state (the state Step stops at), every value axis of the plots has distinct labels, and the state strains are in view.
+  void first_screen_of_every_preset_shows_something() {
+    QVERIFY(!window_->view()->hint().isEmpty() || window_->view()->snapshot());  // never blank, even before
+    std::vector<QString> presets;
+    for (const char* sub : {"", "paper"}) {
+      const QDir dir(QStringLiteral(GRANBEND_SOURCE_DIR "/presets/") + sub);
+      for (const QString& f : dir.entryList({"*.json"}, QDir::Files, QDir::Name))
+        if (f != "schema.json") presets.push_back(dir.filePath(f));
+    }
+    QCOMPARE(presets.size(), std::size_t{11});
+    for (const QString& path : presets) {
+      const QByteArray name = path.toUtf8();
+      const int shown = window_->previews_shown();
+      QVERIFY2(window_->open_preset(path), name.constData());
+      QVERIFY2(window_->view()->hint().contains("Run (F5)"), name.constData());  // until the preview is there
+      QVERIFY2(wait_for([&] { return window_->previews_shown() > shown && !window_->preview_busy(); }, 120000),
+               name.constData());
+      QTest::qWait(100);
+      QVERIFY(window_->showing_preview());
+      const auto snap = window_->view()->snapshot();
+      QVERIFY(snap && snap->count() > 0);
+      QVERIFY(QString::fromStdString(snap->text.stage).contains("preview"));
+      const granbend::Preset preset = granbend::load_preset(path.toStdString());
+      QCOMPARE(snap->count(), preset.packing.count);
+      // Before friction is on, no contact counts as sliding (all were drawn in the sliding colour).
+      for (const auto& c : snap->contacts) QVERIFY2(!c.sliding, name.constData());
+      const gr::RgbaImage frame = to_rgba(window_->view()->grab_frame());
+      const std::size_t background = granbend::test::count_colour(frame, window_->view()->options().background, 3);
+      const std::size_t pixels = frame.pixels.size() / 4;
+      gr::write_png(frame, kOut / ("first_screen_" + QFileInfo(path).completeBaseName().toStdString() + ".png"));
+      // The first state is loose (solid fraction 0.3 by default) and the view tall and narrow
+      // beside the plots: a tenth or so of the pixels are particles, cell and keys; blank is none.
+      QVERIFY2(background < pixels * 95 / 100,
+               qPrintable(QString("%1: %2 of %3 pixels are background").arg(path).arg(background).arg(pixels)));
+      // Every value axis: labels distinct (the K plots' strain axis had five "1"s).
+      for (const char* chart : {"loading", "K_eps", "K_psi", "residual"}) {
+        for (QAbstractAxis* axis : window_->plots()->chart_view(chart)->chart()->axes()) {
+          auto* value = qobject_cast<QValueAxis*>(axis);
+          if (value == nullptr) continue;
+          const QStringList labels = granbend::gui::PlotsPanel::tick_labels(value);
+          QVERIFY(labels.size() >= 2);
+          QVERIFY2(QSet<QString>(labels.begin(), labels.end()).size() == labels.size(),
+                   qPrintable(QString("%1: %2 axis \"%3\": %4").arg(path, chart, value->titleText(), labels.join(" "))));
+        }
+      }
+      // The saved states' strains are on the K plots' strain axis.
+      auto* keps_x = qobject_cast<QValueAxis*>(
+          window_->plots()->chart_view("K_eps")->chart()->axes(Qt::Horizontal).front());
+      for (double e : preset.biaxial.save_strains)
+        QVERIFY2(keps_x->min() <= 100.0 * e && 100.0 * e <= keps_x->max(), name.constData());
+    }
+    // The seed's range reads as a person would write it, not 9223372036854775807.
+    const QString seed_tip = window_->preset_form()->field_widget("/seed")->toolTip();
+    QVERIFY2(!seed_tip.contains("9223372036854775807") && seed_tip.contains("2^63 - 1"), qPrintable(seed_tip));
   }
 
   void loads_and_validates_preset() {
@@ -159,6 +223,10 @@ class GuiTest : public QObject {
 
   void single_steps_and_runs_stage_by_stage() {
     window_->step();  // starts the run paused at its first check
+    // Runs are kept in the user's data folder (docs/gui.md), not in the temp folder.
+    QVERIFY2(window_->run_dir().startsWith(MainWindow::runs_root() + "/"), qPrintable(window_->run_dir()));
+    QVERIFY(!window_->run_dir().startsWith(QDir::tempPath()));
+    QVERIFY(QDir(window_->run_dir()).exists());
     QVERIFY(wait_for([&] { return paused(); }, 20000));
     QVERIFY(wait_for([&] { return window_->view()->snapshot() != nullptr; }, 5000));
     const std::uint64_t s1 = status().step;
@@ -348,6 +416,9 @@ int main(int argc, char** argv) {
     return f;
   }());
   QApplication app(argc, argv);
+  // As granbend-gui names itself (gui_app.cpp): the same runs folder under XDG_DATA_HOME.
+  QApplication::setApplicationName("granbend-gui");
+  QApplication::setOrganizationName("granbend");
   GuiTest test;
   return QTest::qExec(&test, argc, argv);
 }
