@@ -217,6 +217,11 @@ class GuiTest : public QObject {
     form->set_text(QString(good).replace("\"count\": 100", "\"count\": 1e999"), "typed");
     QVERIFY(form->text().contains("1e999"));  // kept as typed
     QVERIFY(!form->error().isEmpty());
+    // JSON nested 300000 levels deep in the raw text: an error at the raw JSON, not a stack
+    // overflow (copying or dumping such a value recursed once per level).
+    form->set_text("{\"name\": " + QString(300000, '[') + QString(300000, ']') + "}", "typed");
+    QVERIFY2(form->error().startsWith("typed: /name/0/0/"), qPrintable(form->error().left(200)));
+    QVERIFY(form->error().contains("expected at most 64 levels"));
     form->set_text(good, "typed");
     QVERIFY(form->validate().has_value());
   }
