@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <initializer_list>
+#include <vector>
 
 #include "paper_values.hpp"
 
@@ -91,13 +92,27 @@ namespace {
 // tick spacing of the tick's value, and without an exponent ("%.2g" printed 0.9999..1.0001 as "1"
 // five times, and a tick at min + k * interval = -2.8e-17 as that): "%.<p>g" first (0.5, not
 // 0.50: narrow axes elide long labels), else "%.<d>f".
-void set_label_decimals(QValueAxis* axis) {
+// The values at which Qt draws the axis' ticks (fixed: min + k (max - min) / (count - 1);
+// dynamic: anchor + k interval within the range).
+std::vector<double> tick_values(const QValueAxis* axis) {
+  std::vector<double> out;
+  if (axis->tickType() == QValueAxis::TicksDynamic && axis->tickInterval() > 0.0) {
+    const double step = axis->tickInterval(), anchor = axis->tickAnchor();
+    for (double k = std::ceil((axis->min() - anchor) / step - 1e-9); anchor + k * step <= axis->max() + 1e-9 * step; ++k)
+      out.push_back(anchor + k * step);
+    return out;
+  }
   const int ticks = std::max(2, axis->tickCount());
-  const double lo = axis->min(), step = (axis->max() - axis->min()) / (ticks - 1);
+  for (int k = 0; k < ticks; ++k) out.push_back(axis->min() + k * (axis->max() - axis->min()) / (ticks - 1));
+  return out;
+}
+
+void set_label_decimals(QValueAxis* axis) {
+  const std::vector<double> values = tick_values(axis);
+  const double step = values.size() > 1 ? values[1] - values[0] : 1.0;
   auto fits = [&](const QString& format) {
     QStringList labels;
-    for (int k = 0; k < ticks; ++k) {
-      const double v = lo + k * step;
+    for (double v : values) {
       const QString label = QString::asprintf(format.toLatin1().constData(), v);
       if (labels.contains(label) || label.contains('e') || std::abs(label.toDouble() - v) > 0.01 * step) return false;
       labels << label;
@@ -120,6 +135,11 @@ void set_nice_range(QValueAxis* axis, double lo, double hi, double span, double 
   const double d = hi - lo;
   axis->setRange(lo - pad * d, hi + pad * d);
   axis->applyNiceNumbers();
+  // Ticks counted from 0 rather than from min: min + k * interval put the tick at 0 at -2.8e-17,
+  // which printed as "-0.0".
+  axis->setTickInterval((axis->max() - axis->min()) / std::max(1, axis->tickCount() - 1));
+  axis->setTickAnchor(0.0);
+  axis->setTickType(QValueAxis::TicksDynamic);
   set_label_decimals(axis);
 }
 
@@ -140,10 +160,8 @@ void PlotsPanel::Axes::apply(double pad) {
 
 QStringList PlotsPanel::tick_labels(const QValueAxis* axis) {
   QStringList out;
-  const int ticks = std::max(2, axis->tickCount());
   const QByteArray format = axis->labelFormat().toLatin1();
-  for (int k = 0; k < ticks; ++k)
-    out << QString::asprintf(format.constData(), axis->min() + k * (axis->max() - axis->min()) / (ticks - 1));
+  for (double v : tick_values(axis)) out << QString::asprintf(format.constData(), v);
   return out;
 }
 
@@ -273,6 +291,9 @@ void PlotsPanel::reset(const std::string& shape, std::size_t particles, const st
     }
   ratio_series_.clear();
   volumetric_series_.clear();
+  // Back to fixed ticks (set_nice_range made them dynamic, with the last run's interval).
+  for (QValueAxis* a : {loading_axes_.x, loading_axes_.y, keps_axes_.x, keps_axes_.y, kpsi_axes_.x, kpsi_axes_.y})
+    a->setTickType(QValueAxis::TicksFixed);
   loading_axes_.empty = true;
   loading_axes_.x->setRange(0, 1);
   loading_axes_.y->setRange(0, 2);
