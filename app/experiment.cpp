@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string_view>
@@ -347,14 +348,6 @@ int member_stage_count(const Preset& preset, bool periodic_start) {
 
 namespace {
 
-// rebuild_pairs (engine/broad_phase.cpp) throws invalid_argument when a periodic cell is narrower
-// than twice the interaction range: the particles would meet their own images. That is the
-// input's doing, not a failure of the run: too few particles for their sizes in a generated
-// packing, or a too small cell in an imported one.
-bool cell_too_small(const std::invalid_argument& e) {
-  return std::string_view(e.what()).find("smaller than twice the interaction range") != std::string_view::npos;
-}
-
 // The count at which a generated packing's cell stays wide enough: the cell of n particles of
 // mean square size E[s^2] at a solid fraction of ~0.85 (jammed, frictionless), shortened by the
 // biaxial stage's last strain, must be twice the largest possible interaction range wide.
@@ -374,19 +367,29 @@ json run_member_stages(const Preset& preset, std::uint64_t seed, const std::stri
 
 }  // namespace
 
+// rebuild_pairs (engine/broad_phase.cpp) throws invalid_argument when a periodic cell is narrower
+// than twice the interaction range: the particles would meet their own images. That is the
+// input's doing, not a failure of the run: too few particles for their sizes in a generated
+// packing, or a too small cell in an imported one.
+std::optional<InputError> input_error_of(const Preset& preset, std::uint64_t seed, const std::invalid_argument& e) {
+  if (std::string_view(e.what()).find("smaller than twice the interaction range") == std::string_view::npos)
+    return std::nullopt;
+  if (!preset.import_csv.empty())
+    return InputError(preset.import_csv + ": expected a periodic cell at least twice the interaction range wide (" +
+                      e.what() + ")");
+  return InputError(preset.source + ": /assembly/count: expected enough particles for a periodic cell at least twice "
+                    "the interaction range wide, about " + std::to_string(count_for_cell(preset)) +
+                    " or more with these sizes and this shape (seed " + std::to_string(seed) + ": " + e.what() +
+                    "), got " + std::to_string(preset.packing.count));
+}
+
 json run_member(const Preset& preset, std::uint64_t seed, const std::string& out_dir, const ProgressFn& progress,
                 const FrameSink& frames, const LiveHooks* live_hooks) {
   try {
     return run_member_stages(preset, seed, out_dir, progress, frames, live_hooks);
   } catch (const std::invalid_argument& e) {
-    if (!cell_too_small(e)) throw;
-    if (!preset.import_csv.empty())
-      throw InputError(preset.import_csv + ": expected a periodic cell at least twice the interaction range wide (" +
-                       e.what() + ")");
-    throw InputError(preset.source + ": /assembly/count: expected enough particles for a periodic cell at least twice "
-                     "the interaction range wide, about " + std::to_string(count_for_cell(preset)) +
-                     " or more with these sizes and this shape (seed " + std::to_string(seed) + ": " + e.what() +
-                     "), got " + std::to_string(preset.packing.count));
+    if (auto input = input_error_of(preset, seed, e)) throw *input;
+    throw;
   }
 }
 

@@ -3,8 +3,11 @@
 // loading, probes on every saved state), and the ensemble statistics.
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <stdexcept>
 #include <string>
 
+#include "engine/input_error.hpp"
 #include "preset.hpp"
 
 namespace granbend {
@@ -80,6 +83,11 @@ struct LiveHooks {
 // numerical blow-up or bad input.
 nlohmann::json run_member(const Preset& preset, std::uint64_t seed, const std::string& out_dir,
                           const ProgressFn& progress, const FrameSink& frames = {}, const LiveHooks* live = nullptr);
+
+// The InputError an engine's invalid_argument stands for, if it is the input's doing: a
+// periodic cell too small for its particles (at /assembly/count for a generated packing, or the
+// imported CSV). run_member throws it instead; the GUI's preview says it before Run.
+std::optional<InputError> input_error_of(const Preset& preset, std::uint64_t seed, const std::invalid_argument& e);
 
 // The number of stages run_member runs for this preset (LiveStage::count); an imported assembly
 // without a periodic cell (periodic_start false) has no biaxial stage and no probes.

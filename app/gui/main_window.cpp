@@ -52,6 +52,24 @@ QString presets_dir() {
   return QDir::current().absoluteFilePath("presets");
 }
 
+// The view's hint is a VTK text actor, which does not wrap: an error message of one long line
+// ran off both sides of the view.
+QString wrapped(const QString& text, int width = 64) {
+  QStringList out;
+  for (const QString& paragraph : text.split('\n')) {
+    QString line;
+    for (const QString& word : paragraph.split(' ', Qt::SkipEmptyParts)) {
+      if (!line.isEmpty() && line.size() + 1 + word.size() > width) {
+        out << line;
+        line.clear();
+      }
+      line += (line.isEmpty() ? "" : " ") + word;
+    }
+    out << line;
+  }
+  return out.join('\n');
+}
+
 QString format_duration(double seconds) {
   if (!(seconds >= 0.0) || seconds > 1e7) return "?";
   const int s = static_cast<int>(seconds + 0.5);
@@ -603,7 +621,8 @@ void MainWindow::poll() {
       view_->show_snapshot(p->snapshot);
       ++previews_shown_;
     } else
-      view_->set_hint("No preview: " + QString::fromStdString(p->error) + "\n\nRun (F5) would stop with this error.");
+      view_->set_hint("No preview:\n" + wrapped(QString::fromStdString(p->error)) +
+                      (p->error.rfind("more than ", 0) == 0 ? QString() : QString("\n\nRun (F5) would stop with this error.")));
   }
   worker_.set_view_pixels(view_->outline_pixels());
   // The engine makes snapshots no faster than the view takes them into its scene.

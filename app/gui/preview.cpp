@@ -1,5 +1,6 @@
 #include "preview.hpp"
 
+#include "app/experiment.hpp"
 #include "engine/assembly_csv.hpp"
 #include "engine/packing.hpp"
 
@@ -78,7 +79,9 @@ void PreviewMaker::loop() {
           w, nullptr, nullptr, nullptr, text, render::outline_points_per_radian_for(w, pixels)));
     };
     try {
-      if (!preset.import_csv.empty()) {
+      if (preset.import_csv.empty() && preset.packing.count > kMaxParticles) {
+        result.error = "more than " + std::to_string(kMaxParticles) + " particles; Step (F7) stops at the first state";
+      } else if (!preset.import_csv.empty()) {
         snapshot_of(import_assembly_csv(preset.import_csv, preset.world, preset.shapes));
       } else {
         PackingParams pp = preset.packing;
@@ -90,6 +93,10 @@ void PreviewMaker::loop() {
         snapshot_of(make_isotropic_packing(pp, preset.world, nullptr, first));  // no observer point reached
       }
     } catch (const FirstState&) {
+    } catch (const std::invalid_argument& e) {
+      result.snapshot.reset();
+      const auto input = input_error_of(preset, seed, e);
+      result.error = input ? input->what() : e.what();
     } catch (const std::exception& e) {
       result.snapshot.reset();
       result.error = e.what();

@@ -24,6 +24,9 @@ class PreviewMaker {
 
   /// Makes the preview of `preset` for a view whose smaller side is `pixels`.
   void request(const Preset& preset, int pixels);
+  /// Larger generated packings get no preview: placing and stepping millions of particles
+  /// would hold the preview thread (and the window's close, which joins it) for minutes.
+  static constexpr std::size_t kMaxParticles = 20000;
   /// Drops any pending or finished preview (a run took over the view).
   void cancel();
 
