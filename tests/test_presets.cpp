@@ -6,10 +6,14 @@
 #include <filesystem>
 #include <functional>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "app/preset.hpp"
+#include "app/preset_docs.hpp"
 #include "engine/input_error.hpp"
+#include "tests/scratch_dir.hpp"
 
 using namespace granbend;
 namespace fs = std::filesystem;
@@ -66,7 +70,7 @@ TEST(Preset, ShippedPresetsParse) {
 }
 
 TEST(Headless, RunsAPresetAndWritesResults) {
-  const fs::path out = fs::temp_directory_path() / ("granbend_headless_" + std::to_string(::getpid()));
+  const fs::path out = granbend::test::scratch_path("headless");
   fs::remove_all(out);
   const std::string cmd = std::string(GRANBEND_GUI_PATH) + " --headless -q --preset " + GRANBEND_SOURCE_DIR +
                           "/tests/data/tiny_compress.json --out " + out.string() + " > /dev/null";
@@ -87,10 +91,10 @@ TEST(Headless, RunsAPresetAndWritesResults) {
 }
 
 TEST(Headless, BadPresetExitsWithCode2AndNamesThePath) {
-  const fs::path bad = fs::temp_directory_path() / ("granbend_bad_" + std::to_string(::getpid()) + ".json");
+  const fs::path bad = granbend::test::scratch_path("bad.json");
   std::ofstream(bad) << R"({"integration": {"damping": "magic"}})";
   const std::string cmd = std::string(GRANBEND_GUI_PATH) + " --headless --preset " + bad.string() + " --out " +
-                          (fs::temp_directory_path() / "granbend_bad_out").string() + " 2> " + bad.string() + ".err";
+                          granbend::test::scratch_path("bad_out").string() + " 2> " + bad.string() + ".err";
   const int status = std::system(cmd.c_str());
   EXPECT_EQ(WEXITSTATUS(status), 2);
   std::ifstream err(bad.string() + ".err");
@@ -110,7 +114,7 @@ int run_gui(const std::string& args) {
 }  // namespace
 
 TEST(Headless, BendPresetGivesModuliWithErrorBars) {
-  const fs::path out = fs::temp_directory_path() / ("granbend_bend_" + std::to_string(::getpid()));
+  const fs::path out = granbend::test::scratch_path("bend");
   fs::remove_all(out);
   const std::string preset = std::string(GRANBEND_SOURCE_DIR) + "/tests/data/tiny_bend.json";
   ASSERT_EQ(run_gui("--preset " + preset + " --out " + out.string()), 0);
@@ -199,7 +203,7 @@ TEST(Preset, SchemaAndParserAgreeOnKeys) {
 }
 
 TEST(Headless, FramesAndVtkWithoutADisplay) {
-  const fs::path out = fs::temp_directory_path() / ("granbend_frames_" + std::to_string(::getpid()));
+  const fs::path out = granbend::test::scratch_path("frames");
   fs::remove_all(out);
   const std::string cmd = "env -u DISPLAY " + std::string(GRANBEND_GUI_PATH) + " --headless -q --preset " +
                           GRANBEND_SOURCE_DIR + "/tests/data/tiny_compress.json --frames --size 200x160 --vtk --out " +
@@ -221,4 +225,36 @@ TEST(Headless, FramesAndVtkWithoutADisplay) {
   EXPECT_EQ(pngs, 3u);  // packed, and the two saved states (no probes in this preset)
   EXPECT_TRUE(fs::exists(out / "vtk" / "seed5_particles.pvd"));
   EXPECT_TRUE(fs::exists(out / "vtk" / "seed5_contacts_000002.vtp"));
+}
+
+// presets/schema.json's descriptions are docs/presets.md's meanings with the key's unit, so that
+// an editor reading the schema tells what the docs tell (they were all empty: issue 14); every
+// key of the schema has its row in the docs and every row its key.
+TEST(Preset, SchemaDescriptionsAreTheDocs) {
+  std::ifstream in(fs::path(GRANBEND_SOURCE_DIR) / "presets" / "schema.json");
+  const nlohmann::json schema = nlohmann::json::parse(in);
+  std::ifstream md_in(fs::path(GRANBEND_SOURCE_DIR) / "docs" / "presets.md");
+  const std::string md((std::istreambuf_iterator<char>(md_in)), std::istreambuf_iterator<char>());
+  const auto docs = parse_preset_docs(md);
+  std::set<std::string> leaves;
+  std::function<void(const nlohmann::json&, const std::string&)> visit = [&](const nlohmann::json& node,
+                                                                             const std::string& path) {
+    for (const auto& [key, sub] : node["properties"].items()) {
+      const std::string p = path + "/" + key;
+      EXPECT_FALSE(sub.value("description", "").empty()) << p << ": empty description";
+      if (sub.value("type", "") == "object") {
+        visit(sub, p);
+        continue;
+      }
+      leaves.insert(p);
+      const auto doc = docs.find(p);
+      ASSERT_NE(doc, docs.end()) << p << " has no row in docs/presets.md";
+      const std::string unit = preset_key_unit(p);
+      EXPECT_EQ(sub.value("description", ""), doc->second.meaning + (unit.empty() ? "" : " [" + unit + "]")) << p;
+    }
+  };
+  visit(schema, "");
+  for (const auto& [path, doc] : docs) EXPECT_TRUE(leaves.count(path)) << path << " is in docs/presets.md, not in the schema";
+  EXPECT_EQ(docs.at("/assembly/count").meaning, "number of particles");
+  EXPECT_EQ(preset_key_unit("/assembly/pressure"), "k");
 }
