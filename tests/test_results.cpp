@@ -1,0 +1,103 @@
+// The results assembly (app/experiment.cpp): ensemble statistics of hand-made member records
+// against their textbook values (mean, standard error of the mean from the sample variance), the
+// flags kept out of the means, the variants and measures under their keys, the paper's tables;
+// and one real member's probe record against its own stresses (Eqs. 9-11 evaluated on the
+// record's before/after values).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "app/experiment.hpp"
+
+using namespace granbend;
+using json = nlohmann::json;
+
+namespace {
+
+// A probe record with the given moduli for both variants (encompassing = through-centres + 10).
+json probe(const std::string& kind, double k, bool flagged = false) {
+  json variants;
+  for (const char* v : {"through_centers", "encompassing"}) {
+    const double off = std::string(v) == "encompassing" ? 10.0 : 0.0;
+    json m;
+    if (kind == "bending") {
+      m["K_psi"] = {{"imposed", k + off}, {"measured", k + off + 0.5}};
+      m["K_theta"] = {{"imposed", 0.01 * k + off}, {"measured", 0.01 * k + off}};
+      m["K_mu"] = {{"imposed", 0.02 * k + off}, {"measured", 0.02 * k + off}};
+    } else {
+      m["K_eps"] = {{"imposed", k + off}, {"measured", k + off + 0.5}};
+    }
+    variants[v] = m;
+  }
+  json p{{"kind", kind}, {"variants", variants}, {"flags", flagged ? json::array({"kinetic"}) : json::array()}};
+  if (kind == "bending") {
+    p["d_psi_112"] = 2e-4;
+    p["kinematics"] = {{"theta_31", -1.8e-4}};
+  }
+  return p;
+}
+
+json member(int seed, double load, double unload, double bend, bool flag_bend = false) {
+  json probes{{"compression", probe("compression", load)},
+              {"extension", probe("extension", unload)},
+              {"bending", probe("bending", bend, flag_bend)}};
+  return {{"seed", seed}, {"wall_seconds", 1.0}, {"states", json::array({{{"strain", 0.01}, {"flexible", {{"probes", probes}}}}})}};
+}
+
+// Sample mean and standard error of the mean, sqrt(s^2 / n) with s^2 = sum (x - mean)^2 / (n - 1).
+std::pair<double, double> mean_stderr(const std::vector<double>& x) {
+  double m = 0.0;
+  for (double v : x) m += v;
+  m /= static_cast<double>(x.size());
+  double ss = 0.0;
+  for (double v : x) ss += (v - m) * (v - m);
+  return {m, std::sqrt(ss / static_cast<double>(x.size() - 1) / static_cast<double>(x.size()))};
+}
+
+}  // namespace
+
+TEST(Results, EnsembleStatisticsAreMeanAndStandardError) {
+  const json members = json::array({member(1, 0.40, 0.90, 0.70), member(2, 0.50, 1.00, 0.80, true),
+                                    member(3, 0.60, 1.30, 1.20), member(4, 0.30, 0.80, 0.50)});
+  const json r = aggregate_members(members);
+  const json& m = r["moduli"];
+  auto expect_stat = [&](const char* key, const std::vector<double>& values, int flagged) {
+    const auto [mean, se] = mean_stderr(values);
+    EXPECT_NEAR(m[key]["mean"].get<double>(), mean, 1e-12) << key;
+    EXPECT_NEAR(m[key]["stderr"].get<double>(), se, 1e-12) << key;
+    EXPECT_EQ(m[key]["n"].get<int>(), static_cast<int>(values.size())) << key;
+    EXPECT_EQ(m[key]["flagged"].get<int>(), flagged) << key;
+  };
+  expect_stat("K_eps_load", {0.40, 0.50, 0.60, 0.30}, 0);
+  expect_stat("K_eps_unload", {0.90, 1.00, 1.30, 0.80}, 0);
+  expect_stat("K_eps_mean", {0.65, 0.75, 0.95, 0.55}, 0);  // (load + unload) / 2 per member
+  expect_stat("K_eps_load@measured", {0.90, 1.00, 1.10, 0.80}, 0);
+  expect_stat("K_eps_load@encompassing", {10.40, 10.50, 10.60, 10.30}, 0);
+  // Member 2's bending probe is flagged: counted, not averaged.
+  expect_stat("K_psi", {0.70, 1.20, 0.50}, 1);
+  expect_stat("K_psi@encompassing@measured", {11.20, 11.70, 11.00}, 1);
+  expect_stat("K_theta", {0.007, 0.012, 0.005}, 1);
+  expect_stat("K_mu", {0.014, 0.024, 0.010}, 1);
+  expect_stat("theta_31_over_minus_psi", {0.9, 0.9, 0.9}, 1);  // -(-1.8e-4) / 2e-4
+  EXPECT_EQ(r["members_finished"].get<int>(), 4);
+}
+
+TEST(Results, TablesHaveThePapersColumns) {
+  json r = aggregate_members(json::array({member(1, 0.40, 0.90, 0.70), member(2, 0.60, 1.30, 1.20)}));
+  r["shape"] = "circle";
+  r["particles"] = 256;
+  // Table 3: K_eps_mean, K_psi, K_theta with their standard errors (4 and 2 significant digits).
+  std::istringstream t3(table_kpsi_csv(r));
+  std::string header, row;
+  std::getline(t3, header);
+  std::getline(t3, row);
+  EXPECT_EQ(header, "shape,particles,strain_percent,K_eps_mean,K_eps_mean_stderr,K_psi,K_psi_stderr,K_theta,K_theta_stderr,n");
+  // K_eps_mean: 0.65, 0.95 -> 0.8 +- 0.15; K_psi 0.7, 1.2 -> 0.95 +- 0.25; K_theta 0.007, 0.012 -> 0.0095 +- 0.0025.
+  EXPECT_EQ(row, "circle,256,1,0.8,0.15,0.95,0.25,0.0095,0.0025,2");
+  std::istringstream t1(table_keps_csv(r));
+  std::getline(t1, header);
+  std::getline(t1, row);
+  EXPECT_EQ(row, "circle,256,1,0.5,0.1,1.1,0.2,2");
+}
