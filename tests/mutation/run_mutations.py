@@ -384,7 +384,7 @@ def main() -> None:
 
     muts = parse_list(args.list_file)
     if args.list:
-        for m in muts:
+        for m in select(muts, args.only, args.file):
             print(f"{m.index:3d} {m.id:32s} {m.file:32s} {m.why}")
         return
     errors = validate(muts, REPO)
