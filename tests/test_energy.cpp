@@ -51,7 +51,7 @@ double collide_through(World& w, double* dissipated = nullptr) {
 
 }  // namespace
 
-TEST(EnergyBudget, ElasticHeadOnImpactClosesToRoundOff) {
+TEST(EnergyBudget, ElasticHeadOnImpactClosesToTheContactsEdges) {
   World w = head_on(0.0, 0.05);
   const double k0 = 0.5 * w.particles.mass[1] * 1e-4;
   const double worst = collide_through(w);
@@ -59,34 +59,39 @@ TEST(EnergyBudget, ElasticHeadOnImpactClosesToRoundOff) {
   ASSERT_TRUE(b.valid);
   EXPECT_NEAR(b.initial, k0, 1e-12 * k0);
   // Linear spring, 1D: leapfrog's K~ + V is conserved exactly, except at the
-  // step the contact closes and opens (an O(dt^2) jump of the potential).
+  // step the contact closes and opens (an O(dt^2) jump of the potential): measured worst 4.8e-4
+  // during the contact, 7.0e-5 after it.
   RecordProperty("worst", std::to_string(worst));
   EXPECT_LT(worst, 1e-3);
-  EXPECT_LT(std::abs(b.residual()) / k0, 1e-3);
+  EXPECT_LT(std::abs(b.residual()) / k0, 2e-4);
   EXPECT_EQ(b.contact_damping, 0.0);
   EXPECT_EQ(b.friction, 0.0);
 }
 
 TEST(EnergyBudget, DashpotDissipationMatchesRestitutionAndErrorFallsWithDt) {
   const double zeta = 0.2;
-  // Linear spring-dashpot restitution e = exp(-pi zeta / sqrt(1 - zeta^2)); the
-  // no-tension clamp changes it slightly, so compare the budget, not e.
+  // The spring-dashpot's restitution with the no-tension condition (Schwager & Poeschel 2007): the
+  // force k delta + c delta' first vanishes where tan(w t) = 2 a w / (a^2 - w^2) (time in 1/w0).
+  const double a = zeta, wd = std::sqrt(1.0 - zeta * zeta);
+  const double t_end = (kPi + std::atan(2.0 * a * wd / (a * a - wd * wd))) / wd;
+  const double e = -std::exp(-a * t_end) * (std::cos(wd * t_end) - (a / wd) * std::sin(wd * t_end));
   double err[2], dissipated[2];
   const double factors[2] = {0.08, 0.02};
   for (int k = 0; k < 2; ++k) {
     World w = head_on(zeta, factors[k]);
     err[k] = collide_through(w, &dissipated[k]);
     const EnergyBudget b = energy_budget(w);
-    // After separation all energy is kinetic or dissipated: the dashpot took
-    // what the disks lost.
-    EXPECT_NEAR(b.contact_damping, b.initial - b.kinetic, 5.0 * factors[k] * b.initial);
-    const double e = std::exp(-kPi * zeta / std::sqrt(1.0 - zeta * zeta));
-    EXPECT_NEAR(b.contact_damping / b.initial, 1.0 - 0.5 * (1.0 + e * e), 0.05);  // two equal disks
+    // After separation all energy is kinetic or dissipated: the dashpot took what the disks lost
+    // (measured 7.9e-3 and 1.9e-3 of the impact energy at the two steps: O(dt)).
+    EXPECT_NEAR(b.contact_damping, b.initial - b.kinetic, 0.2 * factors[k] * b.initial);
+    // Two equal disks, one at rest: the relative speed drops by e, so a fraction 1 - (1 + e^2) / 2 of
+    // the energy goes (measured 8.4e-3 and 2.9e-3 off it: O(dt)).
+    EXPECT_NEAR(b.contact_damping / b.initial, 1.0 - 0.5 * (1.0 + e * e), 0.3 * factors[k]);
   }
   // O(dt): a 4x smaller step gives a clearly smaller error (ratio ~ 1/4).
   EXPECT_LT(err[1], 0.5 * err[0]);
   RecordProperty("errors", std::to_string(err[0]) + " " + std::to_string(err[1]));
-  EXPECT_LT(err[0], 0.1);  // stated tolerance at safety 0.08: 10 % of the impact energy
+  EXPECT_LT(err[0], 0.05);  // at safety 0.08: measured 2.1e-2 of the impact energy
 }
 
 TEST(EnergyBudget, SlidingDiskDissipatesMuFnTimesSlip) {
@@ -116,10 +121,10 @@ TEST(EnergyBudget, SlidingDiskDissipatesMuFnTimesSlip) {
   const double k0 = 0.5 * p.mass[1] * v0 * v0;
   // Sliding at constant normal force: D = mu F * slip. The slip is the
   // distance minus the spring's stretch (|s| / kt at most mu F / kt).
+  // (measured 5.7e-8 apart, against the bound 1.6e-7.)
   const double distance = std::abs(p.y[1] - y0);
   EXPECT_NEAR(b.friction, w.params.law.mu * force * distance, w.params.law.mu * force * (w.params.law.mu * force) + 1e-3 * k0);
-  EXPECT_NEAR(b.friction, k0 - b.stored() + b.boundary_work + (b.initial - k0), 1e-3 * k0);
-  EXPECT_LT(std::abs(b.residual()), 1e-3 * k0);
+  EXPECT_LT(std::abs(b.residual()), 1e-7 * k0);  // measured 1.0e-8 k0
   EXPECT_GT(b.friction, 0.9 * k0);
   RecordProperty("residual_over_k0", std::to_string(b.residual() / k0));
 }
@@ -156,12 +161,12 @@ TEST(EnergyBudget, CompressedPeriodicAssemblyBalancesStressPower) {
     const EnergyBudget b = energy_budget(w);
     ASSERT_TRUE(b.valid);
     ASSERT_GT(b.boundary_work, 0.0);  // net compression stores energy
-    EXPECT_NEAR(b.boundary_work, stress_power, 0.05 * std::abs(stress_power));
+    EXPECT_NEAR(b.boundary_work, stress_power, 5e-3 * std::abs(stress_power));  // measured 2.1e-3, 5.4e-4
     EXPECT_GT(b.body_damping, 0.0);
     err[k] = std::abs(b.residual()) / b.boundary_work;
   }
   RecordProperty("errors", std::to_string(err[0]) + " " + std::to_string(err[1]));
-  EXPECT_LT(err[0], 1e-3);  // stated tolerance: 0.1 % of the boundary work at safety 0.2 (measured 2.4e-5)
+  EXPECT_LT(err[0], 1e-4);  // of the boundary work at safety 0.2 (measured 1.6e-5)
   EXPECT_LT(err[1], 0.5 * err[0]);  // O(dt): 4x smaller step, ~4x smaller error
 }
 
@@ -181,7 +186,7 @@ TEST(EnergyBudget, FlexibleBendingProbeBalancesMembraneAndSideWork) {
   ASSERT_GT(moved, 0.0);
   RecordProperty("relative_error", std::to_string(b.residual() / moved));
   RecordProperty("boundary_work", std::to_string(b.boundary_work));
-  EXPECT_LT(std::abs(b.residual()), 1e-3 * moved);  // stated tolerance: 0.1 % of the boundary work (measured 1e-6)
+  EXPECT_LT(std::abs(b.residual()), 1e-6 * moved);  // of the boundary work (measured 1.0e-7)
 }
 
 TEST(EnergyBudget, SwitchedOffLeavesTheTrajectoryUnchanged) {

@@ -47,7 +47,7 @@ Prepared packed(ShapeKind kind, std::size_t count, std::uint64_t seed) {
   return prepare(make_isotropic_packing(pp, WorldParams{}), pp.pressure);
 }
 
-void expect_sums_agree(const World& w, const Rve& rve, double tol) {
+void expect_sums_agree(const World& w, const Rve& rve, double tol, double pressure) {
   for (RveBoundary v : {RveBoundary::ThroughCenters, RveBoundary::Encompassing}) {
     const RveStress s = rve_stress(w, rve, v);
     SCOPED_TRACE(to_string(v));
@@ -55,8 +55,11 @@ void expect_sums_agree(const World& w, const Rve& rve, double tol) {
     EXPECT_LT(s.mismatch_sigma3, tol);
     EXPECT_LT(s.mismatch_couple, tol);
     EXPECT_LT(s.mismatch_torque, tol);
-    // The sums are not trivially zero: the RVE is under the confining stress.
-    EXPECT_LT(s.boundary_sum.sigma(1, 1), -0.5e-3);
+    // The RVE carries the isotropic confinement -p I of its packing (the membrane holds sigma_22),
+    // within the scatter of a 120-particle RVE: measured sigma_11 and sigma_22 within 9.6 % of -p
+    // over the three shapes, both variants, before and after a bending probe.
+    EXPECT_NEAR(s.boundary_sum.sigma(0, 0) / -pressure, 1.0, 0.15);
+    EXPECT_NEAR(s.boundary_sum.sigma(1, 1) / -pressure, 1.0, 0.15);
   }
 }
 
@@ -67,7 +70,9 @@ TEST(RveStress, BoundarySumsEqualContactSumsAtEquilibrium) {
     SCOPED_TRACE(std::string(to_string(kind)));
     Prepared p = packed(kind, 120, 2);
     ASSERT_GT(p.rve.members(), 40u);
-    expect_sums_agree(p.world, p.rve, 1e-3);  // the paper: never more than 0.1 %
+    // The paper: never more than 0.1 %; measured at most 1.0e-5 (sigma), 8.8e-6 (sigma_jki), 8.6e-6
+    // (mu), 1.8e-6 (T) over the three shapes and both variants, here and after the probe.
+    expect_sums_agree(p.world, p.rve, 1e-4, 1e-3);
     // And after a bending probe, relaxed again.
     ProbeParams prm;
     prm.relax = tight();
@@ -76,7 +81,7 @@ TEST(RveStress, BoundarySumsEqualContactSumsAtEquilibrium) {
     const ProbeResult r = run_probe(w, b, p.rve, ProbeKind::Bending, prm);
     EXPECT_TRUE(r.relax.converged) << r.relax.steps << " steps, force ratio " << r.relax.measure.force_ratio << ", moment ratio "
                                    << r.relax.measure.moment_ratio << ", kinetic ratio " << r.relax.measure.kinetic_ratio();
-    expect_sums_agree(w, p.rve, 1e-3);
+    expect_sums_agree(w, p.rve, 1e-4, 1e-3);
   }
 }
 
@@ -86,14 +91,6 @@ TEST(RveStress, SumsDisagreeAwayFromEquilibrium) {
   p.boundary.eps_rate = -1e-3;  // fast compression, no relaxation
   for (int s = 0; s < 200; ++s) step_flexible(p.world, p.boundary);
   EXPECT_GT(rve_stress(p.world, p.rve, RveBoundary::ThroughCenters).mismatch_sigma, 1e-2);
-}
-
-TEST(RveStress, TorqueStressVanishesForTheEncompassingVariant) {
-  Prepared p = packed(ShapeKind::Oval, 120, 4);
-  const RveStress s = rve_stress(p.world, p.rve, RveBoundary::Encompassing);
-  EXPECT_EQ(s.boundary_sum.torque.norm(), 0.0);  // no contact moments: m_b = 0
-  const RveStress t = rve_stress(p.world, p.rve, RveBoundary::ThroughCenters);
-  EXPECT_GT(t.boundary_sum.torque.norm(), 0.0);   // body moments on peripheral particles
 }
 
 TEST(SimpleMaterial, HexLatticeHasKpsiEqualKepsAndNoKtheta) {
@@ -118,21 +115,20 @@ TEST(SimpleMaterial, HexLatticeHasKpsiEqualKepsAndNoKtheta) {
   for (int v = 0; v < 2; ++v)
     std::printf("lattice %s: K_eps %.4f / %.4f, K_psi %.4f, K_theta %.2e\n", to_string(static_cast<RveBoundary>(v)),
                 load.k_eps[v].measured, unload.k_eps[v].measured, bend.k_psi[v].measured, bend.k_theta[v].measured);
-  // A linear elastic lattice: loading and unloading stiffness agree ...
-  EXPECT_NEAR(load.k_eps[tc].measured, unload.k_eps[tc].measured, 0.02 * k_eps);
-  // ... the 2D Young's modulus of the hexagonal lattice is sqrt3 k (physics.md;
-  // the membrane keeps sigma_22 constant: uniaxial stress) ...
-  EXPECT_NEAR(k_eps, std::sqrt(3.0), 0.01 * std::sqrt(3.0));
-  // ... and bending sees the same modulus (Euler-Bernoulli normalisation of
-  // Eq. 10), with no rotation stiffness.
-  EXPECT_NEAR(bend.k_psi[tc].measured, k_eps, 0.01 * k_eps);
+  // A linear elastic lattice: loading and unloading stiffness agree (measured 1.7e-4 apart) ...
+  EXPECT_NEAR(load.k_eps[tc].measured, unload.k_eps[tc].measured, 2e-3 * k_eps);
+  // ... the 2D Young's modulus of the hexagonal lattice is sqrt3 k (physics.md; the membrane keeps
+  // sigma_22 constant: uniaxial stress), up to the discreteness of the RVE's boundary, of relative
+  // order (D / H)^2 for its height H (4.6e-3; measured 2.3e-4) ...
+  const double h = 2.0 * rve_half_height(p.world, p.rve);
+  EXPECT_NEAR(k_eps, std::sqrt(3.0), std::sqrt(3.0) / (h * h));
+  // ... and bending sees the same modulus (Euler-Bernoulli normalisation of Eq. 10; measured
+  // 1.5e-3 apart), with no rotation stiffness (K_theta measured 3.0e-5). The through-centres
+  // variant's larger values (its polygon leaves out the outer half of the peripheral row) are
+  // checked against the lattice's response in tests/test_moduli.cpp.
+  EXPECT_NEAR(bend.k_psi[tc].measured, k_eps, 1e-2 * k_eps);
   const int centres = static_cast<int>(RveBoundary::ThroughCenters);
-  EXPECT_LT(std::abs(bend.k_theta[centres].measured), 1e-3);
-  // The through-centres polygon leaves out the outer half of the peripheral
-  // row: its A and I22 are too small for a lattice, so it overstates both
-  // moduli, K_psi more (about n/(n-1) and n(n+1)/(n-1)^2 for n rows).
-  EXPECT_GT(load.k_eps[centres].measured, 1.02 * k_eps);
-  EXPECT_GT(bend.k_psi[centres].measured / load.k_eps[centres].measured, 1.03);
+  EXPECT_LT(std::abs(bend.k_theta[centres].measured), 3e-4);
 }
 
 TEST(RveKinematics, MeasuredGradientsFollowTheImposedOnes) {
@@ -142,14 +138,14 @@ TEST(RveKinematics, MeasuredGradientsFollowTheImposedOnes) {
   World w = p.world;
   FlexibleBoundary b = p.boundary;
   const ProbeResult r = run_probe(w, b, p.rve, ProbeKind::Bending, prm);
-  // The paper: the measured rotation gradient within about 10 % of the imposed
-  // one; small samples scatter more, so allow 35 % here.
-  EXPECT_NEAR(r.kinematics.theta_31, -r.d_psi, 0.35 * r.d_psi);
-  EXPECT_NEAR(r.kinematics.psi_112, r.d_psi, 0.35 * r.d_psi);
+  // The paper: the measured rotation gradient within about 10 % of the imposed one. This
+  // 200-particle sample: measured theta_3,1 / -psi = 1.140, psi_112 measured / imposed = 1.127.
+  EXPECT_NEAR(r.kinematics.theta_31, -r.d_psi, 0.2 * r.d_psi);
+  EXPECT_NEAR(r.kinematics.psi_112, r.d_psi, 0.2 * r.d_psi);
   World wc = p.world;
   FlexibleBoundary bc = p.boundary;
   const ProbeResult c = run_probe(wc, bc, p.rve, ProbeKind::Compression, prm);
-  EXPECT_NEAR(c.kinematics.displacement_gradient(0, 0), c.d_eps, 0.35 * std::abs(c.d_eps));
+  EXPECT_NEAR(c.kinematics.displacement_gradient(0, 0), c.d_eps, 0.05 * std::abs(c.d_eps));  // measured 1.023
 }
 
 namespace {

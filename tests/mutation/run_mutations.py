@@ -230,7 +230,13 @@ class Runner:
         rc, secs, _ = run_logged(["cmake", "--build", str(self.build), "-j", str(self.args.jobs)], log)
         return rc == 0, secs
 
-    def ctest(self, log: Path, timeout: float | None) -> tuple[int, float, bool]:
+    def ctest(self, log: Path, timeout: float | None, keep_order: bool = False) -> tuple[int, float, bool]:
+        # Without the cost data of earlier runs ctest starts the tests in the order they are
+        # registered (the engine's unit tests first) instead of the slowest first: a mutation
+        # caught by a quick test stops within seconds.
+        cost = self.build / "Testing" / "Temporary" / "CTestCostData.txt"
+        if not keep_order and cost.is_file():
+            cost.unlink()
         cmd = ["ctest", "--test-dir", str(self.build), "-j", str(self.args.jobs), "--output-on-failure"]
         if not self.args.no_stop:
             cmd.append("--stop-on-failure")
@@ -360,7 +366,12 @@ def report(muts: list[Mutation], results: dict, path: Path, command: str) -> str
     return score
 
 
+def _terminate(signum, frame):  # SIGTERM: unwind, so that the mutated file is put back
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
 def main() -> None:
+    signal.signal(signal.SIGTERM, _terminate)
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--list-file", type=Path, default=DEFAULT_LIST, help="the mutation list (default %(default)s)")
     ap.add_argument("--work", type=Path, default=DEFAULT_WORK, help="copy, build and results (default %(default)s)")

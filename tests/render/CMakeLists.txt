@@ -15,7 +15,8 @@ target_compile_definitions(granbend_render_tests PRIVATE
   GRANBEND_RENDER_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}"
   GRANBEND_SNAPSHOT_DIR="${PROJECT_SOURCE_DIR}/tests/snapshots")
 gtest_discover_tests(granbend_render_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES TIMEOUT 300 ENVIRONMENT_MODIFICATION "DISPLAY=unset:" LABELS render)
+  PROPERTIES TIMEOUT 300 ENVIRONMENT_MODIFICATION "DISPLAY=unset:" LABELS render
+             SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
 # The same library in an executable built without granbend_enable_osmesa(): frames must fail
 # with a clear HeadlessContextError instead of coming out black.
@@ -23,7 +24,8 @@ add_executable(granbend_render_noglue_tests test_offscreen_noglue.cpp)
 target_link_libraries(granbend_render_noglue_tests PRIVATE granbend::render GTest::gtest GTest::gtest_main)
 target_compile_options(granbend_render_noglue_tests PRIVATE ${GRANBEND_WARNINGS})
 gtest_discover_tests(granbend_render_noglue_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES TIMEOUT 120 ENVIRONMENT_MODIFICATION "DISPLAY=unset:" LABELS render)
+  PROPERTIES TIMEOUT 120 ENVIRONMENT_MODIFICATION "DISPLAY=unset:" LABELS render
+             SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
 # GLX through Xvfb in an OSMesa-enabled executable (what granbend-gui will be): the glue must
 # leave GLX alone. Registered only where xvfb-run exists (Debian package xvfb).

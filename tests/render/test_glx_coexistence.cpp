@@ -87,7 +87,9 @@ void expect_osmesa_frame(gr::OffscreenFrame& frame, vtkRenderer& renderer) {
 // GLEW's function pointers are process-wide and set by the last glewInit: GLX windows and OSMesa
 // frames must keep working whichever kind of context initialised GLEW last.
 TEST(GlxCoexistence, GlxAndOsmesaTakeTurns) {
-  if (std::getenv("DISPLAY") == nullptr) GTEST_SKIP() << "no DISPLAY (run under xvfb-run)";
+  // Registered only where xvfb-run exists and run under it (tests/render/CMakeLists.txt): no
+  // display is a broken setup, not a reason to pass.
+  ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "no DISPLAY: this test runs under xvfb-run";
 
   GlxWindow long_lived;  // like the GUI's view: initialised once, rendered again later
   const GlxResult first = long_lived.render();

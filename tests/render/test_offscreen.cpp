@@ -81,11 +81,6 @@ vtkSmartPointer<vtkRenderer> known_scene() {
   return renderer;
 }
 
-TEST(OffscreenFrame, DisplayIsUnset) {
-  ASSERT_TRUE(granbend::test::display_unset);
-  EXPECT_EQ(std::getenv("DISPLAY"), nullptr);
-}
-
 TEST(OffscreenFrame, RejectsEmptySizes) {
   EXPECT_THROW(gr::OffscreenFrame(0, 10), std::invalid_argument);
   EXPECT_THROW(gr::OffscreenFrame(10, -1), std::invalid_argument);

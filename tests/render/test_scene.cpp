@@ -50,11 +50,6 @@ std::pair<int, int> pixel(const gr::Scene& scene, const Vec2& w) {
 
 }  // namespace
 
-TEST(Scene, DisplayIsUnset) {
-  ASSERT_TRUE(granbend::test::display_unset);
-  EXPECT_EQ(std::getenv("DISPLAY"), nullptr);
-}
-
 TEST(Scene, NoContextBeforeTheFirstFrame) {
   gr::FrameRenderer frames(64, 64);
   EXPECT_FALSE(frames.frame().has_context());

@@ -1,0 +1,63 @@
+# The test inventory (ctest: test_inventory): the registered tests, counted per test executable
+# (or per test for a plain add_test), must be exactly those of tests/inventory/expected_tests.txt.
+# A missing dependency (VTK, OSMesa, Qt6, xvfb-run) removes tests at configure time: nothing runs,
+# nothing says "skipped", the suite just shrinks. This check makes that a failure. Adding or
+# removing a test means updating expected_tests.txt in the same commit.
+#
+#   cmake -DCTEST=<ctest> -DBUILD_DIR=<dir> -DEXPECTED=<file> -DCONFIG=<text> -P check_test_inventory.cmake
+cmake_minimum_required(VERSION 3.22)
+execute_process(COMMAND "${CTEST}" --test-dir "${BUILD_DIR}" --show-only=json-v1
+                OUTPUT_VARIABLE json RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "ctest --show-only failed (${rc}): ${err}")
+endif()
+string(JSON n LENGTH "${json}" tests)
+set(groups "")
+math(EXPR last "${n} - 1")
+foreach(i RANGE ${last})
+  string(JSON name GET "${json}" tests ${i} name)
+  string(JSON exe ERROR_VARIABLE no_command GET "${json}" tests ${i} command 0)
+  if(no_command)
+    set(group "${name}")
+  else()
+    get_filename_component(group "${exe}" NAME)
+    if(group STREQUAL "xvfb-run" OR group STREQUAL "cmake")  # wrappers: the test's own name
+      set(group "${name}")
+    endif()
+  endif()
+  if(NOT DEFINED count_${group})
+    set(count_${group} 0)
+    list(APPEND groups "${group}")
+  endif()
+  math(EXPR count_${group} "${count_${group}} + 1")
+endforeach()
+
+file(STRINGS "${EXPECTED}" lines REGEX "^[^#]")
+set(problems "")
+set(expected_groups "")
+set(total 0)
+foreach(line IN LISTS lines)
+  string(REGEX MATCH "^([^ ]+) +([0-9]+)$" ok "${line}")
+  if(NOT ok)
+    message(FATAL_ERROR "${EXPECTED}: bad line '${line}' (expected '<group> <count>')")
+  endif()
+  set(g "${CMAKE_MATCH_1}")
+  set(want "${CMAKE_MATCH_2}")
+  list(APPEND expected_groups "${g}")
+  math(EXPR total "${total} + ${want}")
+  if(NOT DEFINED count_${g})
+    string(APPEND problems "\n  ${g}: expected ${want} tests, none registered")
+  elseif(NOT count_${g} EQUAL want)
+    string(APPEND problems "\n  ${g}: expected ${want} tests, ${count_${g}} registered")
+  endif()
+endforeach()
+foreach(g IN LISTS groups)
+  if(NOT g IN_LIST expected_groups)
+    string(APPEND problems "\n  ${g}: ${count_${g}} tests registered, not in ${EXPECTED}")
+  endif()
+endforeach()
+if(problems)
+  message(FATAL_ERROR "the test inventory differs from ${EXPECTED} (this build: ${CONFIG}):${problems}\n"
+                      "A missing dependency removes tests; a new or removed test needs expected_tests.txt updated.")
+endif()
+message(STATUS "test inventory: ${n} tests in ${total} expected, as listed (${CONFIG})")
