@@ -101,8 +101,12 @@ TEST(Damping, TangentialDashpotIsADampedOscillatorOfTheContactSlip) {
   // Measured |slip - expected| = 1.5e-3 vt (the normal's rotation during the contact, O(dt) onsets).
   EXPECT_NEAR(slip, expected, 0.005 * vt);
   EXPECT_GT(std::abs(slip - vt * std::cos(std::sqrt(law.kt / m_t) * t_contact)), 0.05 * vt);  // the dashpot matters
-  // Momentum is conserved (the dashpot is an internal force).
+  // Momentum is conserved (the dashpot is an internal force), and the energy budget closes with
+  // the dashpot's share (its power -F_d v_t).
   EXPECT_NEAR(p.mass[0] * p.vy[0] + p.mass[1] * p.vy[1], m * vt, 1e-15);
+  const EnergyBudget b = energy_budget(w);
+  EXPECT_GT(b.contact_damping, 0.01 * b.initial);  // measured 1.2e-2 of the impact energy
+  EXPECT_LT(std::abs(b.residual()), 1e-4 * b.initial);  // measured 9.5e-6
 }
 
 TEST(Damping, NormalDashpotWithSlidingGivesTheCoulombImpulseOfTheDampedImpact) {
@@ -133,6 +137,30 @@ TEST(Damping, NormalDashpotWithSlidingGivesTheCoulombImpulseOfTheDampedImpact) {
   EXPECT_GT(b.friction, 0.0);
   EXPECT_GT(b.contact_damping, 0.0);
   EXPECT_LT(std::abs(b.residual()), 2e-6 * b.initial);  // measured 2.1e-7
+}
+
+TEST(Damping, LocalDampingTakesAlphaOfTheNetTorque) {
+  // Cundall's local damping T <- T - alpha |T| sign(w) (physics.md): a disk resting on a held one
+  // (frictionless, its position held: the contact force makes it a loaded particle) under a constant
+  // torque T from rest spins up at (1 - alpha) T / I once its spin has a sign (the first step, from
+  // w = 0, is undamped): w_n = (1 + (n - 1)(1 - alpha)) T dt / I, exactly.
+  World w;
+  w.params.law.mu = 0.0;
+  w.cell.periodic = false;
+  const int disk = add_shape(w, ShapeSpec{});
+  add_particle(w, disk, 1.0, {0.0, 0.0}, 0.0);
+  add_particle(w, disk, 1.4, {0.0, 1.2 - 1e-3}, 0.0);
+  update_time_step(w);
+  Particles& p = w.particles;
+  p.dof[0] = kPrescribedX | kPrescribedY | kPrescribedRotation;
+  p.dof[1] = kPrescribedX | kPrescribedY;
+  const double torque = 2e-4, alpha = w.params.damping_coefficient;
+  p.tz_ext[1] = torque;
+  const int steps = 400;
+  run(w, steps);
+  ASSERT_EQ(w.contacts.size(), 1u);
+  const double expected = (1.0 + (steps - 1) * (1.0 - alpha)) * torque * w.dt / p.inertia[1];
+  EXPECT_NEAR(p.w[1], expected, 1e-12 * expected);
 }
 
 TEST(Damping, PresetKeysReachTheContactLaw) {

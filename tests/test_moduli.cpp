@@ -180,7 +180,13 @@ void check_probes(const ProbeCase& pc) {
     for (const ProbeResult* r : {&load, &unload}) {
       EXPECT_NEAR(r->k_eps[iv].imposed, ref.k_eps, pc.tol * ref.k_eps) << to_string(r->kind);
       EXPECT_NEAR(r->k_eps[iv].measured, ref.k_eps, pc.tol * ref.k_eps) << to_string(r->kind);
+      // With the measured strain (Eq. 9): the imposed modulus over the measured/imposed strain ratio,
+      // exactly for a relaxed probe (one increment), for the continued least-squares slopes up to
+      // the fit's scatter (measured 6.2e-8).
+      EXPECT_NEAR(r->k_eps[iv].measured * r->strain_ratio, r->k_eps[iv].imposed, 6e-7 * r->k_eps[iv].imposed);
     }
+    // The same for K_psi (Eq. 10; continued: measured 6.8e-6).
+    EXPECT_NEAR(bend.k_psi[iv].measured * bend.strain_ratio, bend.k_psi[iv].imposed, 7e-5 * bend.k_psi[iv].imposed);
     EXPECT_NEAR(bend.k_psi[iv].imposed, ref.k_psi, pc.tol * ref.k_psi);
     EXPECT_NEAR(bend.k_psi[iv].measured, ref.k_psi, pc.tol * ref.k_psi);
     // K_mu is not K_theta in 2D (docs/reproduction.md): the force term of Eq. 7 gives about K_psi / 2.

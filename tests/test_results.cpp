@@ -9,7 +9,10 @@
 #include <filesystem>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "app/experiment.hpp"
+#include "app/preset.hpp"
 
 using namespace granbend;
 using json = nlohmann::json;
@@ -100,4 +103,41 @@ TEST(Results, TablesHaveThePapersColumns) {
   std::getline(t1, header);
   std::getline(t1, row);
   EXPECT_EQ(row, "circle,256,1,0.5,0.1,1.1,0.2,2");
+}
+
+TEST(Results, ProbeRecordAgreesWithItsOwnStresses) {
+  // One member (60 circles, relaxed bending probe at 0 %): the record's moduli are Eqs. 10-12 of its
+  // own before/after boundary sums, d_psi, and the RVE's area and I22 (k = 1):
+  //   K_psi = 2 d sigma_121 / d psi A / I22,  K_theta = d T_13 / (-d psi) A / I22,
+  //   K_mu = d mu_13 / (-d psi) A / I22;  and theta_31 / -psi, psi_112 / psi its two ratios.
+  const Preset preset = parse_preset(R"({"name": "record", "seed": 3, "ensemble": 1,
+      "assembly": {"shape": "circle", "count": 60, "pressure": 0.001}, "relax": {"force_ratio": 1e-3},
+      "biaxial": {"strain_rate": 5e-5, "save_strains": [0.0]},
+      "probes": {"enabled": true, "kinds": ["bending"], "ramp_steps": 500, "relax": {"force_ratio": 1e-5, "moment_ratio": 1e-5}},
+      "output": {"export_csv": false, "save_states": false}})", "record.json");
+  const std::filesystem::path out = std::filesystem::temp_directory_path() / ("granbend_record_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(out);
+  const json m = run_member(preset, 3, out.string(), [](const std::string&) {});
+  std::filesystem::remove_all(out);
+  const json& state = m["states"][0]["flexible"];
+  const json& r = state["probes"]["bending"];
+  const double d_psi = r["d_psi_112"].get<double>();
+  ASSERT_GT(d_psi, 0.0);
+  for (const char* v : {"through_centers", "encompassing"}) {
+    SCOPED_TRACE(v);
+    const json &before = r["variants"][v]["before"], &after = r["variants"][v]["after"];
+    const double a_over_i = state["rve"]["area"][v].get<double>() / state["rve"]["I22"][v].get<double>();
+    auto change = [&](const char* key) { return after[key].get<double>() - before[key].get<double>(); };
+    const double k_psi = 2.0 * change("sigma_121") / d_psi * a_over_i;
+    EXPECT_NEAR(r["variants"][v]["K_psi"]["imposed"].get<double>(), k_psi, 1e-12 * std::abs(k_psi));
+    const double k_mu = change("mu_13") / -d_psi * a_over_i;
+    EXPECT_NEAR(r["variants"][v]["K_mu"]["imposed"].get<double>(), k_mu, 1e-12 * std::abs(k_mu));
+    if (std::string(v) == "through_centers") {
+      const double k_theta = change("T_13") / -d_psi * a_over_i;
+      EXPECT_NEAR(r["variants"][v]["K_theta"]["imposed"].get<double>(), k_theta, 1e-9 * std::abs(k_mu));
+      EXPECT_GT(std::abs(k_theta), 0.0);
+    }
+  }
+  EXPECT_NEAR(r["rotation_ratio"].get<double>(), r["kinematics"]["theta_31"].get<double>() / -d_psi, 1e-12);
+  EXPECT_NEAR(r["strain_ratio"].get<double>(), r["kinematics"]["psi_112"].get<double>() / d_psi, 1e-12);
 }
