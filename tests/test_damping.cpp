@@ -64,11 +64,13 @@ TEST(Damping, ViscousDecayOfTranslationAndSpin) {
   update_time_step(w);
   const double c = 0.01, v0 = 1e-3, w0 = 4e-3;
   w.particles.vx[0] = v0;
+  w.particles.vy[0] = -2.0 * v0;
   w.particles.w[0] = w0;
   const int steps = 3000;
   run(w, steps);
   const double discrete = std::pow(1.0 - c * w.dt, steps), t = steps * w.dt;
   EXPECT_NEAR(w.particles.vx[0] / v0, discrete, 1e-13);
+  EXPECT_NEAR(w.particles.vy[0] / (-2.0 * v0), discrete, 1e-13);
   EXPECT_NEAR(w.particles.w[0] / w0, discrete, 1e-13);
   // The continuous decay exp(-c t): (1 - c dt)^n differs from it by n (c dt)^2 / 2 at first order.
   EXPECT_NEAR(discrete, std::exp(-c * t), std::exp(-c * t) * steps * c * c * w.dt * w.dt);
@@ -161,6 +163,30 @@ TEST(Damping, LocalDampingTakesAlphaOfTheNetTorque) {
   ASSERT_EQ(w.contacts.size(), 1u);
   const double expected = (1.0 + (steps - 1) * (1.0 - alpha)) * torque * w.dt / p.inertia[1];
   EXPECT_NEAR(p.w[1], expected, 1e-12 * expected);
+}
+
+TEST(Damping, LocalDampingTakesAlphaOfEachForceComponent) {
+  // The same per degree of freedom for translation: a disk pressed sideways onto a held one (the
+  // contact along x, its x held) pulled along y by F: v_y grows at (1 - alpha) F / m, damped by
+  // alpha |F_y|, not by the contact's |F_x| = kn delta. Over 10 steps the disk moves by y ~ 4.5e-5,
+  // the normal turns by y / D and the contact adds kn delta y / D to F_y (3e-4 of F at the end):
+  // measured 1.3e-4.
+  World w;
+  w.params.law.mu = 0.0;
+  w.cell.periodic = false;
+  const int disk = add_shape(w, ShapeSpec{});
+  add_particle(w, disk, 1.0, {0.0, 0.0}, 0.0);
+  add_particle(w, disk, 1.0, {1.0 - 2e-3, 0.0}, 0.0);
+  update_time_step(w);
+  Particles& p = w.particles;
+  p.dof[0] = kPrescribedX | kPrescribedY | kPrescribedRotation;
+  p.dof[1] = kPrescribedX | kPrescribedRotation;
+  const double force = 3e-4, alpha = w.params.damping_coefficient;  // F != kn delta = 2e-3
+  p.fy_ext[1] = force;
+  const int steps = 10;
+  run(w, steps);
+  const double expected = (1.0 + (steps - 1) * (1.0 - alpha)) * force * w.dt / p.mass[1];
+  EXPECT_NEAR(p.vy[1], expected, 5e-4 * expected);
 }
 
 TEST(Damping, PresetKeysReachTheContactLaw) {

@@ -333,6 +333,11 @@ TEST(StateFile, ReloadedStateGivesTheSameProbesBitForBit) {
   prm.min_reload_strain = prm.max_reload_strain = 1e-3;
   auto probe = [&](World w) {
     PreparedState s = prepare_probe_state(w, 1e-3, prm, tight());
+    // A state that was being loaded is reloaded by the fixed strain (min = max), to the sample.
+    EXPECT_TRUE(s.reload.loading);
+    const double per_sample = prm.strain_rate * w.dt * static_cast<double>(prm.sample_interval);
+    EXPECT_GE(s.reload.strain, prm.min_reload_strain);
+    EXPECT_LT(s.reload.strain, prm.min_reload_strain + per_sample);
     return run_probe(w, s.boundary, s.rve, ProbeKind::Bending, prm);
   };
   const ProbeResult a = probe(state), b = probe(reloaded);

@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "engine/packing.hpp"
 #include "engine/probe.hpp"
 
 using namespace granbend;
@@ -110,4 +111,20 @@ TEST(FitLine, SlopeAndStandardErrorOfKnownResiduals) {
   EXPECT_NEAR(f.slope, 3.0, 1e-15);
   EXPECT_NEAR(f.stderr_slope, std::sqrt(4.0 / 3.0 / 10.0), 1e-15);
   EXPECT_TRUE(std::isnan(fit_line({0, 1}, {0, 1}).slope));  // fewer than 3 points
+}
+
+TEST(SizeDistribution, MeanIsExactlyD) {
+  // s = min + (max - min) u^q, q = (max - min) / (1 - min) - 1: its mean over u in [0, 1) is
+  // min + (max - min) / (q + 1) = 1 (D), for the paper's 0.56-1.7 (q = 1.591) and another range.
+  for (const SizeDistribution d : {SizeDistribution{0.56, 1.7}, SizeDistribution{0.8, 1.3}}) {
+    EXPECT_NEAR(d.exponent(), (d.max - d.min) / (1.0 - d.min) - 1.0, 1e-15);
+    EXPECT_EQ(d.sample(0.0), d.min);
+    EXPECT_NEAR(d.sample(1.0), d.max, 1e-15);
+    // Midpoint rule on 1e5 points; its error for u^q (q > 1) is below 1e-9.
+    double mean = 0.0;
+    const int n = 100000;
+    for (int k = 0; k < n; ++k) mean += d.sample((k + 0.5) / n);
+    EXPECT_NEAR(mean / n, 1.0, 1e-9);
+  }
+  EXPECT_NEAR(SizeDistribution{}.exponent(), 1.5909090909090908, 1e-15);
 }

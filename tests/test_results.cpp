@@ -46,6 +46,11 @@ json member(int seed, double load, double unload, double bend, bool flag_bend = 
   json probes{{"compression", probe("compression", load)},
               {"extension", probe("extension", unload)},
               {"bending", probe("bending", bend, flag_bend)}};
+  // The null probe's drift, as the K_eps and K_psi it would fake (a control, never flagged).
+  json null_probe = probe("compression", 0.001 * seed, true);
+  for (const char* v : {"through_centers", "encompassing"})
+    null_probe["variants"][v]["K_psi"] = {{"imposed", -0.002 * seed}, {"measured", 0.0}};
+  probes["null"] = null_probe;
   return {{"seed", seed}, {"wall_seconds", 1.0}, {"states", json::array({{{"strain", 0.01}, {"flexible", {{"probes", probes}}}}})}};
 }
 
@@ -84,6 +89,8 @@ TEST(Results, EnsembleStatisticsAreMeanAndStandardError) {
   expect_stat("K_theta", {0.007, 0.012, 0.005}, 1);
   expect_stat("K_mu", {0.014, 0.024, 0.010}, 1);
   expect_stat("theta_31_over_minus_psi", {0.9, 0.9, 0.9}, 1);  // -(-1.8e-4) / 2e-4
+  expect_stat("K_eps_drift", {0.001, 0.002, 0.003, 0.004}, 0);
+  expect_stat("K_psi_drift", {-0.002, -0.004, -0.006, -0.008}, 0);
   EXPECT_EQ(r["members_finished"].get<int>(), 4);
 }
 
