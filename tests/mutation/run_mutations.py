@@ -230,13 +230,23 @@ class Runner:
         rc, secs, _ = run_logged(["cmake", "--build", str(self.build), "-j", str(self.args.jobs)], log)
         return rc == 0, secs
 
-    def ctest(self, log: Path, timeout: float | None, keep_order: bool = False) -> tuple[int, float, bool]:
-        # Without the cost data of earlier runs ctest starts the tests in the order they are
-        # registered (the engine's unit tests first) instead of the slowest first: a mutation
-        # caught by a quick test stops within seconds.
+    def order_fastest_first(self) -> None:
+        """ctest starts the tests of highest cost first (its cost data: the slowest, normally).
+        Costs inverted from the baseline's times make it start the quickest first, so a mutation
+        caught by a quick unit test stops within seconds. Without a baseline log: no cost data,
+        registration order."""
         cost = self.build / "Testing" / "Temporary" / "CTestCostData.txt"
-        if not keep_order and cost.is_file():
-            cost.unlink()
+        cost.unlink(missing_ok=True)
+        log = self.logs / "baseline_ctest.log"
+        if not log.is_file():
+            return
+        times = re.findall(r"Test +#\d+: (\S+) \.+ +Passed +([0-9.]+) sec", log.read_text(errors="replace"))
+        if times:
+            cost.parent.mkdir(parents=True, exist_ok=True)
+            cost.write_text("".join(f"{name} 1 {1000.0 / (float(t) + 0.01):.4f}\n" for name, t in times) + "---\n")
+
+    def ctest(self, log: Path, timeout: float | None) -> tuple[int, float, bool]:
+        self.order_fastest_first()
         cmd = ["ctest", "--test-dir", str(self.build), "-j", str(self.args.jobs), "--output-on-failure"]
         if not self.args.no_stop:
             cmd.append("--stop-on-failure")
