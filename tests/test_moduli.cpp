@@ -6,8 +6,9 @@
 // exact equilibrium of the infinite lattice (the discrete sums of a linear strain field over the
 // six contact directions reproduce the continuum's balance). Each contact's force increment
 // follows from the relative displacement of the two surfaces (kn along the normal, kt along the
-// tangent); the RVE's boundary sums of Eqs. 5-8 of those forces, over the RVE's own boundary
-// contacts, are the reference for both RVE variants.
+// tangent, and the pre-stress force turning with the normal); the increments of the RVE's boundary
+// sums of Eqs. 5-8 of those forces (with the pre-stress forces moving with their points), over the
+// RVE's own boundary contacts, are the reference for both RVE variants.
 #include <gtest/gtest.h>
 
 #include <cmath>
