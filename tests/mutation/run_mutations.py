@@ -169,34 +169,48 @@ def git_describe(repo: Path) -> str:
     return head + ("+dirty" if dirty else "")
 
 
-def run_logged(cmd: list[str], log: Path, cwd: Path | None = None, timeout: float | None = None) -> tuple[int, float, bool]:
-    """Runs cmd with output to log; kills its whole process group at the timeout.
-    Returns (exit code, seconds, timed out)."""
+# A test failed (ctest's summary line of a test): ctest --stop-on-failure starts no new test after
+# it but waits for the running ones, which a mutation can keep busy for long (a relaxation that
+# never converges); the runner stops them itself.
+FAILURE = re.compile(r"Test +#\d+: \S+ \.*\s*\*\*\*|\*\*\*(Failed|Timeout|Exception)")
+
+
+def run_logged(cmd: list[str], log: Path, cwd: Path | None = None, timeout: float | None = None,
+               stop_on: re.Pattern | None = None) -> tuple[int, float, bool]:
+    """Runs cmd with output to log; kills its whole process group at the timeout, or as soon as
+    the log matches stop_on (then the exit code is 8). Returns (exit code, seconds, timed out)."""
     t0 = time.monotonic()
     with open(log, "w") as out:
         proc = subprocess.Popen(cmd, cwd=cwd, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
         try:
-            rc = proc.wait(timeout=timeout)
-            return rc, time.monotonic() - t0, False
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-            return -9, time.monotonic() - t0, True
+            while True:
+                try:
+                    rc = proc.wait(timeout=1.0)
+                    return rc, time.monotonic() - t0, False
+                except subprocess.TimeoutExpired:
+                    pass
+                if timeout is not None and time.monotonic() - t0 > timeout:
+                    os.killpg(proc.pid, signal.SIGKILL)
+                    proc.wait()
+                    return -9, time.monotonic() - t0, True
+                if stop_on is not None and stop_on.search(log.read_text(errors="replace")):
+                    os.killpg(proc.pid, signal.SIGKILL)
+                    proc.wait()
+                    return 8, time.monotonic() - t0, False
         except BaseException:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
             raise
 
 
-def failed_tests(build: Path, log: Path) -> list[str]:
-    names = []
-    last = build / "Testing" / "Temporary" / "LastTestsFailed.log"
-    if last.is_file():
-        for line in last.read_text().splitlines():
-            if ":" in line:
-                names.append(line.split(":", 1)[1].strip())
-    if not names:  # e.g. killed at the time limit: the tests that were running
-        names = re.findall(r"\*\*\*Failed\s+.*?Test\s+#\d+: (\S+)", log.read_text(errors="replace"))
+def failed_tests(log: Path) -> list[str]:
+    """The tests whose ctest summary line says they failed; at the time limit, those still running."""
+    text = log.read_text(errors="replace")
+    names = re.findall(r"Test +#\d+: (\S+) \.*\s*\*\*\*", text)
+    if not names:
+        started = re.findall(r"Start +\d+: (\S+)", text)
+        done = set(re.findall(r"Test +#\d+: (\S+) ", text))
+        names = [f"{t} (running)" for t in started if t not in done]
     return names
 
 
@@ -251,7 +265,7 @@ class Runner:
         if not self.args.no_stop:
             cmd.append("--stop-on-failure")
         cmd += self.args.ctest_arg
-        return run_logged(cmd, log, timeout=timeout)
+        return run_logged(cmd, log, timeout=timeout, stop_on=None if self.args.no_stop else FAILURE)
 
     def baseline(self) -> float:
         print("baseline: building and testing the unmutated copy", flush=True)
@@ -281,7 +295,7 @@ class Runner:
             if not ok:
                 return {"status": "not built", "build_seconds": round(bsecs, 1), "failed": []}
             rc, tsecs, timed_out = self.ctest(log_t, timeout)
-            failed = failed_tests(self.build, log_t) if rc != 0 else []
+            failed = failed_tests(log_t) if rc != 0 else []
             status = "caught" if rc != 0 else "survived"
             out = {"status": status, "build_seconds": round(bsecs, 1), "ctest_seconds": round(tsecs, 1),
                    "failed": failed[:8], "failed_count": len(failed)}
