@@ -146,14 +146,17 @@ TEST(Equilibrium, ForceRatioCountsOnlyFreeDegreesOfFreedom) {
   const EquilibriumMeasure m = measure_equilibrium(s.w);
   EXPECT_NEAR(m.force_ratio, 0.0, 1e-12);
   EXPECT_EQ(m.mean_normal_force, s.w.contacts[0].fn);
-  // An imbalance dF on disk 1 and a torque dT on it: force_ratio = |dF| / fn (one free particle),
-  // moment_ratio = |dT| / (fn * mean radius) (one free rotation; radii 0.5 and 0.8).
+  // An imbalance dF on disk 1, a torque dT on it, and a third disk far away at rest: the ratios are
+  // means over the free degrees of freedom, force_ratio = |dF| / 2 / fn (two free particles),
+  // moment_ratio = |dT| / 2 / (fn * mean radius) (two free rotations; radii 0.5, 0.8, 0.6).
+  add_particle(s.w, 0, 1.2, {10.0, 0.0}, 0.0);
   p.fx_ext[1] += 3e-4;
   p.tz_ext[1] = 2e-4;
+  evaluate(s.w);
   const EquilibriumMeasure u = measure_equilibrium(s.w);
   const double fn = s.w.contacts[0].fn;
-  EXPECT_NEAR(u.force_ratio, 3e-4 / fn, 1e-12);
-  EXPECT_NEAR(u.moment_ratio, 2e-4 / (fn * 0.65), 1e-12);
+  EXPECT_NEAR(u.force_ratio, 3e-4 / 2.0 / fn, 1e-12);
+  EXPECT_NEAR(u.moment_ratio, 2e-4 / 2.0 / (fn * (0.5 + 0.8 + 0.6) / 3.0), 1e-12);
   p.w[1] = 1e-3;
   const double elastic = 0.5 * 2.5 * 2e-3 * 2e-3;
   EXPECT_NEAR(kinetic_ratio_of(s.w, {0, 1}), 0.5 * p.inertia[1] * 1e-6 / elastic, 1e-12);
