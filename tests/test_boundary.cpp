@@ -71,12 +71,15 @@ TEST(FlexibleBoundary, DampingActsOnTheMotionRelativeToTheBoundaryFlow) {
 }
 
 TEST(FlexibleBoundary, SidesHoldTheBendingMoment) {
-  // A relaxed bending probe of psi on an elastic lattice (E = sqrt3 k, physics.md): the
-  // Euler-Bernoulli stress sigma_11 = E psi x2 over the sample's height H makes the sides hold the
-  // bending moment E psi H^3 / 12 about the origin, +M on the left and -M on the right
-  // (side_reactions: the moment of the horizontal reactions, -x2 f_1, plus the spin reactions).
-  // The discrete rows fall short of the continuum by O(D / H): measured 1 - M_side / M = 0.0834,
-  // 0.0501, 0.0358 for 12, 20, 28 rows (1 / rows); tolerance 1.5 / rows.
+  // A relaxed bending probe of psi on an elastic lattice of n rows, kn = kt (E = sqrt3 k,
+  // physics.md): the Euler-Bernoulli stress sigma_11 = E psi x2 makes the sides hold the bending
+  // moment about the origin, +M on the left and -M on the right (side_reactions: the moment of the
+  // horizontal reactions, -x2 f_1, plus the spin reactions). Across a vertical cut the stress
+  // passes through the contacts: 2/3 of sigma_11 through the horizontal ones on the n rows
+  // (x2 = (r - (n - 1) / 2) h) and 1/3 through the diagonal ones on the n - 1 lines between rows
+  // (kn = kt: per particle, kn a^2 e against 2 (kn + 3 kt) a^2 e / 16), so with sum x2^2 = h^2 m (m^2 - 1) / 12
+  // over m equally spaced lines, M = E psi h^3 [2/3 n (n^2 - 1) + 1/3 (n - 1)((n - 1)^2 - 1)] / 12.
+  // Measured 5.4e-5 off (the spin reactions of disks are 4e-5 of M).
   World w = lattice(5e-4);
   ProbeParams prm;
   prm.strain_increment = 2e-4;
@@ -86,11 +89,72 @@ TEST(FlexibleBoundary, SidesHoldTheBendingMoment) {
   PreparedState s = prepare_probe_state(w, pressure(cell_stress(w)), prm, relax);
   const ProbeResult r = run_probe(w, s.boundary, s.rve, ProbeKind::Bending, prm);
   ASSERT_TRUE(r.relax.converged);
-  const int rows = 12;
-  const double h = rows * std::sqrt(3.0) / 2.0 * (1.0 - 5e-4);
-  const double m = std::sqrt(3.0) * r.d_psi * h * h * h / 12.0;
+  const double n = 12.0, h = std::sqrt(3.0) / 2.0 * (1.0 - 5e-4);
+  const double m = std::sqrt(3.0) * r.d_psi * h * h * h *
+                   (2.0 / 3.0 * n * (n * n - 1.0) + 1.0 / 3.0 * (n - 1.0) * ((n - 1.0) * (n - 1.0) - 1.0)) / 12.0;
   const double left = r.reactions_after.moment_left - r.reactions_before.moment_left;
   const double right = r.reactions_after.moment_right - r.reactions_before.moment_right;
-  EXPECT_NEAR(left / m, 1.0, 1.5 / rows);
-  EXPECT_NEAR(right / m, -1.0, 1.5 / rows);
+  EXPECT_NEAR(left / m, 1.0, 5e-4);
+  EXPECT_NEAR(right / m, -1.0, 5e-4);
+}
+
+TEST(FlexibleBoundary, SideReactionsAreWhatHoldsThePrescribedMotion) {
+  // Statics of one side particle at (-3, 2) from the origin (prescribed x and rotation, no
+  // contacts) under a load F along x and a torque T: the restraint holds it with -F and -T, whose
+  // moment about the origin is (x1, x2) x (-F, 0) - T = 2 F - T.
+  World w;
+  w.cell.periodic = false;
+  const int disk = add_shape(w, ShapeSpec{});
+  add_particle(w, disk, 1.0, {-2.5, 2.5}, 0.0);
+  add_particle(w, disk, 1.0, {4.0, 0.0}, 0.0);
+  FlexibleBoundary b;
+  b.origin = Vec2(0.5, 0.5);
+  b.left = {0};
+  b.right = {1};
+  Particles& p = w.particles;
+  p.dof[0] = p.dof[1] = kPrescribedX | kPrescribedRotation;
+  const double force = 3e-4, torque = 5e-5;
+  p.fx_ext[0] = force;
+  p.tz_ext[0] = torque;
+  const SideReactions r = side_reactions(w, b);
+  EXPECT_DOUBLE_EQ(r.force_left, -force);
+  EXPECT_DOUBLE_EQ(r.moment_left, 2.0 * force - torque);
+  EXPECT_EQ(r.force_right, 0.0);
+  EXPECT_EQ(r.moment_right, 0.0);
+}
+
+TEST(FlexibleBoundary, MembraneStripsGoToTheParticleReachingHighest) {
+  // The top membrane presses p on each strip between the sides' top ends, on the ring particle
+  // whose bounding circle reaches highest over the strip's centre (flexible_boundary.hpp). Three
+  // top particles one apart, radii 0.75, 0.9, 0.75, the middle one raised by 0.3: the circles' tops
+  // cross where 0.5 + sqrt(0.9^2 - (x - 2)^2) = 0.2 + sqrt(0.75^2 - (x - 1)^2) (bisection), at x12
+  // and, by symmetry, 4 - x12; a strip no particle reaches (x < 0.25, x > 3.75) goes to its
+  // neighbour's. So the loads are -p x12, -p (4 - 2 x12), -p x12, to a strip width.
+  World w;
+  w.cell.periodic = false;
+  const int disk = add_shape(w, ShapeSpec{});
+  const double r = 0.75, r2 = 0.9;
+  add_particle(w, disk, 2 * r, {0.0, 0.0}, 0.0);  // left side
+  add_particle(w, disk, 2 * r, {4.0, 0.0}, 0.0);  // right side
+  add_particle(w, disk, 2 * r, {1.0, 0.2}, 0.0);
+  add_particle(w, disk, 2 * r2, {2.0, 0.5}, 0.0);
+  add_particle(w, disk, 2 * r, {3.0, 0.2}, 0.0);
+  FlexibleBoundary b;
+  b.pressure = 1e-3;
+  b.strip_width = 1e-3;
+  b.origin = Vec2(2.0, 0.1);
+  b.left = {0};
+  b.right = {1};
+  b.chain = {0, 1, 4, 3, 2};
+  b.top = {4, 3, 2};
+  w.particles.dof[0] = w.particles.dof[1] = kPrescribedX | kPrescribedRotation;
+  apply_flexible_boundary(w, b);
+  auto f = [&](double x) { return 0.5 + std::sqrt(r2 * r2 - (x - 2) * (x - 2)) - 0.2 - std::sqrt(r * r - (x - 1) * (x - 1)); };
+  double lo = 2.0 - r2, hi = 1.0 + r;  // the overlap of the two shadows
+  for (int k = 0; k < 60; ++k) (f(0.5 * (lo + hi)) < 0.0 ? lo : hi) = 0.5 * (lo + hi);
+  const double x12 = 0.5 * (lo + hi), p = b.pressure, tol = 1.01 * p * b.strip_width;
+  const Particles& q = w.particles;
+  EXPECT_NEAR(q.fy_ext[2], -p * x12, tol);
+  EXPECT_NEAR(q.fy_ext[3], -p * (4.0 - 2.0 * x12), 2.0 * tol);
+  EXPECT_NEAR(q.fy_ext[4], -p * x12, tol);
 }
