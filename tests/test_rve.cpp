@@ -63,6 +63,26 @@ void expect_sums_agree(const World& w, const Rve& rve, double tol, double pressu
   }
 }
 
+// I22 of Eqs. 10-12 about the RVE's origin (the through-centres centroid), for both polygons:
+// Green's theorem, (1/12) sum (y_k^2 + y_k y_k+1 + y_k+1^2)(x_k y_k+1 - x_k+1 y_k) in coordinates
+// from the origin. The encompassing polygon's own centroid lies off the origin, so its I22 about
+// the origin exceeds the one about its centroid by A c_2^2 (parallel axes), which must be there.
+void expect_i22_about_origin(const World& w, const Rve& rve) {
+  for (RveBoundary v : {RveBoundary::ThroughCenters, RveBoundary::Encompassing}) {
+    const std::vector<Vec2> poly = rve_polygon(w, rve, v);
+    double i22 = 0.0;
+    for (std::size_t k = 0; k < poly.size(); ++k) {
+      const Vec2 &q0 = poly[k], &q1 = poly[(k + 1) % poly.size()];
+      i22 += (q0.y() * q0.y() + q0.y() * q1.y() + q1.y() * q1.y()) * cross(q0, q1) / 12.0;
+    }
+    EXPECT_NEAR(rve.i22[static_cast<int>(v)], i22, 1e-13 * i22) << to_string(v);
+    if (v == RveBoundary::Encompassing) {
+      const PolygonMoments m = polygon_moments(poly);
+      EXPECT_GT(m.area * m.centroid.y() * m.centroid.y(), 1e-8 * i22);  // the parallel-axis term is not nil
+    }
+  }
+}
+
 }  // namespace
 
 TEST(RveStress, BoundarySumsEqualContactSumsAtEquilibrium) {
@@ -70,6 +90,7 @@ TEST(RveStress, BoundarySumsEqualContactSumsAtEquilibrium) {
     SCOPED_TRACE(std::string(to_string(kind)));
     Prepared p = packed(kind, 120, 2);
     ASSERT_GT(p.rve.members(), 40u);
+    expect_i22_about_origin(p.world, p.rve);
     // The paper: never more than 0.1 %; measured at most 1.0e-5 (sigma), 8.8e-6 (sigma_jki), 8.6e-6
     // (mu), 1.8e-6 (T) over the three shapes and both variants, here and after the probe.
     expect_sums_agree(p.world, p.rve, 1e-4, 1e-3);
