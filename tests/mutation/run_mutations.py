@@ -360,7 +360,8 @@ def report(muts: list[Mutation], results: dict, path: Path, command: str) -> str
         if r and r.get("timed_out"):
             by += " (time limit)"
         issue = " (issue 15)" if "issue15" in m.tags else ""
-        rows.append(f"| {m.index} | `{m.id}`{issue} | `{m.file}` | {md_escape(m.why)} | **{status}** | {by} |")
+        run_at = r.get("commit", "") if r else ""
+        rows.append(f"| {m.index} | `{m.id}`{issue} | `{m.file}` | {md_escape(m.why)} | **{status}** | {by} | {run_at} |")
     run = counts["caught"] + counts["survived"]
     score = f"{counts['caught']}/{run} = {100.0 * counts['caught'] / run:.1f} %" if run else "n/a"
     lines = ["## Results", "",
@@ -373,7 +374,7 @@ def report(muts: list[Mutation], results: dict, path: Path, command: str) -> str
     lines += ["| file | mutations | caught | survived | not built | not run |", "|---|---|---|---|---|---|"]
     for f, c in sorted(per_file.items()):
         lines.append(f"| `{f}` | {sum(c.values())} | {c['caught']} | {c['survived']} | {c['not built']} | {c['not run']} |")
-    lines += ["", "| # | mutation | file | change | outcome | first failing tests |", "|---|---|---|---|---|---|"]
+    lines += ["", "| # | mutation | file | change | outcome | first failing tests | tree |", "|---|---|---|---|---|---|---|"]
     lines += rows
     survivors = [m for m in muts if results.get(m.id, {}).get("status") == "survived"]
     lines += ["", "### Survivors", ""]
