@@ -143,17 +143,32 @@ StiffnessSolution solve_stiffness_increment(const World& world, const FlexibleBo
       if (free_index[d] >= 0) q[static_cast<Eigen::Index>(d)] = uf[free_index[d]];
     // The active set: a contact at the limit slides if the trial (sticking) increment pushes its
     // tangential force past the cap's own increment, s d f_t,trial > mu d f_n.
+    // Every inconsistent contact flips at first; after kFlipAllIterations solves (the set cycles:
+    // the non-associated problem need not have a unique solution) only the most inconsistent one
+    // flips per solve, its violation measured as the force increment it gets wrong.
+    constexpr int kFlipAllIterations = 10;
     bool changed = false;
+    double worst = 0.0;
+    std::size_t worst_contact = kin.size();
     for (std::size_t c = 0; c < kin.size(); ++c) {
       const ContactKinematics& k = kin[c];
       if (!k.at_limit) continue;
       const Vec2 delta = relative_displacement(k, q);
       const double dfn = -law.kn * delta.dot(k.n), dft_trial = -law.kt * delta.dot(k.t);
       const std::uint8_t slide = k.s * dft_trial > law.mu * dfn;
-      if (slide != sliding[c]) {
+      if (slide == sliding[c]) continue;
+      const double violation = std::abs(k.s * dft_trial - law.mu * dfn);
+      if (sol.iterations <= kFlipAllIterations) {
         sliding[c] = slide;
         changed = true;
+      } else if (violation > worst) {
+        worst = violation;
+        worst_contact = c;
       }
+    }
+    if (worst_contact < kin.size()) {
+      sliding[worst_contact] = !sliding[worst_contact];
+      changed = true;
     }
     if (!changed) {
       sol.converged = true;

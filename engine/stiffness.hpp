@@ -38,7 +38,7 @@ namespace granbend {
 inline constexpr double kRegularization = 1e-10;
 
 struct StiffnessParams {
-  int max_active_set_iterations = 50;
+  int max_active_set_iterations = 200;
 };
 
 // The increment of a contact state under prescribed side rates (d eps_11, d psi_112).
