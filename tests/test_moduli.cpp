@@ -40,8 +40,13 @@ struct Sums {
 using Field = std::function<Vec2(const Vec2&)>;
 using Rotation = std::function<double(const Vec2&)>;
 
-Sums reference_sums(const World& w, const Rve& rve, RveBoundary variant, const Lattice& lat, const Field& u,
-                    const Rotation& theta) {
+// The fields are the probe's, about the boundary's origin `field_origin` (Eqs. 1-2); the sums are
+// about the RVE's origin.
+Sums reference_sums(const World& w, const Rve& rve, RveBoundary variant, const Lattice& lat, const Field& u_field,
+                    const Rotation& theta_field, const Vec2& field_origin) {
+  const Vec2 shift = rve.origin - field_origin;
+  auto u = [&](const Vec2& x) { return u_field(x + shift); };
+  auto theta = [&](const Vec2& x) { return theta_field(x + shift); };
   const Particles& p = w.particles;
   std::vector<Vec2> force(p.count(), Vec2::Zero()), force0(p.count(), Vec2::Zero());
   std::vector<double> moment(p.count(), 0.0);
@@ -126,13 +131,13 @@ struct Reference {
   double k_eps, s22_over_s11, k_psi, k_theta, k_mu;
   double k_theta_parts;  // the through-centres boundary moments' K_theta, term by term in magnitude
 };
-Reference reference_moduli(const World& w, const Rve& rve, RveBoundary v, const Lattice& lat) {
+Reference reference_moduli(const World& w, const Rve& rve, RveBoundary v, const Lattice& lat, const Vec2& field_origin) {
   const double nu = lat.nu(), a_over_i = rve.area[static_cast<int>(v)] / rve.i22[static_cast<int>(v)];
   const Sums axial = reference_sums(
-      w, rve, v, lat, [&](const Vec2& x) { return Vec2(x.x(), -nu * x.y()); }, [](const Vec2&) { return 0.0; });
+      w, rve, v, lat, [&](const Vec2& x) { return Vec2(x.x(), -nu * x.y()); }, [](const Vec2&) { return 0.0; }, field_origin);
   const Sums bend = reference_sums(
       w, rve, v, lat, [&](const Vec2& x) { return Vec2(x.x() * x.y(), -0.5 * (x.x() * x.x() + nu * x.y() * x.y())); },
-      [](const Vec2& x) { return -x.x(); });  // psi = 1, theta_3,1 = -1
+      [](const Vec2& x) { return -x.x(); }, field_origin);  // psi = 1, theta_3,1 = -1
   return {axial.s11 / lat.kn, axial.s22 / axial.s11, 2.0 / lat.kn * bend.s121 * a_over_i, bend.t13 / -1.0 * a_over_i / lat.kn,
           bend.mu13 / -1.0 * a_over_i / lat.kn, bend.t13_parts * a_over_i / lat.kn};
 }
@@ -170,7 +175,7 @@ void check_probes(const ProbeCase& pc) {
   for (RveBoundary v : {RveBoundary::ThroughCenters, RveBoundary::Encompassing}) {
     SCOPED_TRACE(to_string(v));
     const int iv = static_cast<int>(v);
-    const Reference ref = reference_moduli(l.world, rve, v, lat);
+    const Reference ref = reference_moduli(l.world, rve, v, lat, l.state.boundary.origin);
     std::printf("%s %s kn %.2f kt %.2f: K_eps %.5f %.5f / %.5f %.5f ref %.5f | K_psi %.5f %.5f ref %.5f | K_mu %.5f %.5f ref %.5f | "
                 "K_theta %.2e %.2e ref %.2e of %.2e | strain %.4f %.4f %.4f rot %.4f\n",
                 to_string(pc.style), to_string(v), lat.kn, lat.kt, load.k_eps[iv].imposed, load.k_eps[iv].measured,
@@ -310,4 +315,42 @@ TEST(LatticeModuli, I22IsTheSecondMomentAboutTheRveOrigin) {
     EXPECT_NEAR(rve.i22[static_cast<int>(v)], i22, 1e-13 * i22) << to_string(v);
     EXPECT_NEAR(rve.area[static_cast<int>(v)], area, 1e-13 * area) << to_string(v);
   }
+}
+
+TEST(LatticeModuli, KthetaOfAnAsymmetricRve) {
+  // K_theta (Eq. 11) needs a region without mirror symmetry to be non-zero in a lattice: the
+  // contact-sum form of T_13 is -(1/V) sum_c x_c1 |l| f_t over the tangential forces, which the
+  // bending field makes proportional to x_c2 with opposite signs on the 60 and 120 degree contacts,
+  // so it sums x1 x2 over the two families, 0 for the sample's symmetric RVE. A scalene triangle of
+  // the lattice (the RVE of a ring of three particles) gives a non-zero torque stress; its
+  // reference is the lattice response summed over that RVE's boundary as above.
+  const Lattice lat{2.0, 0.5};
+  LatticeRve l = lattice_rve(lat, ProbeStyle::Relaxed, 5e-4);
+  const Particles& p = l.world.particles;
+  auto nearest = [&](Vec2 q) {
+    q += l.state.rve.origin;
+    std::uint32_t best = 0;
+    for (std::uint32_t k = 0; k < p.count(); ++k)
+      if ((Vec2(p.x[k], p.y[k]) - q).norm() < (Vec2(p.x[best], p.y[best]) - q).norm()) best = k;
+    return best;
+  };
+  FlexibleBoundary triangle;
+  triangle.chain = {nearest({-6.0, -5.5}), nearest({6.5, -3.0}), nearest({-1.0, 6.0})};  // CCW
+  const Rve rve = define_rve(l.world, triangle);
+  ASSERT_GT(rve.members(), 40u);
+  ProbeParams prm;
+  prm.strain_increment = 2e-4;
+  prm.relax.force_ratio = prm.relax.moment_ratio = 1e-7;
+  World w = l.world;
+  FlexibleBoundary b = l.state.boundary;
+  const ProbeResult r = run_probe(w, b, rve, ProbeKind::Bending, prm);
+  const int tc = static_cast<int>(RveBoundary::ThroughCenters);
+  const Reference ref = reference_moduli(l.world, rve, RveBoundary::ThroughCenters, lat, l.state.boundary.origin);
+  // Measured: K_theta 6e-5 (imposed) and 2.9e-4 (measured) off the reference -0.01958, K_psi 2.4e-3,
+  // K_mu 6e-4 (relative).
+  EXPECT_GT(std::abs(ref.k_theta), 0.3 * ref.k_theta_parts);  // not a cancellation: a torque stress
+  EXPECT_NEAR(r.k_theta[tc].imposed, ref.k_theta, 2e-3 * std::abs(ref.k_theta));
+  EXPECT_NEAR(r.k_theta[tc].measured, ref.k_theta, 2e-3 * std::abs(ref.k_theta));
+  EXPECT_NEAR(r.k_psi[tc].imposed, ref.k_psi, 5e-3 * ref.k_psi);
+  EXPECT_NEAR(r.k_mu[tc].imposed, ref.k_mu, 3e-3 * ref.k_mu);
 }
