@@ -313,6 +313,44 @@ TEST(Scene, ForceChainColourLiesBetweenContactingCentres) {
   EXPECT_EQ(found, static_cast<int>(s.contacts.size()));
 }
 
+// A mark runs from a particle's centre along its orientation: the mean of the mark's pixels, seen
+// from the centre, points along the angle. Four separate ovals at angles in every quadrant, so a
+// mark drawn backwards, mirrored in x or y, or left out fails.
+TEST(Scene, OrientationMarksPointAlongEachParticlesAngle) {
+  granbend::ShapeSpec oval;
+  oval.kind = granbend::ShapeKind::Oval;
+  oval.oval.aspect_ratio = 1.3;
+  const double angles[4] = {0.3, 1.9, -2.4, -0.8};
+  std::vector<gt::Placed> bodies;
+  for (int k = 0; k < 4; ++k) bodies.push_back({oval, 1.0, {3.0 * (k % 2), 3.0 * (k / 2)}, angles[k]});
+  const gr::Snapshot s = gr::make_snapshot(gt::place(bodies), nullptr, nullptr, nullptr);
+  ASSERT_TRUE(s.contacts.empty());
+  gr::FrameRenderer frames(400, 400);
+  gr::SceneOptions o;
+  o.orientation = true;
+  o.force_chains = o.keys = o.text = o.particle_edges = false;
+  const gr::RgbaImage image = frames.render(s, o);
+  write_png(image, output_dir / "scene_orientation_marks.png");
+  const double reach_pixels = (frames.scene().world_to_pixel(Vec2(0.8, 0.0)) - frames.scene().world_to_pixel(Vec2::Zero())).norm();
+  for (std::size_t k = 0; k < s.particles.size(); ++k) {
+    SCOPED_TRACE(k);
+    const Vec2 c = frames.scene().world_to_pixel(s.particles[k].position);
+    Vec2 sum = Vec2::Zero();
+    int n = 0;
+    for (int y = 0; y < image.height; ++y)
+      for (int x = 0; x < image.width; ++x) {
+        const Vec2 d(x + 0.5 - c.x(), c.y() - (y + 0.5));  // rows run down, world y up
+        if (d.norm() < reach_pixels && gt::near_rgb(image.at(x, y), gr::palette::orientation, 2)) {
+          sum += d;
+          ++n;
+        }
+      }
+    ASSERT_GT(n, 10);
+    const double error = std::remainder(std::atan2(sum.y(), sum.x()) - angles[k], 2.0 * granbend::kPi);
+    EXPECT_LT(std::abs(error), 0.01);  // measured: up to 0.0011 rad (78-102 pixels per mark)
+  }
+}
+
 TEST(Scene, CameraFitsTheAssemblyWithAMargin) {
   const gr::Snapshot s = bending_snapshot();
   for (auto [w, h] : {std::pair{400, 400}, {640, 360}, {300, 500}}) {
