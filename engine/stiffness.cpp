@@ -4,6 +4,8 @@
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseLU>
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -14,121 +16,263 @@ namespace {
 using SparseMatrix = Eigen::SparseMatrix<double>;
 using Triplet = Eigen::Triplet<double>;
 
-// One contact's kinematics: delta = B q over the six degrees of freedom (u_i, theta_i, u_j,
-// theta_j), delta = u_j + theta_j e3 x r_j - (u_i + theta_i e3 x r_i), r the lever arms from the
-// centres to the contact point.
-struct ContactKinematics {
+// One contact's geometry: the two circles that touch (centres of curvature C fixed in their
+// bodies, radii rho), the lever arms, the forces. The engine's contact (collide.cpp) lies on the
+// line C_i C_j, n = (C_j - C_i) / |C_j - C_i|, at the point C_i + (rho_i - overlap / 2) n.
+struct ContactGeometry {
   std::uint32_t i = 0, j = 0;
   Vec2 n = Vec2::Zero(), t = Vec2::Zero();
-  double b[2][6] = {};
+  Vec2 a_i = Vec2::Zero(), a_j = Vec2::Zero();  // C - x (j through its image)
+  Vec2 r_i = Vec2::Zero(), r_j = Vec2::Zero();  // contact point - x
+  double rho_i = 0.0, overlap = 0.0, length = 0.0;  // length = |C_j - C_i|
+  double fn = 0.0, ft = 0.0;
   bool at_limit = false;  // |f_t| = mu f_n: a candidate for sliding
   double s = 0.0;         // sign of f_t
 };
 
-ContactKinematics contact_kinematics(const World& world, const Contact& c) {
+// The circle of particle k whose arc holds the contact point (at rho - overlap / 2 from its centre
+// along -side n): C - x and rho. `shift` takes particle k to the frame of the contact's point.
+std::pair<Vec2, double> touching_circle(const World& world, std::uint32_t k, const Vec2& shift, const Vec2& point,
+                                        const Vec2& n_out, double overlap) {
   const Particles& p = world.particles;
-  ContactKinematics k;
-  k.i = c.i;
-  k.j = c.j;
-  k.n = c.normal;
-  k.t = perp(c.normal);
-  const Vec2 xi(p.x[c.i], p.y[c.i]);
-  const Vec2 ri = c.point - xi, rj = c.point - (xi + c.branch);  // j through its image: x_i + branch
-  const double row_x[6] = {-1.0, 0.0, ri.y(), 1.0, 0.0, -rj.y()};
-  const double row_y[6] = {0.0, -1.0, -ri.x(), 0.0, 1.0, rj.x()};
-  for (int a = 0; a < 6; ++a) {
-    k.b[0][a] = row_x[a];
-    k.b[1][a] = row_y[a];
+  const Circles& c = world.circles;
+  const Vec2 x(p.x[k], p.y[k]);
+  double best = 1e300;
+  std::pair<Vec2, double> out{Vec2::Zero(), p.bound_radius[k]};
+  for (std::uint32_t m = p.circle_begin[k]; m < p.circle_begin[k] + p.circle_count[k]; ++m) {
+    const Vec2 a(c.wx[m] - x.x(), c.wy[m] - x.y());
+    const double rho = c.radius[m];
+    const double miss = (x + shift + a + (rho - 0.5 * overlap) * n_out - point).norm();
+    if (miss < best) {
+      best = miss;
+      out = {a, rho};
+    }
   }
+  return out;
+}
+
+ContactGeometry contact_geometry(const World& world, const Contact& c) {
+  const Particles& p = world.particles;
+  ContactGeometry g;
+  g.i = c.i;
+  g.j = c.j;
+  g.n = c.normal;
+  g.t = perp(c.normal);
+  const Vec2 xi(p.x[c.i], p.y[c.i]);
+  const Vec2 xj = xi + c.branch;  // j's image
+  g.r_i = c.point - xi;
+  g.r_j = c.point - xj;
+  const auto [ai, rho_i] = touching_circle(world, c.i, Vec2::Zero(), c.point, g.n, c.overlap);
+  const auto [aj, rho_j] = touching_circle(world, c.j, xj - Vec2(p.x[c.j], p.y[c.j]), c.point, -g.n, c.overlap);
+  g.a_i = ai;
+  g.a_j = aj;
+  g.rho_i = rho_i;
+  g.overlap = c.overlap;
+  g.length = rho_i + rho_j - c.overlap;
+  g.fn = c.fn;
+  g.ft = c.ft;
   const double mu = world.params.law.mu;
   // Round-off aside, a contact whose spring was capped holds |f_t| = mu f_n exactly.
-  k.at_limit = c.fn > 0.0 && std::abs(c.ft) >= mu * c.fn * (1.0 - 1e-9);
-  k.s = c.ft >= 0.0 ? 1.0 : -1.0;
+  g.at_limit = c.fn > 0.0 && std::abs(c.ft) >= mu * c.fn * (1.0 - 1e-9);
+  g.s = c.ft >= 0.0 ? 1.0 : -1.0;
+  return g;
+}
+
+// The first-order change of one contact under the pair's displacement dq = (du_i, dtheta_i,
+// du_j, dtheta_j).
+struct ContactChange {
+  double dfn = 0.0, dft = 0.0, dft_trial = 0.0, dphi = 0.0;
+  Vec2 dpoint = Vec2::Zero();
+  double dg[6] = {};  // dG = (-dF, dtau_i, dF, dtau_j)
+};
+
+ContactChange contact_change(const ContactGeometry& g, const ContactLaw& law, bool sliding, bool geometric,
+                             const double dq[6]) {
+  ContactChange out;
+  const Vec2 dui(dq[0], dq[1]), duj(dq[3], dq[4]);
+  const double dti = dq[2], dtj = dq[5];
+  // Relative displacement of the two material points at the contact point: the springs' stretch.
+  const Vec2 delta = (duj + cross(dtj, g.r_j)) - (dui + cross(dti, g.r_i));
+  const double d_overlap = -delta.dot(g.n);  // = -(dC_j - dC_i) . n: the points differ along t only
+  out.dfn = law.kn * d_overlap;              // f_n = kn overlap
+  out.dft_trial = -law.kt * delta.dot(g.t);  // incremental tangential spring (collide.cpp)
+  out.dft = sliding ? law.mu * g.s * out.dfn : out.dft_trial;
+  Vec2 dF = out.dfn * g.n + out.dft * g.t;
+  // The contact point C_i + (rho_i - overlap / 2) n: it moves with C_i, with the overlap, and
+  // with the normal's turn.
+  const Vec2 dci = dui + cross(dti, g.a_i);
+  out.dpoint = dci - 0.5 * d_overlap * g.n;
+  if (geometric) {
+    const Vec2 dcj = duj + cross(dtj, g.a_j);
+    out.dphi = (dcj - dci).dot(g.t) / g.length;       // the normal turns with the line of the centres
+    dF += out.dphi * (g.fn * g.t - g.ft * g.n);        // d(f_n n + f_t t) with dn = dphi t, dt = -dphi n
+    out.dpoint += (g.rho_i - 0.5 * g.overlap) * out.dphi * g.t;
+  }
+  const Vec2 F = g.fn * g.n + g.ft * g.t;
+  // tau_j = (c - x_j) x F, tau_i = -(c - x_i) x F.
+  double dtau_j = cross(g.r_j, dF), dtau_i = -cross(g.r_i, dF);
+  if (geometric) {
+    dtau_j += cross(out.dpoint - duj, F);
+    dtau_i -= cross(out.dpoint - dui, F);
+  }
+  const double dg[6] = {-dF.x(), -dF.y(), dtau_i, dF.x(), dF.y(), dtau_j};
+  std::copy(dg, dg + 6, out.dg);
+  return out;
+}
+
+PairTangent pair_tangent(const ContactGeometry& g, const ContactLaw& law, bool sliding, bool geometric) {
+  PairTangent k;
+  for (int b = 0; b < 6; ++b) {
+    double dq[6] = {};
+    dq[b] = 1.0;
+    const ContactChange c = contact_change(g, law, sliding, geometric, dq);
+    for (int a = 0; a < 6; ++a) k(a, b) = -c.dg[a];
+  }
   return k;
 }
 
-// d f (on j, world frame) = -K_c delta: a sticking contact's two springs, or a sliding one's
-// normal spring with the tangential force following it (d f_t = mu s d f_n).
-Mat2 contact_matrix(const ContactLaw& law, const ContactKinematics& k, bool sliding) {
-  const Mat2 nn = k.n * k.n.transpose();
-  if (sliding) return law.kn * nn + law.mu * k.s * law.kn * (k.t * k.n.transpose());
-  return law.kn * nn + law.kt * (k.t * k.t.transpose());
+std::array<std::size_t, 6> pair_dofs(const ContactGeometry& g) {
+  return {3 * g.i, 3 * g.i + 1, 3 * g.i + 2, 3 * g.j, 3 * g.j + 1, 3 * g.j + 2};
 }
 
-Vec2 relative_displacement(const ContactKinematics& k, const Eigen::VectorXd& q) {
-  const std::uint32_t dof[6] = {3 * k.i, 3 * k.i + 1, 3 * k.i + 2, 3 * k.j, 3 * k.j + 1, 3 * k.j + 2};
-  Vec2 d = Vec2::Zero();
-  for (int a = 0; a < 6; ++a) {
-    d.x() += k.b[0][a] * q[dof[a]];
-    d.y() += k.b[1][a] * q[dof[a]];
+ContactChange change_of(const ContactGeometry& g, const ContactLaw& law, bool sliding, bool geometric,
+                        const Eigen::VectorXd& q) {
+  const auto dof = pair_dofs(g);
+  double dq[6];
+  for (int a = 0; a < 6; ++a) dq[a] = q[static_cast<Eigen::Index>(dof[a])];
+  return contact_change(g, law, sliding, geometric, dq);
+}
+
+// The membrane's load increment for the prescribed motion q (only its sides' x moves the loads):
+// the derivative of apply_flexible_boundary along it, by a difference over a step that moves no
+// side by more than 1e-7 mean sizes (the loads are piecewise linear in the sides' x).
+void membrane_load_increment(const World& world, const FlexibleBoundary& boundary, const Eigen::VectorXd& q,
+                             std::vector<double>& dfx, std::vector<double>& dfy) {
+  const std::size_t n = world.particles.count();
+  dfx.assign(n, 0.0);
+  dfy.assign(n, 0.0);
+  double largest = 0.0;
+  for (std::size_t k = 0; k < n; ++k) largest = std::max(largest, std::abs(q[static_cast<Eigen::Index>(3 * k)]));
+  if (!(largest > 0.0) || !(boundary.pressure > 0.0)) return;
+  double mean_size = 0.0;
+  for (double d : world.particles.size) mean_size += d;
+  mean_size /= static_cast<double>(n);
+  const double h = 1e-7 * mean_size / largest;
+  World moved = world;
+  apply_flexible_boundary(moved, boundary);
+  const std::vector<double> fx0 = moved.particles.fx_ext, fy0 = moved.particles.fy_ext;
+  for (std::size_t k = 0; k < n; ++k)
+    if (world.particles.dof[k] & kPrescribedX) moved.particles.x[k] += h * q[static_cast<Eigen::Index>(3 * k)];
+  apply_flexible_boundary(moved, boundary);
+  for (std::size_t k = 0; k < n; ++k) {
+    dfx[k] = (moved.particles.fx_ext[k] - fx0[k]) / h;
+    dfy[k] = (moved.particles.fy_ext[k] - fy0[k]) / h;
   }
-  return d;
 }
 
 }  // namespace
+
+namespace {
+
+// Degrees of freedom: prescribed (the sides' Eqs. 1-2 when the rates are given, and every one of a
+// particle without contacts, held at zero) or free, numbered in particle order.
+struct DofMap {
+  Eigen::VectorXd q;              // the prescribed values, then the solution
+  std::vector<int> free_index;    // -1 if prescribed
+  int free_count = 0;
+};
+
+DofMap number_dofs(const World& world, const FlexibleBoundary& boundary, const std::vector<bool>& active, double d_eps,
+                   double d_psi) {
+  const Particles& p = world.particles;
+  const std::size_t n = p.count();
+  DofMap m;
+  m.q = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * n));
+  m.free_index.assign(3 * n, -1);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double x1 = p.x[k] - boundary.origin.x(), x2 = p.y[k] - boundary.origin.y();
+    const std::uint8_t dof = p.dof[k];
+    if (dof & kPrescribedX) m.q[static_cast<Eigen::Index>(3 * k)] = d_eps * x1 + d_psi * x1 * x2;  // Eq. (1)
+    if (dof & kPrescribedRotation) m.q[static_cast<Eigen::Index>(3 * k + 2)] = -d_psi * x1;        // Eq. (2)
+    if (!active[k]) continue;
+    if (!(dof & kPrescribedX)) m.free_index[3 * k] = m.free_count++;
+    if (!(dof & kPrescribedY)) m.free_index[3 * k + 1] = m.free_count++;
+    if (!(dof & kPrescribedRotation)) m.free_index[3 * k + 2] = m.free_count++;
+  }
+  return m;
+}
+
+// K_ff in triplets (and -K_fp q_p into rhs when given) from the contacts' tangents.
+void assemble(const std::vector<ContactGeometry>& geo, const std::vector<std::uint8_t>& sliding, const ContactLaw& law,
+              bool geometric, const DofMap& m, const std::vector<bool>* keep, std::vector<Triplet>& triplets,
+              Eigen::VectorXd* rhs) {
+  triplets.clear();
+  triplets.reserve(36 * geo.size() + static_cast<std::size_t>(m.free_count));
+  for (std::size_t c = 0; c < geo.size(); ++c) {
+    if (keep && !(*keep)[c]) continue;
+    const ContactGeometry& g = geo[c];
+    const PairTangent kc = pair_tangent(g, law, sliding[c], geometric);
+    const auto dof = pair_dofs(g);
+    for (int a = 0; a < 6; ++a) {
+      const int row = m.free_index[dof[a]];
+      if (row < 0) continue;
+      for (int b = 0; b < 6; ++b) {
+        const double v = kc(a, b);
+        if (v == 0.0) continue;
+        const int col = m.free_index[dof[b]];
+        if (col >= 0)
+          triplets.emplace_back(row, col, v);
+        else if (rhs)
+          (*rhs)[row] -= v * m.q[static_cast<Eigen::Index>(dof[b])];  // K_fp u_p to the right
+      }
+    }
+  }
+}
+
+}  // namespace
+
+PairTangent contact_tangent(const World& world, const Contact& contact, bool sliding, bool geometric_terms) {
+  return pair_tangent(contact_geometry(world, contact), world.params.law, sliding, geometric_terms);
+}
 
 StiffnessSolution solve_stiffness_increment(const World& world, const FlexibleBoundary& boundary, double d_eps,
                                             double d_psi, const StiffnessParams& params) {
   const Particles& p = world.particles;
   const ContactLaw& law = world.params.law;
   const std::size_t n = p.count();
-  std::vector<ContactKinematics> kin;
-  kin.reserve(world.contacts.size());
+  std::vector<ContactGeometry> geo;
+  geo.reserve(world.contacts.size());
   std::vector<bool> touching(n, false);
   for (const Contact& c : world.contacts) {
-    kin.push_back(contact_kinematics(world, c));
+    geo.push_back(contact_geometry(world, c));
     touching[c.i] = touching[c.j] = true;
   }
-  // Degrees of freedom: prescribed (the sides' Eqs. 1-2, and every one of a particle without
-  // contacts, held at zero) or free, numbered in particle order.
-  Eigen::VectorXd q = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * n));
-  std::vector<int> free_index(3 * n, -1);
-  int free_count = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const double x1 = p.x[k] - boundary.origin.x(), x2 = p.y[k] - boundary.origin.y();
-    const std::uint8_t dof = p.dof[k];
-    if (dof & kPrescribedX) q[3 * k] = d_eps * x1 + d_psi * x1 * x2;  // Eq. (1)
-    if (dof & kPrescribedRotation) q[3 * k + 2] = -d_psi * x1;        // Eq. (2)
-    if (!touching[k]) continue;
-    if (!(dof & kPrescribedX)) free_index[3 * k] = free_count++;
-    if (!(dof & kPrescribedY)) free_index[3 * k + 1] = free_count++;
-    if (!(dof & kPrescribedRotation)) free_index[3 * k + 2] = free_count++;
-  }
+  DofMap m = number_dofs(world, boundary, touching, d_eps, d_psi);
+  Eigen::VectorXd& q = m.q;
+  const int free_count = m.free_count;
   StiffnessSolution sol;
   sol.free_dofs = static_cast<std::size_t>(free_count);
-  sol.contacts = kin.size();
-  std::vector<std::uint8_t> sliding(kin.size(), 0);
-  for (std::size_t c = 0; c < kin.size(); ++c) {
-    sliding[c] = kin[c].at_limit;  // start from the loading branch: every contact at the limit slides
-    sol.limit_contacts += kin[c].at_limit;
+  sol.contacts = geo.size();
+  if (params.membrane_load_stiffness) {
+    membrane_load_increment(world, boundary, q, sol.dfx_ext, sol.dfy_ext);
+  } else {
+    sol.dfx_ext.assign(n, 0.0);
+    sol.dfy_ext.assign(n, 0.0);
+  }
+  std::vector<std::uint8_t> sliding(geo.size(), 0);
+  for (std::size_t c = 0; c < geo.size(); ++c) {
+    sliding[c] = geo[c].at_limit;  // start from the loading branch: every contact at the limit slides
+    sol.limit_contacts += geo[c].at_limit;
   }
   Eigen::SparseLU<SparseMatrix, Eigen::COLAMDOrdering<int>> lu;
+  std::vector<Triplet> triplets;
   for (sol.iterations = 1; sol.iterations <= params.max_active_set_iterations; ++sol.iterations) {
-    std::vector<Triplet> triplets;
-    triplets.reserve(36 * kin.size() + static_cast<std::size_t>(free_count));
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(free_count);
-    for (std::size_t c = 0; c < kin.size(); ++c) {
-      const ContactKinematics& k = kin[c];
-      const Mat2 kc = contact_matrix(law, k, sliding[c]);
-      const std::size_t dof[6] = {3 * k.i, 3 * k.i + 1, 3 * k.i + 2, 3 * k.j, 3 * k.j + 1, 3 * k.j + 2};
-      // K_local = B^T K_c B (generalised forces B^T f of the contact force, delta = B q).
-      double kcb[2][6];
-      for (int r = 0; r < 2; ++r)
-        for (int a = 0; a < 6; ++a) kcb[r][a] = kc(r, 0) * k.b[0][a] + kc(r, 1) * k.b[1][a];
-      for (int a = 0; a < 6; ++a) {
-        const int row = free_index[dof[a]];
-        if (row < 0) continue;
-        for (int b = 0; b < 6; ++b) {
-          const double v = k.b[0][a] * kcb[0][b] + k.b[1][a] * kcb[1][b];
-          if (v == 0.0) continue;
-          const int col = free_index[dof[b]];
-          if (col >= 0)
-            triplets.emplace_back(row, col, v);
-          else
-            rhs[row] -= v * q[static_cast<Eigen::Index>(dof[b])];  // K_fp u_p to the right
-        }
-      }
+    for (std::size_t k = 0; k < n; ++k) {  // the membrane's load increment: K u = d F_ext
+      if (m.free_index[3 * k] >= 0) rhs[m.free_index[3 * k]] += sol.dfx_ext[k];
+      if (m.free_index[3 * k + 1] >= 0) rhs[m.free_index[3 * k + 1]] += sol.dfy_ext[k];
     }
+    assemble(geo, sliding, law, params.geometric_terms, m, nullptr, triplets, &rhs);
     for (int d = 0; d < free_count; ++d) triplets.emplace_back(d, d, kRegularization * law.kn);
     SparseMatrix kff(free_count, free_count);
     kff.setFromTriplets(triplets.begin(), triplets.end());
@@ -140,7 +284,7 @@ StiffnessSolution solve_stiffness_increment(const World& world, const FlexibleBo
     const double rhs_norm = rhs.norm();
     sol.residual = rhs_norm > 0.0 ? (kff * uf - rhs).norm() / rhs_norm : 0.0;
     for (std::size_t d = 0; d < 3 * n; ++d)
-      if (free_index[d] >= 0) q[static_cast<Eigen::Index>(d)] = uf[free_index[d]];
+      if (m.free_index[d] >= 0) q[static_cast<Eigen::Index>(d)] = uf[m.free_index[d]];
     // The active set: a contact at the limit slides if the trial (sticking) increment pushes its
     // tangential force past the cap's own increment, s d f_t,trial > mu d f_n.
     // Every inconsistent contact flips at first; after kFlipAllIterations solves (the set cycles:
@@ -149,15 +293,14 @@ StiffnessSolution solve_stiffness_increment(const World& world, const FlexibleBo
     constexpr int kFlipAllIterations = 10;
     bool changed = false;
     double worst = 0.0;
-    std::size_t worst_contact = kin.size();
-    for (std::size_t c = 0; c < kin.size(); ++c) {
-      const ContactKinematics& k = kin[c];
-      if (!k.at_limit) continue;
-      const Vec2 delta = relative_displacement(k, q);
-      const double dfn = -law.kn * delta.dot(k.n), dft_trial = -law.kt * delta.dot(k.t);
-      const std::uint8_t slide = k.s * dft_trial > law.mu * dfn;
+    std::size_t worst_contact = geo.size();
+    for (std::size_t c = 0; c < geo.size(); ++c) {
+      const ContactGeometry& g = geo[c];
+      if (!g.at_limit) continue;
+      const ContactChange d = change_of(g, law, false, params.geometric_terms, q);
+      const std::uint8_t slide = g.s * d.dft_trial > law.mu * d.dfn;
       if (slide == sliding[c]) continue;
-      const double violation = std::abs(k.s * dft_trial - law.mu * dfn);
+      const double violation = std::abs(g.s * d.dft_trial - law.mu * d.dfn);
       if (sol.iterations <= kFlipAllIterations) {
         sliding[c] = slide;
         changed = true;
@@ -166,7 +309,7 @@ StiffnessSolution solve_stiffness_increment(const World& world, const FlexibleBo
         worst_contact = c;
       }
     }
-    if (worst_contact < kin.size()) {
+    if (worst_contact < geo.size()) {
       sliding[worst_contact] = !sliding[worst_contact];
       changed = true;
     }
@@ -180,18 +323,21 @@ StiffnessSolution solve_stiffness_increment(const World& world, const FlexibleBo
   sol.uy.resize(n);
   sol.rotation.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
-    sol.ux[k] = q[3 * k];
-    sol.uy[k] = q[3 * k + 1];
-    sol.rotation[k] = q[3 * k + 2];
+    sol.ux[k] = q[static_cast<Eigen::Index>(3 * k)];
+    sol.uy[k] = q[static_cast<Eigen::Index>(3 * k + 1)];
+    sol.rotation[k] = q[static_cast<Eigen::Index>(3 * k + 2)];
   }
-  sol.dfn.resize(kin.size());
-  sol.dft.resize(kin.size());
+  sol.dfn.resize(geo.size());
+  sol.dft.resize(geo.size());
+  sol.dphi.resize(geo.size());
+  sol.dpoint.resize(geo.size());
   sol.sliding = sliding;
-  for (std::size_t c = 0; c < kin.size(); ++c) {
-    const ContactKinematics& k = kin[c];
-    const Vec2 delta = relative_displacement(k, q);
-    sol.dfn[c] = -law.kn * delta.dot(k.n);                                            // d f_n = -kn delta_n
-    sol.dft[c] = sliding[c] ? law.mu * k.s * sol.dfn[c] : -law.kt * delta.dot(k.t);  // Coulomb, or -kt delta_t
+  for (std::size_t c = 0; c < geo.size(); ++c) {
+    const ContactChange d = change_of(geo[c], law, sliding[c], params.geometric_terms, q);
+    sol.dfn[c] = d.dfn;  // d f_n = -kn delta_n
+    sol.dft[c] = d.dft;  // Coulomb, or -kt delta_t
+    sol.dphi[c] = d.dphi;
+    sol.dpoint[c] = d.dpoint;
     sol.sliding_contacts += sliding[c];
   }
   return sol;
@@ -200,15 +346,12 @@ StiffnessSolution solve_stiffness_increment(const World& world, const FlexibleBo
 World apply_increment(const World& world, const StiffnessSolution& s) {
   World w = world;
   Particles& p = w.particles;
-  if (s.ux.size() != p.count() || s.dfn.size() != w.contacts.size())
+  if (s.ux.size() != p.count() || s.dfn.size() != w.contacts.size() || s.dpoint.size() != w.contacts.size())
     throw std::invalid_argument("apply_increment: the solution is not the world's");
-  // An explicit Vec2: an Eigen expression returned by value would refer to dead temporaries.
-  auto displacement_at = [&](std::uint32_t k, const Vec2& r) -> Vec2 { return Vec2(s.ux[k], s.uy[k]) + cross(s.rotation[k], r); };
   for (std::size_t c = 0; c < w.contacts.size(); ++c) {
     Contact& k = w.contacts[c];
-    const Vec2 xi(p.x[k.i], p.y[k.i]);
-    const Vec2 ri = k.point - xi, rj = k.point - (xi + k.branch);
-    k.point += 0.5 * (displacement_at(k.i, ri) + displacement_at(k.j, rj));
+    k.point += s.dpoint[c];
+    k.normal = Vec2(k.normal + s.dphi[c] * perp(k.normal)).normalized();
     k.branch += Vec2(s.ux[k.j] - s.ux[k.i], s.uy[k.j] - s.uy[k.i]);
     k.fn += s.dfn[c];
     k.ft += s.dft[c];
@@ -218,6 +361,10 @@ World apply_increment(const World& world, const StiffnessSolution& s) {
     p.x[k] += s.ux[k];
     p.y[k] += s.uy[k];
     p.theta[k] += s.rotation[k];
+    if (k < s.dfx_ext.size()) {
+      p.fx_ext[k] += s.dfx_ext[k];
+      p.fy_ext[k] += s.dfy_ext[k];
+    }
   }
   return w;
 }

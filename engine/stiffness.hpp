@@ -10,24 +10,38 @@
 // membrane's constant forces (the strip membrane of flexible_boundary.hpp has no load
 // stiffness: a strip's force p w stays on its particle for an infinitesimal increment).
 //
-// What the matrix holds (the material part of the tangent):
-//  - every contact is a normal spring kn and a tangential spring kt at its contact
-//    point, with the lever arms of both particles (B_c maps the six degrees of freedom
-//    to the relative displacement at the contact: delta = u_j + theta_j e3 x r_j - u_i
-//    - theta_i e3 x r_i; K += B_c^T K_c B_c);
-//  - a sliding contact's tangential force follows its normal one, d f_t = mu s d f_n
-//    (s the sign of f_t), so K_c = kn n n^T + mu s kn t n^T (not symmetric);
-//  - which contacts slide is an active set: a contact at the Coulomb limit slides if
-//    the trial increment pushes it further (s d f_t,trial > mu d f_n), sticks otherwise;
-//    the system is solved again until the set is consistent.
-// Not in it yet: the geometric terms of the contact force (the rotation of the normal
-// and the change of the lever arms, O(f / D), a relative O(p / k) ~ 1e-3 at the presets'
-// pressure; issue 13 asks for them). Particles without contacts take no part (their
-// increment is zero); zero-energy modes of the rest (the assembly's free vertical
-// translation, a particle that can roll on a single contact) are closed by a shift of
-// kRegularization kn on the diagonal, which changes no force of a loaded mode.
-// The solver is Eigen's SparseLU with COLAMD ordering: the sliding rows make K
-// unsymmetric, which rules out the Cholesky factorisations.
+// What the matrix holds (K = -dG/dq, G the contacts' generalised forces on the degrees of
+// freedom; every contact of the engine is between two circles: a disk, an oval's arc, a nobby's
+// central circle or satellite, each with its centre of curvature C fixed in its body):
+//  - the material part: a normal spring kn and a tangential spring kt at the contact point with
+//    the lever arms of both particles (d f_n = -kn delta_n, d f_t = -kt delta_t, delta the
+//    relative displacement of the two material points at the contact point);
+//  - a sliding contact's tangential force follows its normal one, d f_t = mu s d f_n (s the sign
+//    of f_t), which makes K unsymmetric;
+//  - the geometric part (Kuhn & Chang 2006, Sect. 3; Bagi 2007, Eq. 14): the normal turns with
+//    the line of the two centres of curvature, d phi = (dC_j - dC_i) . t / |C_j - C_i|, and takes
+//    the force with it (d F = ... + d phi (f_n t - f_t n)); the contact point, midway in the
+//    overlap on that line, moves with it and changes both lever arms. Both are O(f / (k rho)):
+//    a relative 1e-3 at the presets' pressure, and what makes the tangent of a curved outline
+//    differ from that of a flat one;
+//  - the membrane's load stiffness: its strips span the sides' ends, whose x follows Eq. (1), so
+//    the total p w of a strip changes with the prescribed increment (and the sides' closing loads
+//    with the x-offset of their ends); a free particle's own motion leaves the membrane's forces
+//    unchanged (its strips stay its own for an infinitesimal increment: the strip membrane of
+//    flexible_boundary.hpp is a dead load in the free degrees of freedom). The increment is the
+//    derivative of apply_flexible_boundary along the prescribed motion (exact: the strip loads are
+//    piecewise linear in the sides' x), on the right-hand side.
+// Loading and unloading: a contact at the Coulomb limit slides if the trial (sticking) increment
+// pushes it further (s d f_t,trial > mu d f_n), sticks otherwise; the system is solved again
+// until the set is consistent. Particles without contacts take no part (their increment is
+// zero); zero-energy modes of the rest (the assembly's free vertical translation, a particle
+// that can roll on a single contact) are closed by a shift of kRegularization kn on the
+// diagonal, which changes no force of a loaded mode.
+// The solver is Eigen's SparseLU with COLAMD ordering: the sliding rows make K unsymmetric,
+// which rules out the Cholesky factorisations. The stability measure (smallest_stability_mode)
+// uses the symmetric part, factorised by SimplicialLDLT (symmetric, possibly indefinite, with
+// the inertia in its diagonal).
+#include <Eigen/Core>
 #include <cstdint>
 #include <vector>
 
@@ -39,12 +53,18 @@ inline constexpr double kRegularization = 1e-10;
 
 struct StiffnessParams {
   int max_active_set_iterations = 200;
+  // Diagnostic switches (docs/stiffness.md measures what each term does); both on in every probe.
+  bool geometric_terms = true;
+  bool membrane_load_stiffness = true;
 };
 
 // The increment of a contact state under prescribed side rates (d eps_11, d psi_112).
 struct StiffnessSolution {
   std::vector<double> ux, uy, rotation;   // per particle
   std::vector<double> dfn, dft;           // per world.contacts entry, in the contact's n, t frame
+  std::vector<double> dphi;               // per contact: the normal's turn (0 without geometric terms)
+  std::vector<Vec2> dpoint;               // per contact: the contact point's displacement
+  std::vector<double> dfx_ext, dfy_ext;   // per particle: the membrane's load increment
   std::vector<std::uint8_t> sliding;      // per contact, in the final active set
   std::size_t free_dofs = 0, contacts = 0, limit_contacts = 0, sliding_contacts = 0;
   int iterations = 0;                     // solves until the active set was consistent
@@ -59,8 +79,36 @@ StiffnessSolution solve_stiffness_increment(const World& world, const FlexibleBo
                                             double d_psi, const StiffnessParams& params = {});
 
 // The world after the increment, to first order: positions and orientations moved by the
-// solution, contact forces changed by d f_n, d f_t in their frames, contact points moved with
-// the mean of the two material points' displacements. The RVE measures (rve.hpp) apply to it.
+// solution, contact normals turned by d phi, contact forces changed by d f_n, d f_t in their
+// frames, contact points moved, membrane loads changed. The RVE measures (rve.hpp) apply to it.
 World apply_increment(const World& world, const StiffnessSolution& solution);
+
+// One contact's tangent, K_c = -dG/dq over (u_i, theta_i, u_j, theta_j) (j through its periodic
+// image), G = (-F, tau_i, F, tau_j) the generalised forces of the contact force F on j, for the
+// contact sticking or sliding; for tests against finite differences of the contact law.
+using PairTangent = Eigen::Matrix<double, 6, 6>;
+PairTangent contact_tangent(const World& world, const Contact& contact, bool sliding, bool geometric_terms = true);
+
+// The stability measure of Kuhn & Chang (2006): the smallest eigenvalue of the symmetric part of
+// the free degrees of freedom's stiffness (second-order work d^2 W = du . K_sym du), with every
+// contact at the Coulomb limit sliding (the loading branch of all of them). Trivial zero modes are
+// left out: particles with fewer than two contacts (after pruning, in turn, those left with fewer),
+// whose own motion is free, and the free vertical translation of the assembly (its membrane holds
+// a force, not a position). Found by block inverse iteration on the LDLT factors with Rayleigh-Ritz
+// (Golub & Van Loan, 4th ed., Sect. 8.2); negative_eigenvalues is the inertia from those factors.
+struct StabilityParams {
+  int block = 4;             // vectors iterated together
+  int max_iterations = 500;
+  double tolerance = 1e-8;   // |K x - lambda x| / (|lambda| |x|) of the smallest pair
+};
+struct StabilityMode {
+  double eigenvalue = 0.0;                // smallest of K_sym over kn (dimensionless)
+  std::vector<double> ux, uy, rotation;   // its mode, per particle (rotation times the mean size: units of length), max |u| = 1
+  std::size_t free_dofs = 0, negative_eigenvalues = 0, pruned_particles = 0;
+  int iterations = 0;
+  bool converged = false;
+};
+StabilityMode smallest_stability_mode(const World& world, const FlexibleBoundary& boundary,
+                                      const StabilityParams& params = {});
 
 }  // namespace granbend

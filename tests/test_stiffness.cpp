@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
+#include <tuple>
 
 #include "engine/biaxial_loading.hpp"
 #include "engine/packing.hpp"
@@ -59,7 +61,7 @@ TEST(Stiffness, LatticeCompressionIsTheAffineUniaxialField) {
   // the free sides and the membrane leave open), theta = 0 is the exact increment of a uniform
   // lattice with its sides prescribed by Eq. (1) and the membrane's force constant.
   for (double ratio : {1.0, 0.5}) {
-    LatticeState s = lattice_state(ratio, 1e-4);
+    LatticeState s = lattice_state(ratio, 1e-6);
     const FlexibleBoundary& b = s.prepared.boundary;
     const double eps = 1e-6, nu = lattice_poisson(ratio);
     const StiffnessSolution sol = solve_stiffness_increment(s.world, b, eps, 0.0);
@@ -76,9 +78,10 @@ TEST(Stiffness, LatticeCompressionIsTheAffineUniaxialField) {
       worst = std::max({worst, std::abs(sol.ux[k] - eps * x1), std::abs(sol.uy[k] - shift + nu * eps * x2),
                         std::abs(sol.rotation[k])});
     }
-    // Measured 8e-11 (kt/kn = 1) and 1.1e-10 (0.5) against displacements up to 1e-5: the
-    // regularisation's and the factorisation's round-off.
-    EXPECT_LT(worst, 1e-9) << "kt/kn " << ratio;
+    // The geometric terms make the field non-affine by a relative O(overlap) (at overlap 1e-4,
+    // 1.2e-9 against displacements up to 1e-5): at 1e-6 measured 1.0e-11 (kt/kn = 1) and 1.2e-11
+    // (0.5), the geometric terms' 1e-6 and the factorisation's round-off.
+    EXPECT_LT(worst, 1e-10) << "kt/kn " << ratio;
   }
 }
 
@@ -117,9 +120,10 @@ struct RandomState {
   World world;
   PreparedState prepared;
 };
-RandomState random_state(std::uint64_t seed, double strain) {
+RandomState random_state(std::uint64_t seed, double strain, ShapeKind kind) {
   PackingParams pp;
   pp.count = 256;
+  pp.shape.kind = kind;
   pp.seed = seed;
   pp.relax.force_ratio = 1e-3;
   World w = make_isotropic_packing(pp, WorldParams{});
@@ -136,6 +140,7 @@ RandomState random_state(std::uint64_t seed, double strain) {
   PreparedState s = prepare_probe_state(w, 1e-3, prm, tight());
   return {std::move(w), std::move(s)};
 }
+RandomState random_state(std::uint64_t seed, double strain) { return random_state(seed, strain, ShapeKind::Circle); }
 
 // The relative displacement at each contact from the solution (u_j + theta_j e3 x r_j - u_i -
 // theta_i e3 x r_i), written out again here as the check's own kinematics.
@@ -149,43 +154,157 @@ Vec2 contact_delta(const World& w, const Contact& c, const StiffnessSolution& s)
 
 }  // namespace
 
-TEST(Stiffness, FreeParticlesAreInEquilibriumAndContactsFollowTheirLaw) {
-  // Every free degree of freedom's force increment, summed from the contacts' d f_n, d f_t, is
-  // zero; each contact's increment is its spring law for the solved displacements.
+namespace {
+
+// The engine's own generalised forces (contacts, membrane and side loads) on every degree of
+// freedom after moving the world by h times the solution: positions moved, the contact law run
+// once with velocities h u / dt (collide.cpp: the tangential springs change by -kt v_t dt, the
+// Coulomb cap applies, the normals and contact points are the narrow phase's at the new
+// positions), the membrane's loads at the new positions. An independent reference for the
+// tangent: none of the stiffness code is used.
+struct EngineForces {
+  std::vector<double> g;
+  std::vector<Contact> contacts;
+};
+EngineForces engine_forces(World w, const FlexibleBoundary& b, const StiffnessSolution& s, double h) {
+  Particles& p = w.particles;
+  w.params.law.normal_damping_ratio = w.params.law.tangential_damping_ratio = 0.0;
+  w.energy.enabled = false;
+  for (std::size_t k = 0; k < p.count(); ++k) {
+    p.x[k] += h * s.ux[k];
+    p.y[k] += h * s.uy[k];
+    p.theta[k] += h * s.rotation[k];
+    p.vx[k] = h * s.ux[k] / w.dt;
+    p.vy[k] = h * s.uy[k] / w.dt;
+    p.w[k] = h * s.rotation[k] / w.dt;
+  }
+  update_geometry(w);
+  collide(w);
+  apply_flexible_boundary(w, b);
+  EngineForces out;
+  out.g.resize(3 * p.count());
+  for (std::size_t k = 0; k < p.count(); ++k) {
+    out.g[3 * k] = p.fx[k] + p.fx_ext[k];
+    out.g[3 * k + 1] = p.fy[k] + p.fy_ext[k];
+    out.g[3 * k + 2] = p.tz[k] + p.tz_ext[k];
+  }
+  out.contacts = w.contacts;
+  return out;
+}
+
+struct EquilibriumError {
+  double worst = 0.0;          // over the particles away from contact events, relative
+  std::size_t excluded = 0;    // particles at a contact event
+};
+
+// Largest change of a free degree of freedom's force between the world and the world moved by
+// h times the solution, over h, relative to the largest contact force increment of the solution.
+// A tangent holds up to the next event: a contact that opens or closes, or starts or stops
+// sliding, within the difference's step (a dense packing has some at any step: contacts at 1e-9 of
+// the Coulomb limit, gaps of 1e-9 D). The particles of such contacts, as the engine's own contact
+// list tells them (a contact gone or new, or its sliding other than the active set's), are left out
+// and counted.
+EquilibriumError equilibrium_error(const World& w, const FlexibleBoundary& b, const StiffnessSolution& s, double h) {
+  const EngineForces e0 = engine_forces(w, b, s, 0.0), e1 = engine_forces(w, b, s, h);
+  const std::size_t n = w.particles.count();
+  std::vector<bool> touching(n, false), event(n, false);
+  for (const Contact& c : w.contacts) touching[c.i] = touching[c.j] = true;
+  auto key = [](const Contact& c) { return std::tuple(c.i, c.j, c.group_i, c.group_j); };
+  std::map<std::tuple<std::uint32_t, std::uint32_t, std::int16_t, std::int16_t>, std::size_t> base;
+  for (std::size_t k = 0; k < w.contacts.size(); ++k) base[key(w.contacts[k])] = k;
+  std::vector<bool> seen(w.contacts.size(), false);
+  for (const Contact& c : e1.contacts) {
+    const auto it = base.find(key(c));
+    if (it == base.end() || c.sliding != static_cast<bool>(s.sliding[it->second])) event[c.i] = event[c.j] = true;
+    if (it != base.end()) seen[it->second] = true;
+  }
+  for (std::size_t k = 0; k < w.contacts.size(); ++k)
+    if (!seen[k]) event[w.contacts[k].i] = event[w.contacts[k].j] = true;
+  EquilibriumError out;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!touching[k]) continue;
+    if (event[k]) {
+      ++out.excluded;
+      continue;
+    }
+    const std::uint8_t dof = w.particles.dof[k];
+    for (int a = 0; a < 3; ++a)
+      if (!(dof & (1u << a))) out.worst = std::max(out.worst, std::abs(e1.g[3 * k + a] - e0.g[3 * k + a]) / h);
+  }
+  double scale = 0.0;
+  for (std::size_t c = 0; c < s.dfn.size(); ++c) scale = std::max({scale, std::abs(s.dfn[c]), std::abs(s.dft[c])});
+  out.worst /= scale;
+  return out;
+}
+
+// A 256-particle state of each shape at 1 % of the initial loading (many contacts at the limit).
+RandomState random_state(std::uint64_t seed, double strain, ShapeKind kind);
+
+}  // namespace
+
+TEST(Stiffness, IncrementIsAnEquilibriumOfTheEnginesOwnForces) {
+  // Moving the world by h times the solved increment leaves every free degree of freedom's force
+  // unchanged to first order in h, the contact law and the membrane evaluated by the engine itself.
+  // The tangent's terms all show here: without the geometric terms the error is O(f / (k rho)), the
+  // relative 1e-3 of the presets' pressure; without the membrane's load stiffness, the strip loads'
+  // p d(width) on the top and bottom particles; with a wrong active set, a sliding contact's spring.
+  for (ShapeKind kind : {ShapeKind::Circle, ShapeKind::Oval, ShapeKind::Nobby}) {
+    RandomState s = random_state(1, 0.01, kind);
+    // The reference is the undamped law: the contacts' forces and springs made its own (the last
+    // step's dashpots put a relaxed contact's f_n up to a relative 1e-6 off kn overlap, so that one
+    // capped at mu f_n with them is not at the undamped limit, and the forward difference's
+    // 1e-8 D of motion would see it stick).
+    s.world.params.law.normal_damping_ratio = s.world.params.law.tangential_damping_ratio = 0.0;
+    update_geometry(s.world);
+    const double dt = s.world.dt;
+    s.world.dt = 0.0;
+    collide(s.world);
+    s.world.dt = dt;
+    const World& w = s.world;
+    const FlexibleBoundary& b = s.prepared.boundary;
+    for (const auto& [d_eps, d_psi] : {std::pair{-1e-6, 0.0}, std::pair{1e-6, 0.0}, std::pair{0.0, 1e-7}}) {
+      SCOPED_TRACE(std::string(to_string(kind)) + " d_eps " + std::to_string(d_eps) + " d_psi " + std::to_string(d_psi));
+      const StiffnessSolution sol = solve_stiffness_increment(w, b, d_eps, d_psi);
+      ASSERT_TRUE(sol.converged);
+      StiffnessParams material;
+      material.geometric_terms = false;
+      StiffnessParams dead_membrane;
+      dead_membrane.membrane_load_stiffness = false;
+      // The step moves particles by up to 1e-9 D: below it the positions' round-off (1e-15 at
+      // 10 D from the origin) shows, above it more contact events.
+      constexpr double h = 1e-4;
+      const EquilibriumError full = equilibrium_error(w, b, sol, h);
+      const EquilibriumError no_geometric = equilibrium_error(w, b, solve_stiffness_increment(w, b, d_eps, d_psi, material), h);
+      const EquilibriumError no_membrane = equilibrium_error(w, b, solve_stiffness_increment(w, b, d_eps, d_psi, dead_membrane), h);
+      std::printf("%s (%g, %g): equilibrium error %.2e (%zu particles at events), without geometric terms %.2e, "
+                  "without membrane load %.2e\n",
+                  std::string(to_string(kind)).c_str(), d_eps, d_psi, full.worst, full.excluded, no_geometric.worst,
+                  no_membrane.worst);
+      EXPECT_LT(full.worst, 2.5e-4);  // measured 1.0e-5 to 4.9e-5; without the membrane's load stiffness 9.6e-4 and more
+      EXPECT_LT(full.excluded, w.particles.count() / 20);
+    }
+  }
+}
+
+TEST(Stiffness, ContactIncrementsFollowTheirLaw) {
+  // Each contact's d f_n, d f_t is its spring law for the solved displacements (kinematics
+  // written out again here), or the Coulomb cap's increment when it slides.
   RandomState s = random_state(1, 0.01);
   const World& w = s.world;
   const ContactLaw& law = w.params.law;
   for (const auto& [d_eps, d_psi] : {std::pair{-1e-6, 0.0}, std::pair{1e-6, 0.0}, std::pair{0.0, 1e-7}}) {
     const StiffnessSolution sol = solve_stiffness_increment(w, s.prepared.boundary, d_eps, d_psi);
     ASSERT_TRUE(sol.converged);
-    std::vector<Vec2> force(w.particles.count(), Vec2::Zero());
-    std::vector<double> moment(w.particles.count(), 0.0);
     double scale = 0.0, law_error = 0.0;
     for (std::size_t k = 0; k < w.contacts.size(); ++k) {
       const Contact& c = w.contacts[k];
       const Vec2 n = c.normal, t = perp(n);
-      const Vec2 df = sol.dfn[k] * n + sol.dft[k] * t;  // on j
-      const Vec2 xi(w.particles.x[c.i], w.particles.y[c.i]);
-      force[c.j] += df;
-      force[c.i] -= df;
-      moment[c.j] += cross(c.point - (xi + c.branch), df);
-      moment[c.i] -= cross(c.point - xi, df);
-      scale = std::max(scale, df.norm());
       const Vec2 delta = contact_delta(w, c, sol);
       const double dfn = -law.kn * delta.dot(n);  // d f_n = -kn delta_n
       const double dft = sol.sliding[k] ? law.mu * (c.ft >= 0.0 ? 1.0 : -1.0) * dfn : -law.kt * delta.dot(t);
+      scale = std::max({scale, std::abs(dfn), std::abs(dft)});
       law_error = std::max({law_error, std::abs(sol.dfn[k] - dfn), std::abs(sol.dft[k] - dft)});
     }
-    double worst = 0.0;
-    for (std::size_t k = 0; k < w.particles.count(); ++k) {
-      const std::uint8_t dof = w.particles.dof[k];
-      if (!(dof & kPrescribedX)) worst = std::max(worst, std::abs(force[k].x()));
-      worst = std::max(worst, std::abs(force[k].y()));
-      if (!(dof & kPrescribedRotation)) worst = std::max(worst, std::abs(moment[k]));
-    }
-    // Measured 2e-9 to 3.5e-9 of the largest contact force increment (1e-6): the regularisation's
-    // kRegularization kn times displacements up to 1e-5.
-    EXPECT_LT(worst, 3e-8 * scale);
     EXPECT_LT(law_error, 1e-12 * scale);
   }
 }
@@ -269,4 +388,115 @@ TEST(Stiffness, ACyclingActiveSetIsFlagged) {
   r.active_set_converged = false;
   const std::vector<std::string> f = probe_flags(r, nullptr, ProbeLimits{});
   EXPECT_EQ(f, std::vector<std::string>{"active_set"});
+}
+
+namespace {
+
+// Generalised forces (fx, fy, tz of i, then of j) of a two-body world moved by h dq with velocities
+// h dq / dt: one run of the engine's contact law (collide.cpp), no damping.
+std::array<double, 6> pair_forces(World w, const std::array<double, 6>& dq, double h) {
+  Particles& p = w.particles;
+  w.params.law.normal_damping_ratio = w.params.law.tangential_damping_ratio = 0.0;
+  w.energy.enabled = false;
+  for (int b = 0; b < 2; ++b) {
+    p.x[b] += h * dq[3 * b];
+    p.y[b] += h * dq[3 * b + 1];
+    p.theta[b] += h * dq[3 * b + 2];
+    p.vx[b] = h * dq[3 * b] / w.dt;
+    p.vy[b] = h * dq[3 * b + 1] / w.dt;
+    p.w[b] = h * dq[3 * b + 2] / w.dt;
+  }
+  update_geometry(w);
+  collide(w);
+  return {p.fx[0], p.fy[0], p.tz[0], p.fx[1], p.fy[1], p.tz[1]};
+}
+
+}  // namespace
+
+TEST(Stiffness, ContactTangentIsTheDerivativeOfTheContactLaw) {
+  // K_c = -dG/dq of one contact against a forward difference of the engine's own contact law, for
+  // a disk on a disk, an oval's arcs and a nobby's satellites, sticking (a tangential spring at 40 %
+  // of the Coulomb limit) and sliding (at the limit). The overlaps are deep (1-2 % of the size) so
+  // that the geometric terms (O(f / (k rho)) = the overlap over the radius) stand far above the
+  // difference's error.
+  ShapeSpec disk, oval, nobby;
+  oval.kind = ShapeKind::Oval;
+  nobby.kind = ShapeKind::Nobby;
+  struct Case {
+    const char* name;
+    ShapeSpec a, b;
+    double angle_a, angle_b;
+    Vec2 direction;
+  };
+  const Case cases[] = {{"disk-disk", disk, disk, 0.3, -1.0, Vec2(0.8, 0.6)},
+                        {"oval-disk", oval, disk, 0.7, 0.0, Vec2(0.6, -0.8)},
+                        {"oval-oval", oval, oval, 1.1, -0.4, Vec2(1.0, 0.2)},
+                        {"nobby-nobby", nobby, nobby, 0.2, 0.9, Vec2(0.3, 1.0)}};
+  for (const Case& k : cases) {
+    for (bool sliding : {false, true}) {
+      SCOPED_TRACE(std::string(k.name) + (sliding ? " sliding" : " sticking"));
+      // Bring b along the direction until the two just overlap by 1.5 % of the size.
+      const Vec2 u = k.direction.normalized();
+      World w;
+      w.cell.periodic = false;
+      w.params.law.kn = 2.0;
+      w.params.law.kt = 0.7;
+      w.params.overlap_limit = 10.0;  // the search below passes through deep overlaps
+      const int sa = find_or_add_shape(w, k.a), sb = find_or_add_shape(w, k.b);
+      add_particle(w, sa, 1.0, Vec2::Zero(), k.angle_a);
+      add_particle(w, sb, 0.9, 2.0 * u, k.angle_b);
+      update_time_step(w);
+      double lo = 0.3, hi = 2.0;  // the centre distance at which the overlap is 0.015
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        w.particles.x[1] = mid * u.x();
+        w.particles.y[1] = mid * u.y();
+        evaluate_contacts(w);
+        double deepest = 0.0;
+        for (const Contact& c : w.contacts) deepest = std::max(deepest, c.overlap);
+        (deepest > 0.015 ? lo : hi) = mid;
+      }
+      evaluate_contacts(w);
+      ASSERT_EQ(w.contacts.size(), 1u);
+      // The tangential spring: 40 % of the limit, or at it (a sliding contact in the last step).
+      const double mu = w.params.law.mu;
+      const double spring = (sliding ? 1.0 : 0.4) * mu * w.contacts[0].fn;
+      NeighborPair& pair = w.pair_list.pairs[0];
+      pair.slot_count = 1;
+      pair.slots[0] = ContactSlot{w.contacts[0].group_i, w.contacts[0].group_j, spring};
+      evaluate_contacts(w);
+      const Contact& c = w.contacts[0];
+      ASSERT_NEAR(c.ft, spring, 1e-15);
+      const PairTangent kc = contact_tangent(w, c, sliding);
+      const PairTangent material = contact_tangent(w, c, sliding, false);
+      const std::array<double, 6> g0 = pair_forces(w, {}, 0.0);
+      double worst = 0.0, geometric = 0.0, scale = kc.cwiseAbs().maxCoeff();
+      for (int b = 0; b < 6; ++b) {
+        std::array<double, 6> dq{};
+        dq[b] = 1.0;
+        // A sliding contact differentiated along the slip it already has: its spring loads it on
+        // (the trial exceeds the cap) for one sign of each column; take the side that slides.
+        double h = 1e-7;
+        if (sliding) {
+          // The contact slides for +h if its tangential trial increment has the sign of f_t.
+          const Vec2 xi(w.particles.x[0], w.particles.y[0]);
+          const Vec2 ri = c.point - xi, rj = c.point - (xi + c.branch);
+          const Vec2 dui(dq[0], dq[1]), duj(dq[3], dq[4]);
+          const Vec2 delta = (duj + cross(dq[5], rj)) - (dui + cross(dq[2], ri));
+          const double trial = -w.params.law.kt * delta.dot(perp(c.normal)), dfn = -w.params.law.kn * delta.dot(c.normal);
+          if (!(trial > mu * dfn)) h = -h;  // f_t > 0: slides when the trial outgrows mu d f_n
+        }
+        const std::array<double, 6> g1 = pair_forces(w, dq, h);
+        for (int a = 0; a < 6; ++a) {
+          const double fd = -(g1[a] - g0[a]) / h;
+          worst = std::max(worst, std::abs(fd - kc(a, b)));
+          geometric = std::max(geometric, std::abs(kc(a, b) - material(a, b)));
+        }
+      }
+      std::printf("%s %s: |K - FD| %.2e, geometric part %.2e, |K| %.2e\n", k.name, sliding ? "sliding" : "sticking", worst,
+                  geometric, scale);
+      EXPECT_LT(worst, 1e-5 * scale);
+      EXPECT_GT(geometric, 100.0 * worst);  // the geometric terms are seen, not lost in the difference's error
+    }
+  }
 }
