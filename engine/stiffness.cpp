@@ -3,10 +3,14 @@
 #include "stiffness.hpp"
 
 #include <Eigen/Sparse>
+#include <Eigen/Dense>
+#include <Eigen/SparseCholesky>
 #include <Eigen/SparseLU>
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <memory>
+#include <tuple>
 #include <stdexcept>
 
 namespace granbend {
@@ -341,6 +345,158 @@ StiffnessSolution solve_stiffness_increment(const World& world, const FlexibleBo
     sol.sliding_contacts += sliding[c];
   }
   return sol;
+}
+
+StabilityMode smallest_stability_mode(const World& world, const FlexibleBoundary& boundary, const StabilityParams& params) {
+  const Particles& p = world.particles;
+  const ContactLaw& law = world.params.law;
+  const std::size_t n = p.count();
+  StabilityMode mode;
+  mode.ux.assign(n, 0.0);
+  mode.uy.assign(n, 0.0);
+  mode.rotation.assign(n, 0.0);
+  std::vector<ContactGeometry> geo;
+  geo.reserve(world.contacts.size());
+  for (const Contact& c : world.contacts) geo.push_back(contact_geometry(world, c));
+  // Prune, in turn, particles with fewer than two contacts among the rest: such a particle moves
+  // freely along its contact (a zero mode of its own), and its contact then stiffens nothing.
+  std::vector<bool> active(n, false), keep(geo.size(), true);
+  std::vector<int> count(n, 0);
+  for (const ContactGeometry& g : geo) {
+    ++count[g.i];
+    ++count[g.j];
+  }
+  for (std::size_t k = 0; k < n; ++k) active[k] = count[k] >= 2;
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (std::size_t c = 0; c < geo.size(); ++c) {
+      if (!keep[c] || (active[geo[c].i] && active[geo[c].j])) continue;
+      keep[c] = false;
+      for (std::uint32_t k : {geo[c].i, geo[c].j})
+        if (--count[k] < 2 && active[k]) {
+          active[k] = false;
+          changed = true;
+        }
+    }
+  }
+  std::vector<bool> had(n, false);
+  for (const ContactGeometry& g : geo) had[g.i] = had[g.j] = true;
+  for (std::size_t k = 0; k < n; ++k) mode.pruned_particles += had[k] && !active[k];
+  const DofMap m = number_dofs(world, boundary, active, 0.0, 0.0);
+  const int nf = m.free_count;
+  mode.free_dofs = static_cast<std::size_t>(nf);
+  if (nf == 0) return mode;
+  // Every contact at the Coulomb limit slides (the loading branch of all of them).
+  std::vector<std::uint8_t> sliding(geo.size(), 0);
+  for (std::size_t c = 0; c < geo.size(); ++c) sliding[c] = geo[c].at_limit;
+  std::vector<Triplet> triplets;
+  assemble(geo, sliding, law, true, m, &keep, triplets, nullptr);
+  double mean_size = 0.0;
+  for (double d : p.size) mean_size += d;
+  mean_size /= static_cast<double>(n);
+  // Rotations in units of the mean size (theta' = D theta): K' = T K T, T = diag(1, 1, 1 / D).
+  std::vector<double> scale(static_cast<std::size_t>(nf), 1.0);
+  for (std::size_t k = 0; k < n; ++k)
+    if (m.free_index[3 * k + 2] >= 0) scale[static_cast<std::size_t>(m.free_index[3 * k + 2])] = 1.0 / mean_size;
+  const std::size_t assembled = triplets.size();
+  for (std::size_t e = 0; e < assembled; ++e) {
+    const Triplet t = triplets[e];
+    const double v = 0.5 * t.value() * scale[static_cast<std::size_t>(t.row())] * scale[static_cast<std::size_t>(t.col())] / law.kn;
+    triplets[e] = Triplet(t.row(), t.col(), v);
+    triplets.emplace_back(t.col(), t.row(), v);  // the symmetric part (K + K^T) / 2
+  }
+  // The free vertical translation (every vertical degree of freedom is free): an exact null vector
+  // of K and K^T (rigid motion; Newton's third law), deflated by projection.
+  Eigen::VectorXd rigid = Eigen::VectorXd::Zero(nf);
+  for (std::size_t k = 0; k < n; ++k)
+    if (m.free_index[3 * k + 1] >= 0) rigid[m.free_index[3 * k + 1]] = 1.0;
+  if (rigid.norm() > 0.0) rigid.normalize();
+  SparseMatrix sym(nf, nf);
+  sym.setFromTriplets(triplets.begin(), triplets.end());
+  auto project = [&](Eigen::MatrixXd& x) { x -= rigid * (rigid.transpose() * x); };
+  // The factors of S - sigma I and their inertia: the number of eigenvalues below sigma (Sylvester's
+  // law of inertia; Golub & Van Loan, Sect. 8.4).
+  auto factor = [&](double sigma, std::size_t* below) {
+    SparseMatrix shifted = sym;
+    for (int d = 0; d < nf; ++d) shifted.coeffRef(d, d) += kRegularization - sigma;
+    auto ldlt = std::make_unique<Eigen::SimplicialLDLT<SparseMatrix>>(shifted);
+    if (ldlt->info() != Eigen::Success)
+      throw std::runtime_error("smallest_stability_mode: the LDLT factorisation of the symmetric stiffness failed");
+    if (below) {
+      *below = 0;
+      for (Eigen::Index d = 0; d < ldlt->vectorD().size(); ++d) *below += ldlt->vectorD()[d] < 0.0;
+    }
+    return ldlt;
+  };
+  // Block inverse iteration with the shift sigma and Rayleigh-Ritz: the eigenpair nearest sigma.
+  auto iterate = [&](double sigma) {
+    const auto ldlt = factor(sigma, nullptr);
+    const int b = std::max(1, std::min(params.block, nf));
+    Eigen::MatrixXd x(nf, b);
+    std::uint64_t state = 0x9E3779B97F4A7C15ull;  // a fixed start: the same mode every run
+    for (Eigen::Index j = 0; j < x.cols(); ++j)
+      for (Eigen::Index i = 0; i < x.rows(); ++i) {
+        state = state * 6364136223846793005ull + 1442695040888963407ull;
+        x(i, j) = static_cast<double>(state >> 11) * 0x1.0p-53 - 0.5;
+      }
+    double lambda = 0.0;
+    Eigen::VectorXd vec;
+    bool converged = false;
+    int it = 0;
+    for (it = 1; it <= params.max_iterations; ++it) {
+      project(x);
+      Eigen::HouseholderQR<Eigen::MatrixXd> qr(x);
+      const Eigen::MatrixXd q = qr.householderQ() * Eigen::MatrixXd::Identity(nf, b);
+      const Eigen::MatrixXd h = q.transpose() * (sym * q);
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> ritz(0.5 * (h + h.transpose()));
+      Eigen::Index best = 0;
+      for (Eigen::Index j = 1; j < b; ++j)
+        if (std::abs(ritz.eigenvalues()[j] - sigma) < std::abs(ritz.eigenvalues()[best] - sigma)) best = j;
+      lambda = ritz.eigenvalues()[best];
+      vec = q * ritz.eigenvectors().col(best);
+      if ((sym * vec - lambda * vec).norm() <= params.tolerance * std::max(std::abs(lambda), 1e-12)) {
+        converged = true;
+        break;
+      }
+      x = ldlt->solve(q * ritz.eigenvectors());
+    }
+    mode.iterations += std::min(it, params.max_iterations);
+    return std::tuple(lambda, vec, converged);
+  };
+  factor(0.0, &mode.negative_eigenvalues);
+  double shift = 0.0;
+  if (mode.negative_eigenvalues > 0) {
+    // Bracket the most negative eigenvalue by the inertia, then iterate just below it, where it is
+    // the nearest by far. Gershgorin: every eigenvalue >= -(largest row sum of |entries|).
+    double lo = 0.0, hi = 0.0;
+    for (int r = 0; r < nf; ++r) lo = std::max(lo, sym.col(r).cwiseAbs().sum());
+    lo = -1.01 * lo;
+    for (int k = 0; k < 60 && hi - lo > 1e-3 * std::abs(hi); ++k) {
+      const double mid = 0.5 * (lo + hi);
+      std::size_t below = 0;
+      factor(mid, &below);
+      (below > 0 ? hi : lo) = mid;
+    }
+    shift = lo;
+  }
+  auto [lambda, vec, converged] = iterate(shift);
+  mode.eigenvalue = lambda;
+  mode.converged = converged;
+  double largest = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const int fx = m.free_index[3 * k], fy = m.free_index[3 * k + 1], fr = m.free_index[3 * k + 2];
+    if (fx >= 0) mode.ux[k] = vec[fx];
+    if (fy >= 0) mode.uy[k] = vec[fy];
+    if (fr >= 0) mode.rotation[k] = vec[fr] / mean_size;
+    largest = std::max({largest, std::hypot(mode.ux[k], mode.uy[k]), mean_size * std::abs(mode.rotation[k])});
+  }
+  if (largest > 0.0)
+    for (std::size_t k = 0; k < n; ++k) {
+      mode.ux[k] /= largest;
+      mode.uy[k] /= largest;
+      mode.rotation[k] /= largest;
+    }
+  return mode;
 }
 
 World apply_increment(const World& world, const StiffnessSolution& s) {

@@ -102,8 +102,8 @@ struct StabilityParams {
   double tolerance = 1e-8;   // |K x - lambda x| / (|lambda| |x|) of the smallest pair
 };
 struct StabilityMode {
-  double eigenvalue = 0.0;                // smallest of K_sym over kn (dimensionless)
-  std::vector<double> ux, uy, rotation;   // its mode, per particle (rotation times the mean size: units of length), max |u| = 1
+  double eigenvalue = 0.0;                // smallest of K_sym over kn, rotations in units of the mean size (dimensionless)
+  std::vector<double> ux, uy, rotation;   // its mode per particle (rotation in radians), max(|u|, mean size |rotation|) = 1
   std::size_t free_dofs = 0, negative_eigenvalues = 0, pruned_particles = 0;
   int iterations = 0;
   bool converged = false;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <Eigen/Dense>
 #include <map>
 #include <tuple>
 
@@ -498,5 +499,94 @@ TEST(Stiffness, ContactTangentIsTheDerivativeOfTheContactLaw) {
       EXPECT_LT(worst, 1e-5 * scale);
       EXPECT_GT(geometric, 100.0 * worst);  // the geometric terms are seen, not lost in the difference's error
     }
+  }
+}
+
+TEST(Stiffness, StabilityModeIsTheSmallestEigenpair) {
+  // The smallest eigenvalue of the symmetric stiffness and its mode against a dense eigensolver of
+  // the matrix assembled here from the contacts' tangents (contact_tangent, checked against the
+  // engine's law above), with the same rules written out again: every contact at the limit slides,
+  // particles with fewer than two contacts pruned in turn, rotations in units of the mean size, the
+  // free vertical translation pushed out of the way (+1e3 e e^T). Negative eigenvalues (the inertia
+  // of the factors) come with a negative smallest one; the mode is orthogonal to the vertical
+  // translation; the same state gives the same mode. Measured (256 particles, seed 1): circles at
+  // 0 % -8.0e-3 and at 1 % -5.6e-2 (2 and 8 negative): disks roll on each other at no material cost
+  // and the compressed contacts' geometric terms make that unstable (Kuhn & Chang 2006); ovals 1.4e-3,
+  // nobbies 5.6e-3 at 1 %, none negative: their rolling changes the overlaps.
+  const std::pair<ShapeKind, double> states[] = {
+      {ShapeKind::Circle, 0.0}, {ShapeKind::Circle, 0.01}, {ShapeKind::Oval, 0.01}, {ShapeKind::Nobby, 0.01}};
+  for (const auto& [kind, strain] : states) {
+    SCOPED_TRACE(std::string(to_string(kind)) + " at " + std::to_string(strain));
+    RandomState s = random_state(1, strain, kind);
+    const World& w = s.world;
+    const Particles& p = w.particles;
+    const std::size_t n = p.count();
+    const StabilityMode m = smallest_stability_mode(w, s.prepared.boundary);
+    ASSERT_TRUE(m.converged);
+    EXPECT_EQ(m.eigenvalue < 0.0, m.negative_eigenvalues > 0);
+    const StabilityMode again = smallest_stability_mode(w, s.prepared.boundary);
+    EXPECT_EQ(again.eigenvalue, m.eigenvalue);
+    EXPECT_EQ(again.ux, m.ux);
+    // The reference.
+    std::vector<int> count(n, 0);
+    std::vector<bool> keep(w.contacts.size(), true), active(n);
+    for (const Contact& c : w.contacts) ++count[c.i], ++count[c.j];
+    for (std::size_t k = 0; k < n; ++k) active[k] = count[k] >= 2;
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (std::size_t c = 0; c < w.contacts.size(); ++c) {
+        const Contact& k = w.contacts[c];
+        if (keep[c] && !(active[k.i] && active[k.j])) {
+          keep[c] = false;
+          for (std::uint32_t q : {k.i, k.j})
+            if (--count[q] < 2 && active[q]) active[q] = false, changed = true;
+        }
+      }
+    }
+    std::vector<int> index(3 * n, -1);
+    int nf = 0;
+    for (std::size_t k = 0; k < n; ++k)
+      for (int a = 0; a < 3; ++a)
+        if (active[k] && !(p.dof[k] & (1u << a))) index[3 * k + static_cast<std::size_t>(a)] = nf++;
+    ASSERT_EQ(static_cast<std::size_t>(nf), m.free_dofs);
+    double mean_size = 0.0;
+    for (double d : p.size) mean_size += d;
+    mean_size /= static_cast<double>(n);
+    Eigen::MatrixXd sym = Eigen::MatrixXd::Zero(nf, nf);
+    for (std::size_t c = 0; c < w.contacts.size(); ++c) {
+      if (!keep[c]) continue;
+      const Contact& k = w.contacts[c];
+      const bool limit = k.fn > 0.0 && std::abs(k.ft) >= w.params.law.mu * k.fn * (1.0 - 1e-9);
+      const PairTangent kc = contact_tangent(w, k, limit);
+      const std::size_t dof[6] = {3 * k.i, 3 * k.i + 1, 3 * k.i + 2, 3 * k.j, 3 * k.j + 1, 3 * k.j + 2};
+      for (int a = 0; a < 6; ++a)
+        for (int b = 0; b < 6; ++b) {
+          const int r = index[dof[a]], col = index[dof[b]];
+          if (r < 0 || col < 0) continue;
+          const double sa = a % 3 == 2 ? 1.0 / mean_size : 1.0, sb = b % 3 == 2 ? 1.0 / mean_size : 1.0;
+          sym(r, col) += 0.5 * sa * sb * kc(a, b) / w.params.law.kn;
+          sym(col, r) += 0.5 * sa * sb * kc(a, b) / w.params.law.kn;
+        }
+    }
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(nf), x = Eigen::VectorXd::Zero(nf);
+    for (std::size_t k = 0; k < n; ++k) {
+      if (index[3 * k + 1] >= 0) e[index[3 * k + 1]] = 1.0;
+      if (index[3 * k] >= 0) x[index[3 * k]] = m.ux[k];
+      if (index[3 * k + 1] >= 0) x[index[3 * k + 1]] = m.uy[k];
+      if (index[3 * k + 2] >= 0) x[index[3 * k + 2]] = mean_size * m.rotation[k];
+    }
+    e.normalize();
+    EXPECT_LT(std::abs(e.dot(x)), 1e-8 * x.norm());
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> dense(sym + 1e3 * e * e.transpose(), Eigen::EigenvaluesOnly);
+    const double smallest = dense.eigenvalues()[0];
+    std::size_t negative = 0;
+    for (Eigen::Index k = 0; k < nf; ++k) negative += dense.eigenvalues()[k] < 0.0;
+    std::printf("%s %.2f: lambda %.6e (%zu negative, %zu dofs, %zu pruned, %d iterations), dense %.6e (%zu negative), "
+                "Rayleigh quotient %.6e\n",
+                std::string(to_string(kind)).c_str(), strain, m.eigenvalue, m.negative_eigenvalues, m.free_dofs,
+                m.pruned_particles, m.iterations, smallest, negative, x.dot(sym * x) / x.squaredNorm());
+    EXPECT_NEAR(m.eigenvalue, smallest, 1e-6 * std::abs(smallest));
+    EXPECT_NEAR(x.dot(sym * x) / x.squaredNorm(), smallest, 1e-6 * std::abs(smallest));
+    EXPECT_EQ(m.negative_eigenvalues, negative);
   }
 }
