@@ -15,6 +15,7 @@
 #include "engine/input_error.hpp"
 #include "engine/equilibrium.hpp"
 #include "engine/state_file.hpp"
+#include "engine/stiffness.hpp"
 #include "engine/stress.hpp"
 #include "engine/text_file.hpp"
 
@@ -105,6 +106,9 @@ json probe_json(const ProbeResult& r) {
   if (r.style == ProbeStyle::Relaxed) {
     out["relaxed"] = r.relax.converged;
     out["relax_steps"] = r.relax.steps;
+  } else if (r.style == ProbeStyle::Stiffness) {
+    out["solves"] = r.steps;  // of the active set (engine/stiffness.hpp)
+    out["active_set_converged"] = r.active_set_converged;
   } else {
     out["transient_steps"] = r.transient_steps;
     out["transient_strain"] = r.transient_strain;
@@ -234,9 +238,32 @@ class LiveTracker {
 
 // Conversion to flexible boundaries, (relaxation,) RVE, probes: one saved state. loading_rate is
 // the initial loading's |d eps_11/dt| at the state (the continued probes carry it on).
+// The stiffness probes of a prepared state (one sparse solve each, engine/stiffness.hpp) and its
+// smallest stiffness eigenvalue: {"probes", "stability", "max_sum_mismatch"}.
+json stiffness_probes(const Preset& preset, const ProbeParams& params, const World& world, const FlexibleBoundary& boundary,
+                      const Rve& rve, const Reload* reload) {
+  json out{{"probes", json::object()}};
+  double worst = 0.0;
+  for (ProbeKind kind : preset.probe_kinds) {
+    const ProbeResult r = run_stiffness_probe(world, boundary, rve, kind, params);
+    if (kind != ProbeKind::Null) worst = std::max(worst, r.max_mismatch());
+    out["probes"][to_string(kind)] = probe_json(r);
+    out["probes"][to_string(kind)]["flags"] = probe_flags(r, reload, preset.probe_limits);
+  }
+  const StabilityMode mode = smallest_stability_mode(world, boundary);
+  out["stability"] = {{"eigenvalue", number_or_null(mode.eigenvalue)},
+                      {"negative_eigenvalues", mode.negative_eigenvalues},
+                      {"free_dofs", mode.free_dofs},
+                      {"pruned_particles", mode.pruned_particles},
+                      {"iterations", mode.iterations},
+                      {"converged", mode.converged}};
+  out["max_sum_mismatch"] = worst;
+  return out;
+}
+
 json probe_state(const Preset& preset, ProbeStyle style, const World& periodic_state, double strain, double loading_rate,
                  const ProgressFn& progress, const std::string& tag, std::uint64_t seed, const FrameSink& frames,
-                 LiveTracker& live) {
+                 LiveTracker& live, json* stiffness_state) {
   World world = periodic_state;
   FrameClock clock(frames, preset.frames.every_steps);
   const bool relaxed = style == ProbeStyle::Relaxed;
@@ -306,8 +333,10 @@ json probe_state(const Preset& preset, ProbeStyle style, const World& periodic_s
                        {"loading", rl.loading},
                        {"recovered", rl.recovered}};
   }
+  const bool dynamic = preset.probe_solver != ProbeSolver::Stiffness;
   double worst = 0.0;
   for (ProbeKind kind : preset.probe_kinds) {
+    if (!dynamic) break;
     World w = world;
     FlexibleBoundary b = boundary;
     reset_energy_budget(w);
@@ -328,6 +357,22 @@ json probe_state(const Preset& preset, ProbeStyle style, const World& periodic_s
              " steps" + (relaxed && !r.relax.converged ? ", NOT relaxed" : "") + ")");
   }
   state["max_sum_mismatch"] = worst;
+  if (preset.probe_solver != ProbeSolver::Dynamic) {
+    const auto t0 = std::chrono::steady_clock::now();
+    json st = stiffness_probes(preset, params, world, boundary, rve, relaxed ? nullptr : &prepared.reload);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    progress(tag + ": " + strain_tag(strain) + " %" + label + " stiffness probes and stability done (" +
+             std::to_string(seconds).substr(0, 5) + " s, smallest eigenvalue " +
+             std::to_string(st["stability"]["eigenvalue"].is_number() ? st["stability"]["eigenvalue"].get<double>() : 0.0) + ")");
+    if (!dynamic) {
+      state["probes"] = st["probes"];
+      state["stability"] = st["stability"];
+      state["max_sum_mismatch"] = st["max_sum_mismatch"];
+    } else if (stiffness_state) {
+      st["strain"] = strain;
+      *stiffness_state = std::move(st);
+    }
+  }
   return state;
 }
 
@@ -480,10 +525,17 @@ json run_member_stages(const Preset& preset, std::uint64_t seed, const std::stri
       if (preset.probes_enabled) {
         // The loading's true rate at the state: the width shrinks at strain_rate * lx0 per unit time.
         const double rate = preset.biaxial.strain_rate * lx0 / state.cell.lx;
-        s["flexible"] = probe_state(preset, preset.probe.style, state, strain, rate, progress, tag, seed, frames, live);
-        for (ProbeStyle other : preset.compare_styles)
-          s[std::string("flexible@") + to_string(other)] =
-              probe_state(preset, other, state, strain, rate, progress, tag, seed, frames, live);
+        // "flexible": the preset's style; "flexible@<style>": a compare_with style; "...@stiffness":
+        // the stiffness probes of the same prepared state (probes.solver "both").
+        json stiff;
+        s["flexible"] = probe_state(preset, preset.probe.style, state, strain, rate, progress, tag, seed, frames, live, &stiff);
+        if (!stiff.is_null()) s["flexible@stiffness"] = std::move(stiff);
+        for (ProbeStyle other : preset.compare_styles) {
+          json other_stiff;
+          const std::string key = std::string("flexible@") + to_string(other);
+          s[key] = probe_state(preset, other, state, strain, rate, progress, tag, seed, frames, live, &other_stiff);
+          if (!other_stiff.is_null()) s[key + "@stiffness"] = std::move(other_stiff);
+        }
       }
       states.push_back(s);
       if (++saves_done < preset.biaxial.save_strains.size()) live.begin("biaxial", -1.0, state);
@@ -649,6 +701,10 @@ json aggregate_members(const json& members) {
             st["K_psi_drift" + suffix].add(num(probes["null"]["variants"][variant]["K_psi"]["imposed"]));
           }
         }
+      }
+      if (f.contains("stability") && f["stability"]["eigenvalue"].is_number()) {
+        st["stability_eigenvalue" + style_suffix].add(f["stability"]["eigenvalue"].get<double>(), f["stability"].value("converged", false));
+        st["negative_eigenvalues" + style_suffix].add(f["stability"].value("negative_eigenvalues", 0.0));
       }
       if (probes.contains("bending")) {
         const json& k = probes["bending"]["kinematics"];

@@ -147,6 +147,10 @@ Preset parse_preset(const std::string& text, const std::string& source) {
       }
     }
   }
+  {
+    const std::string solver = pr.choice("solver", "dynamic", {"dynamic", "stiffness", "both"});
+    p.probe_solver = solver == "stiffness" ? ProbeSolver::Stiffness : solver == "both" ? ProbeSolver::Both : ProbeSolver::Dynamic;
+  }
   p.probe.strain_increment = pr.number("strain_increment", 1e-4, 0.0, 0.1, false);
   p.probe.ramp_steps = static_cast<std::uint64_t>(pr.integer("ramp_steps", 2000, 1, 1'000'000'000));
   JsonObject prr = pr.object("relax");

@@ -25,6 +25,10 @@ struct FrameSettings {
        boundary_chain = true, periodic_cell = true, orientation = false, text = true;
 };
 
+// How the probes' increments are found on a prepared state: by explicit dynamics (the probe's
+// style), by the tangent stiffness of its contact network (engine/stiffness.hpp), or both.
+enum class ProbeSolver { Dynamic, Stiffness, Both };
+
 struct Preset {
   std::string source;       // file it came from
   std::string name;
@@ -42,6 +46,7 @@ struct Preset {
   std::vector<ProbeKind> probe_kinds{ProbeKind::Compression, ProbeKind::Extension, ProbeKind::Bending};
   ProbeParams probe;            // probe.style: the primary style
   std::vector<ProbeStyle> compare_styles;  // also run on the same saved states (results keyed "@style")
+  ProbeSolver probe_solver = ProbeSolver::Dynamic;  // "both": the stiffness results keyed "@stiffness"
   ProbeLimits probe_limits;  // when a probe is flagged and left out of the means
   RelaxCriterion flexible_relax;  // after the conversion to flexible boundaries
   std::uint64_t dynamics_steps = 0;  // plain dynamics after everything else

@@ -434,6 +434,7 @@ ProbeResult run_stiffness_probe(const World& world, const FlexibleBoundary& boun
   // positions' own change (second order, a relative 2e-4 between compression and extension at
   // the nominal 1e-4) stays out of the sums, and the measures are scaled back.
   StiffnessSolution s = solve_stiffness_increment(world, boundary, kLinear * r.d_eps, kLinear * r.d_psi);
+
   const World after = apply_increment(world, s);
   auto extrapolate = [](const MacroStress& before, MacroStress& a) {
     const MacroStress d = difference(before, a);

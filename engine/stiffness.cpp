@@ -277,6 +277,18 @@ StiffnessSolution solve_stiffness_increment(const World& world, const FlexibleBo
       if (m.free_index[3 * k + 1] >= 0) rhs[m.free_index[3 * k + 1]] += sol.dfy_ext[k];
     }
     assemble(geo, sliding, law, params.geometric_terms, m, nullptr, triplets, &rhs);
+    // The free vertical translation is a zero mode (the membrane holds a force, not a position): a
+    // net vertical load increment would only accelerate the sample as a whole (seen: 3e-10 of
+    // membrane load on particles whose contacts have opened in a continued state), so it is taken
+    // out as a uniform body force, and the translation is fixed below by a zero mean u_2.
+    {
+      double net = 0.0;
+      int vertical = 0;
+      for (std::size_t k = 0; k < n; ++k)
+        if (m.free_index[3 * k + 1] >= 0) net += rhs[m.free_index[3 * k + 1]], ++vertical;
+      for (std::size_t k = 0; k < n; ++k)
+        if (m.free_index[3 * k + 1] >= 0) rhs[m.free_index[3 * k + 1]] -= net / std::max(vertical, 1);
+    }
     for (int d = 0; d < free_count; ++d) triplets.emplace_back(d, d, kRegularization * law.kn);
     SparseMatrix kff(free_count, free_count);
     kff.setFromTriplets(triplets.begin(), triplets.end());
@@ -284,7 +296,15 @@ StiffnessSolution solve_stiffness_increment(const World& world, const FlexibleBo
     if (lu.info() != Eigen::Success)
       throw std::runtime_error("solve_stiffness_increment: the factorisation of the stiffness matrix failed (" +
                                lu.lastErrorMessage() + ")");
-    const Eigen::VectorXd uf = lu.solve(rhs);
+    Eigen::VectorXd uf = lu.solve(rhs);
+    {
+      double mean = 0.0;
+      int vertical = 0;
+      for (std::size_t k = 0; k < n; ++k)
+        if (m.free_index[3 * k + 1] >= 0) mean += uf[m.free_index[3 * k + 1]], ++vertical;
+      for (std::size_t k = 0; k < n; ++k)
+        if (m.free_index[3 * k + 1] >= 0) uf[m.free_index[3 * k + 1]] -= mean / std::max(vertical, 1);
+    }
     const double rhs_norm = rhs.norm();
     sol.residual = rhs_norm > 0.0 ? (kff * uf - rhs).norm() / rhs_norm : 0.0;
     for (std::size_t d = 0; d < 3 * n; ++d)
