@@ -257,3 +257,52 @@ TEST(Preset, SchemaDescriptionsAreTheDocs) {
   EXPECT_EQ(docs.at("/assembly/count").meaning, "number of particles");
   EXPECT_EQ(preset_key_unit("/assembly/pressure"), "k");
 }
+
+TEST(Headless, StiffnessSolverBesideTheDynamicProbes) {
+  // probes.solver "both": every state gets "flexible@stiffness" with the same probe layout (style
+  // "stiffness", the active set's solves) and the state's stability; the statistics carry
+  // "@stiffness". At 0 % the tangent lies above the relaxed dynamic probes' secant (over 1e-4 of
+  // strain, relaxed to a force ratio of 1e-5; how closely is Stiffness.RelaxedProbesConvergeToTheTangent's
+  // matter): measured on this 100-particle member K_eps 0.747 against 0.687 (+8.7 %), K_psi 0.724
+  // against 0.559 (+30 %). "stiffness" alone: the primary probes are the stiffness ones, no dynamic
+  // probe runs.
+  const fs::path dir = granbend::test::scratch_path("stiffness_solver");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ifstream in(std::string(GRANBEND_SOURCE_DIR) + "/tests/data/tiny_bend.json");
+  nlohmann::json preset = nlohmann::json::parse(in);
+  for (const char* solver : {"both", "stiffness"}) {
+    SCOPED_TRACE(solver);
+    preset["probes"]["solver"] = solver;
+    const fs::path file = dir / (std::string(solver) + ".json"), out = dir / solver;
+    std::ofstream(file) << preset.dump();
+    ASSERT_EQ(run_gui("--preset " + file.string() + " --out " + out.string() + " --seed 11 -q"), 0);
+    const auto r = read_results(out);
+    std::ifstream min(out / "members" / "seed11.json");
+    const auto member = nlohmann::json::parse(min);
+    const auto& state = member["states"][0];
+    const auto& stiff = std::string(solver) == "both" ? state["flexible@stiffness"] : state["flexible"];
+    for (const char* kind : {"compression", "extension", "bending"}) {
+      EXPECT_EQ(stiff["probes"][kind]["style"], "stiffness") << kind;
+      EXPECT_GE(stiff["probes"][kind]["solves"].get<int>(), 1) << kind;
+      EXPECT_TRUE(stiff["probes"][kind]["active_set_converged"].get<bool>()) << kind;
+    }
+    EXPECT_TRUE(stiff["stability"]["eigenvalue"].is_number());
+    EXPECT_TRUE(stiff["stability"]["converged"].get<bool>());
+    const auto& m0 = r["moduli"]["strain_0.000%"];
+    if (std::string(solver) == "both") {
+      EXPECT_EQ(state["flexible"]["probes"]["compression"]["style"], "relaxed");
+      const double ks = m0["K_eps_mean@stiffness"]["mean"].get<double>(), kd = m0["K_eps_mean"]["mean"].get<double>();
+      const double ps = m0["K_psi@stiffness"]["mean"].get<double>(), pd = m0["K_psi"]["mean"].get<double>();
+      std::printf("0 %%: K_eps %.4f (stiffness) %.4f (relaxed), K_psi %.4f %.4f\n", ks, kd, ps, pd);
+      EXPECT_GT(ks, kd);  // a tangent above the secant of a softening response
+      EXPECT_LT(ks, 1.15 * kd);
+      EXPECT_GT(ps, pd);
+      EXPECT_LT(ps, 1.4 * pd);
+      EXPECT_TRUE(m0["stability_eigenvalue@stiffness"]["mean"].is_number());
+    } else {
+      EXPECT_FALSE(state.contains("flexible@stiffness"));
+      EXPECT_TRUE(m0["stability_eigenvalue"]["mean"].is_number());
+    }
+  }
+}
