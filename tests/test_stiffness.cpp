@@ -350,15 +350,17 @@ TEST(Stiffness, ActiveSetIsConsistent) {
   const int tc = static_cast<int>(RveBoundary::ThroughCenters);
   const double k_load = run_stiffness_probe(w, s.prepared.boundary, s.prepared.rve, ProbeKind::Compression, prm).k_eps[tc].imposed;
   const double k_unload = run_stiffness_probe(w, s.prepared.boundary, s.prepared.rve, ProbeKind::Extension, prm).k_eps[tc].imposed;
-  EXPECT_GT(k_unload, k_load * 1.02);  // measured 0.418 against 0.383
+  std::printf("stiffness K_eps load %.4f unload %.4f\n", k_load, k_unload);
+  EXPECT_GT(k_unload, k_load * 1.02);  // measured 0.384 against 0.342 (0.418 and 0.383 without the geometric terms)
 }
 
 TEST(Stiffness, RelaxedProbesConvergeToTheTangent) {
   // A random 256-circle packing at 0 % (no contact at the limit): the relaxed dynamic probes
   // approach the stiffness probes as their increment shrinks (secant to tangent). Measured,
-  // seed 2, compression / extension / bending, stiffness 0.8270 / 0.8270 / 0.7031: dynamic at
-  // 1e-4 (force ratio 1e-5) 0.786 / 0.799 / 0.659, at 1e-6 (1e-7) 0.816 / 0.817 / 0.690, within
-  // 1.2-1.9 % (the missing geometric terms are O(p / k) = 1e-3, the rest is the relaxation's).
+  // seed 2, compression / extension / bending, stiffness 0.8245 / 0.8245 / 0.6980 (0.8270 / 0.8270 /
+  // 0.7031 without the geometric terms): dynamic at 1e-4 (force ratio 1e-5) 0.786 / 0.799 / 0.659,
+  // at 1e-6 (1e-7) 0.8162 / 0.8172 / 0.6899, within 0.9-1.2 %; at 1e-7 (1e-9, bench/stiffness)
+  // the dynamic probes meet the tangent where no contact slips within the ramp.
   RandomState s = random_state(2, 0.0);
   const int tc = static_cast<int>(RveBoundary::ThroughCenters);
   ProbeParams prm;
@@ -373,7 +375,8 @@ TEST(Stiffness, RelaxedProbesConvergeToTheTangent) {
     const bool bend = kind == ProbeKind::Bending;
     const double ks = bend ? st.k_psi[tc].imposed : st.k_eps[tc].imposed;
     const double kd = bend ? dy.k_psi[tc].imposed : dy.k_eps[tc].imposed;
-    EXPECT_NEAR(kd, ks, 0.03 * ks) << to_string(kind);
+    std::printf("%s: stiffness %.4f, relaxed dynamic at 1e-6 %.4f\n", std::string(to_string(kind)).c_str(), ks, kd);
+    EXPECT_NEAR(kd, ks, 0.02 * ks) << to_string(kind);
     EXPECT_LT(kd, ks) << to_string(kind);  // a secant of a softening response
   }
 }

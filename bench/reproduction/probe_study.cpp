@@ -15,9 +15,12 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "app/preset.hpp"
@@ -58,8 +61,9 @@ int main(int argc, char** argv) {
   app.add_option("--sample", sample, "Continued: steps between samples");
   app.add_option("--lx0", lx0, "Cell width at the start of the loading");
   app.add_option("--rate-factor", rate_factor, "Continued: the loading's rate times this");
-  bool no_reload = false, stiffness = false;
+  bool no_reload = false, stiffness = false, stiffness_only = false;
   app.add_flag("--stiffness", stiffness, "Also the stiffness probes (engine/stiffness.hpp) of the prepared state, then the dynamic ones");
+  app.add_flag("--stiffness-only", stiffness_only, "The stiffness probes and stability only, no dynamic probes");
   app.add_flag("--no-reload", no_reload, "Continued: branch the probes right at the conversion");
   app.add_option("--series", series, "CSV of the continued probes' samples");
   app.add_option("--frozen", frozen, "Diagnostic: membrane, sides or ring under the frozen crossing forces");
@@ -219,20 +223,26 @@ int main(int argc, char** argv) {
            "sigma11_enc,sigma121_enc,kinetic_ratio,force_ratio,sigma11_tc_contact,sigma121_tc_contact,sigma11_enc_contact\n";
     csv.precision(10);
   }
-  if (stiffness) {
+  if (stiffness || stiffness_only) {
+    const StabilityMode mode = smallest_stability_mode(world, prep.boundary);
+    std::printf("stability: smallest eigenvalue %.4e, %zu negative, %zu free dofs, %zu pruned%s\n", mode.eigenvalue,
+                mode.negative_eigenvalues, mode.free_dofs, mode.pruned_particles, mode.converged ? "" : " (NOT converged)");
     // The tangent of the prepared state's contact network (static after a relaxed preparation; the
     // moving, reloaded state of a continued one, its contacts as they are).
     for (ProbeKind kind : kinds) {
       if (kind == ProbeKind::Null) continue;
       StiffnessSolution sol;
+      const std::clock_t c0 = std::clock();
       const ProbeResult r = run_stiffness_probe(world, prep.boundary, prep.rve, kind, params, &sol);
+      const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
       std::printf("stiffness %-11s K_eps %.4f (enc %.4f, meas %.4f)  K_psi %.4f (enc %.4f, meas %.4f)  K_theta %.4f  "
-                  "contacts %zu at the limit %zu sliding %zu  solves %d%s\n",
+                  "contacts %zu at the limit %zu sliding %zu  solves %d%s  cpu %.4f s\n",
                   to_string(kind), r.k_eps[0].imposed, r.k_eps[1].imposed, r.k_eps[0].measured, r.k_psi[0].imposed,
                   r.k_psi[1].imposed, r.k_psi[0].measured, r.k_theta[0].imposed, sol.contacts, sol.limit_contacts,
-                  sol.sliding_contacts, sol.iterations, sol.converged ? "" : " (active set NOT converged)");
+                  sol.sliding_contacts, sol.iterations, sol.converged ? "" : " (active set NOT converged)", cpu);
     }
   }
+  if (stiffness_only) return 0;
   for (ProbeKind kind : kinds) {
     World w = world;
     FlexibleBoundary b = prep.boundary;
@@ -251,14 +261,42 @@ int main(int argc, char** argv) {
         return true;
       };
     }
+    const std::clock_t c0 = std::clock();
     const ProbeResult r = run_probe(w, b, prep.rve, kind, params, track, !series.empty());
+    const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+    {
+      // Contact events of the probe: contacts that opened, closed, or changed between sticking and
+      // sliding from the prepared state to the probe's end (where a tangent stops holding).
+      std::map<std::tuple<std::uint32_t, std::uint32_t, int, int>, bool> before;
+      for (const Contact& c : world.contacts) before[{c.i, c.j, c.group_i, c.group_j}] = c.sliding;
+      std::size_t opened = 0, closed = 0, slid = 0, stuck = 0, seen = 0;
+      for (const Contact& c : w.contacts) {
+        const auto it = before.find({c.i, c.j, c.group_i, c.group_j});
+        if (it == before.end()) {
+          ++closed;
+          continue;
+        }
+        ++seen;
+        if (c.sliding && !it->second) ++slid;
+        if (!c.sliding && it->second) ++stuck;
+      }
+      opened = before.size() - seen;
+      // The membrane's strips change hands when another particle comes to reach further (a jump of
+      // p w): count the particles whose membrane load changed by more than a tenth of a strip's.
+      std::size_t strips = 0;
+      for (std::size_t k = 0; k < w.particles.count(); ++k)
+        strips += std::abs(w.particles.fy_ext[k] - world.particles.fy_ext[k]) > 0.1 * prep.boundary.pressure * prep.boundary.strip_width;
+      std::printf("membrane loads that jumped: %zu particles\n", strips);
+      std::printf("events %-11s opened %zu closed %zu began sliding %zu stopped sliding %zu\n", to_string(kind), opened, closed,
+                  slid, stuck);
+    }
     const int tc = 0, en = 1;
     std::printf("%-11s steps %6llu  K_eps %.4f (enc %.4f, meas %.4f, ramp/secant %.4f)  K_psi %.4f (enc %.4f, meas %.4f, "
-                "ramp/secant %.4f)  K_theta %.4f  stderr %.4f  strain ratio %.3f  rot ratio %.3f  kin %.2e  mismatch %.2e\n",
+                "ramp/secant %.4f)  K_theta %.4f  stderr %.4f  strain ratio %.3f  rot ratio %.3f  kin %.2e  mismatch %.2e  cpu %.3f s\n",
                 to_string(kind), static_cast<unsigned long long>(r.steps), r.k_eps[tc].imposed, r.k_eps[en].imposed,
                 r.k_eps[tc].measured, r.k_eps_ramp[tc].imposed, r.k_psi[tc].imposed, r.k_psi[en].imposed,
                 r.k_psi[tc].measured, r.k_psi_ramp[tc].imposed, r.k_theta[tc].imposed, r.slope_stderr[tc], r.strain_ratio,
-                r.rotation_ratio, r.kinetic_ratio, r.max_mismatch());
+                r.rotation_ratio, r.kinetic_ratio, r.max_mismatch(), cpu);
     if (std::getenv("GRANBEND_KINETIC")) {  // who carries the kinetic energy at the probe's end
       double total = 0.0;
       const auto ke = by_kinetic_energy(w, total);
