@@ -108,12 +108,22 @@ struct LatticeRve {
   PreparedState state;
 };
 
-LatticeRve lattice_rve(const Lattice& lat, ProbeStyle style, double overlap) {
+// The lattice mirrored across the diagonal (x <-> y, the cell's sides exchanged): its rows run
+// vertically, the other orientation of the hexagonal lattice to the sample's axes.
+World transposed(World w) {
+  std::swap(w.particles.x, w.particles.y);
+  std::swap(w.cell.lx, w.cell.ly);
+  w.pair_list.valid = false;
+  return w;
+}
+
+LatticeRve lattice_rve(const Lattice& lat, ProbeStyle style, double overlap, bool rows_vertical = false) {
   WorldParams params;
   params.law.kn = lat.kn;
   params.law.kt = lat.kt;
   params.law.mu = 100.0;  // nothing slides (physics.md: the 60-degree contacts would at mu = 0.5)
-  LatticeRve l{lat, make_hex_lattice(20, 18, 1.0, overlap, params), {}};
+  World lattice = make_hex_lattice(20, 18, 1.0, overlap, params);
+  LatticeRve l{lat, rows_vertical ? transposed(std::move(lattice)) : std::move(lattice), {}};
   step(l.world);
   const double p0 = pressure(cell_stress(l.world));
   ProbeParams prm;
@@ -353,4 +363,62 @@ TEST(LatticeModuli, KthetaOfAnAsymmetricRve) {
   EXPECT_NEAR(r.k_theta[tc].measured, ref.k_theta, 2e-3 * std::abs(ref.k_theta));
   EXPECT_NEAR(r.k_psi[tc].imposed, ref.k_psi, 5e-3 * ref.k_psi);
   EXPECT_NEAR(r.k_mu[tc].imposed, ref.k_mu, 3e-3 * ref.k_mu);
+}
+
+TEST(LatticeModuli, StiffnessProbesConvergeToTheLatticeResponse) {
+  // The stiffness probes (engine/stiffness.hpp) of the relaxed lattice RVE against the same
+  // reference as the pressure goes to zero, kt / kn = 1 and 1/2 (kn = 2), both orientations of the
+  // lattice, both variants. The tangent carries no second-order terms of a finite increment; what
+  // is left is the pre-stress's, O(overlap / D), and it vanishes with the pressure: measured (rows
+  // horizontal) at overlaps 1e-4 / 1e-5 / 1e-6, K_eps -1.6e-5 / -1.6e-6 / -1.7e-7 (kt/kn = 1/2; 3e-6
+  // / 3e-7 / 2e-8 at 1), K_psi -1.1e-4 / -1.1e-5 / -1.1e-6, K_mu 9.1e-5 / 9.1e-6 / 9.1e-7, K_theta
+  // (through centres) 5.0e-4 / 5.0e-5 / 5.0e-6 of its terms: linear in the overlap, 1e-6 at 1e-6.
+  // Tolerances: twice the largest coefficient times the overlap.
+  for (bool vertical : {false, true}) {
+    for (double ratio : {1.0, 0.5}) {
+      const Lattice lat{2.0, 2.0 * ratio};
+      for (double overlap : {1e-4, 1e-6}) {
+        LatticeRve l = lattice_rve(lat, ProbeStyle::Relaxed, overlap, vertical);
+        const Rve& rve = l.state.rve;
+        ProbeParams prm;
+        const ProbeResult load = run_stiffness_probe(l.world, l.state.boundary, rve, ProbeKind::Compression, prm);
+        const ProbeResult bend = run_stiffness_probe(l.world, l.state.boundary, rve, ProbeKind::Bending, prm);
+        if (vertical && ratio != 1.0) {
+          // Rows vertical with nu != 0: the zigzag top and bottom under the strip membrane do not take
+          // the affine Poisson contraction, and the moduli lie 9e-4 (K_eps) off the affine reference
+          // at every pressure; the relaxed dynamic probes (increment 1e-6, force ratio 1e-9) do the
+          // same, so there they are the reference: measured K_eps +1.3e-6, K_psi -1.7e-5 at 1e-4.
+          if (overlap < 1e-5) continue;  // the dynamic relaxation is not tight enough at 1e-6
+          ProbeParams d;
+          d.style = ProbeStyle::Relaxed;
+          d.strain_increment = 1e-6;
+          d.relax.force_ratio = d.relax.moment_ratio = 1e-9;
+          World w = l.world, w2 = l.world;
+          FlexibleBoundary b = l.state.boundary, b2 = l.state.boundary;
+          const ProbeResult dl = run_probe(w, b, rve, ProbeKind::Compression, d);
+          const ProbeResult db = run_probe(w2, b2, rve, ProbeKind::Bending, d);
+          for (int iv = 0; iv < 2; ++iv) {
+            EXPECT_NEAR(load.k_eps[iv].imposed, dl.k_eps[iv].imposed, 1e-5 * dl.k_eps[iv].imposed);
+            EXPECT_NEAR(bend.k_psi[iv].imposed, db.k_psi[iv].imposed, 1e-4 * db.k_psi[iv].imposed);
+          }
+          continue;
+        }
+        for (RveBoundary v : {RveBoundary::ThroughCenters, RveBoundary::Encompassing}) {
+          SCOPED_TRACE(std::string(vertical ? "rows vertical " : "rows horizontal ") + to_string(v) + " kt/kn " +
+                       std::to_string(ratio) + " overlap " + std::to_string(overlap));
+          const int iv = static_cast<int>(v);
+          const Reference ref = reference_moduli(l.world, rve, v, lat, l.state.boundary.origin);
+          const double e_eps = load.k_eps[iv].imposed / ref.k_eps - 1.0, e_psi = bend.k_psi[iv].imposed / ref.k_psi - 1.0;
+          const double e_mu = bend.k_mu[iv].imposed / ref.k_mu - 1.0;
+          std::printf("stiffness %s kt/kn %.1f overlap %.0e %s: K_eps %+.2e K_psi %+.2e K_mu %+.2e K_theta %.2e (of %.2e)\n",
+                      vertical ? "vertical" : "horizontal", ratio, overlap, to_string(v), e_eps, e_psi, e_mu,
+                      bend.k_theta[iv].imposed, ref.k_theta_parts);
+          EXPECT_LT(std::abs(e_eps), 0.4 * overlap);
+          EXPECT_LT(std::abs(e_psi), 2.5 * overlap);
+          EXPECT_LT(std::abs(e_mu), 2.0 * overlap);
+          if (v == RveBoundary::ThroughCenters) EXPECT_LT(std::abs(bend.k_theta[iv].imposed), 10.0 * overlap * ref.k_theta_parts);
+        }
+      }
+    }
+  }
 }
