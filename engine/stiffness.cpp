@@ -221,8 +221,7 @@ void assemble(const std::vector<ContactGeometry>& geo, const std::vector<std::ui
       const int row = m.free_index[dof[a]];
       if (row < 0) continue;
       for (int b = 0; b < 6; ++b) {
-        const double v = kc(a, b);
-        if (v == 0.0) continue;
+        const double v = kc(a, b);  // zeros too: one pattern for every active set (one symbolic analysis)
         const int col = m.free_index[dof[b]];
         if (col >= 0)
           triplets.emplace_back(row, col, v);
@@ -269,6 +268,9 @@ StiffnessSolution solve_stiffness_increment(const World& world, const FlexibleBo
     sol.limit_contacts += geo[c].at_limit;
   }
   Eigen::SparseLU<SparseMatrix, Eigen::COLAMDOrdering<int>> lu;
+  // Every active set's matrix has the same pattern: one symbolic analysis, a numeric factorisation
+  // per solve. (Tried: BiCGSTAB preconditioned by the first set's factors; at 1024 particles it took
+  // as long as a factorisation when a few contacts flipped and did not converge when many did.)
   std::vector<Triplet> triplets;
   for (sol.iterations = 1; sol.iterations <= params.max_active_set_iterations; ++sol.iterations) {
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(free_count);
@@ -292,11 +294,13 @@ StiffnessSolution solve_stiffness_increment(const World& world, const FlexibleBo
     for (int d = 0; d < free_count; ++d) triplets.emplace_back(d, d, kRegularization * law.kn);
     SparseMatrix kff(free_count, free_count);
     kff.setFromTriplets(triplets.begin(), triplets.end());
-    lu.compute(kff);
+    if (sol.iterations == 1) lu.analyzePattern(kff);
+    lu.factorize(kff);
     if (lu.info() != Eigen::Success)
       throw std::runtime_error("solve_stiffness_increment: the factorisation of the stiffness matrix failed (" +
                                lu.lastErrorMessage() + ")");
     Eigen::VectorXd uf = lu.solve(rhs);
+    ++sol.factorisations;
     {
       double mean = 0.0;
       int vertical = 0;

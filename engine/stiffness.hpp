@@ -68,6 +68,7 @@ struct StiffnessSolution {
   std::vector<std::uint8_t> sliding;      // per contact, in the final active set
   std::size_t free_dofs = 0, contacts = 0, limit_contacts = 0, sliding_contacts = 0;
   int iterations = 0;                     // solves until the active set was consistent
+  int factorisations = 0;                 // numeric LU factorisations (one symbolic analysis)
   bool converged = false;                 // the active set settled within max_active_set_iterations
   double residual = 0.0;                  // |K_ff u_f + K_fp u_p| / |K_fp u_p|
 };

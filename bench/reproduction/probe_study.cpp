@@ -223,6 +223,7 @@ int main(int argc, char** argv) {
            "sigma11_enc,sigma121_enc,kinetic_ratio,force_ratio,sigma11_tc_contact,sigma121_tc_contact,sigma11_enc_contact\n";
     csv.precision(10);
   }
+  std::map<int, StiffnessSolution> stiffness_solutions;
   if (stiffness || stiffness_only) {
     const StabilityMode mode = smallest_stability_mode(world, prep.boundary);
     std::printf("stability: smallest eigenvalue %.4e, %zu negative, %zu free dofs, %zu pruned%s\n", mode.eigenvalue,
@@ -235,11 +236,12 @@ int main(int argc, char** argv) {
       const std::clock_t c0 = std::clock();
       const ProbeResult r = run_stiffness_probe(world, prep.boundary, prep.rve, kind, params, &sol);
       const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+      stiffness_solutions[static_cast<int>(kind)] = sol;
       std::printf("stiffness %-11s K_eps %.4f (enc %.4f, meas %.4f)  K_psi %.4f (enc %.4f, meas %.4f)  K_theta %.4f  "
-                  "contacts %zu at the limit %zu sliding %zu  solves %d%s  cpu %.4f s\n",
+                  "contacts %zu at the limit %zu sliding %zu  solves %d (%d LU)%s  cpu %.4f s\n",
                   to_string(kind), r.k_eps[0].imposed, r.k_eps[1].imposed, r.k_eps[0].measured, r.k_psi[0].imposed,
                   r.k_psi[1].imposed, r.k_psi[0].measured, r.k_theta[0].imposed, sol.contacts, sol.limit_contacts,
-                  sol.sliding_contacts, sol.iterations, sol.converged ? "" : " (active set NOT converged)", cpu);
+                  sol.sliding_contacts, sol.iterations, sol.factorisations, sol.converged ? "" : " (active set NOT converged)", cpu);
     }
   }
   if (stiffness_only) return 0;
@@ -289,6 +291,28 @@ int main(int argc, char** argv) {
       std::printf("membrane loads that jumped: %zu particles\n", strips);
       std::printf("events %-11s opened %zu closed %zu began sliding %zu stopped sliding %zu\n", to_string(kind), opened, closed,
                   slid, stuck);
+    }
+    if (std::getenv("GRANBEND_COMPARE_FIELD") && stiffness_solutions.count(static_cast<int>(kind))) {
+      // Where the dynamic increment differs from the tangent's (scaled to the probe's increment:
+      // run_stiffness_probe solved at 1e-4 of it).
+      const StiffnessSolution& sol = stiffness_solutions[static_cast<int>(kind)];
+      std::vector<int> nc(w.particles.count(), 0);
+      for (const Contact& c : world.contacts) ++nc[c.i], ++nc[c.j];
+      const std::vector<ParticleRole> roles = particle_roles(world, prep.boundary);
+      std::vector<std::pair<double, std::size_t>> diff;
+      double norm = 0.0;
+      for (std::size_t k = 0; k < w.particles.count(); ++k) {
+        const double dx = w.particles.x[k] - world.particles.x[k] - 1e4 * sol.ux[k];
+        const double dy = w.particles.y[k] - world.particles.y[k] - 1e4 * sol.uy[k];
+        diff.emplace_back(std::hypot(dx, dy), k);
+        norm = std::max(norm, 1e4 * std::hypot(sol.ux[k], sol.uy[k]));
+      }
+      std::sort(diff.rbegin(), diff.rend());
+      std::printf("field %-11s largest |u| %.3e; largest differences:", to_string(kind), norm);
+      for (int q = 0; q < 6; ++q)
+        std::printf(" [%zu: %.2e, %d contacts, role %d]", diff[q].second, diff[q].first, nc[diff[q].second],
+                    static_cast<int>(roles[diff[q].second]));
+      std::printf("\n");
     }
     const int tc = 0, en = 1;
     std::printf("%-11s steps %6llu  K_eps %.4f (enc %.4f, meas %.4f, ramp/secant %.4f)  K_psi %.4f (enc %.4f, meas %.4f, "
