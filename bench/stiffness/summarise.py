@@ -48,7 +48,11 @@ def main(root):
             pd = [x[("dynamic", "bending")][1] for x in (a, b, p)]
             cpu_s = a[("stiffness", "compression")][2] + a[("stiffness", "bending")][2]
             cpu_d = a[("dynamic", "compression")][2] + a[("dynamic", "bending")][2]
-            g = groups.setdefault(group, {"err_k": [], "err_p": [], "floor_k": [], "floor_p": [], "ratio": []})
+            g = groups.setdefault(group, {"err_k": [], "err_p": [], "floor_k": [], "floor_p": [], "ratio": [],
+                                          "preset_k": [], "preset_p": [], "cpu_s": [], "cpu_a": [], "cpu_p": []})
+            g["preset_k"].append(kd[2] - kd[0]); g["preset_p"].append(pd[2] - pd[0])
+            g["cpu_s"].append(cpu_s / 2); g["cpu_a"].append(cpu_d / 2)
+            g["cpu_p"].append((p[("dynamic", "compression")][2] + p[("dynamic", "bending")][2]) / 2)
             g["err_k"].append(ks - kd[0]); g["err_p"].append(ps - pd[0])
             g["floor_k"].append(kd[0] - kd[1]); g["floor_p"].append(pd[0] - pd[1])
             g["ratio"].append(cpu_d / cpu_s if cpu_s > 0 else float("nan"))
@@ -56,12 +60,24 @@ def main(root):
                 group, seed, ks, kd[0], kd[1], kd[2], ps, pd[0], pd[1], pd[2], ks - kd[0], ps - pd[0],
                 kd[0] - kd[1], pd[0] - pd[1], cpu_s / 2, cpu_d / 2, cpu_d / cpu_s))
     print()
-    print("| group | members | median |stiffness - a| K_eps, K_psi | median |a - b| (floor) K_eps, K_psi | median CPU ratio dynamic / stiffness |")
+    print("| group | members | median abs(stiffness - a) K_eps, K_psi | median abs(a - b) (floor) K_eps, K_psi | median CPU ratio dynamic / stiffness |")
     print("|---|---|---|---|---|")
+    rows = []
     for group, g in groups.items():
         med = lambda v: statistics.median([abs(x) for x in v])
         print("| %s | %d | %.4f, %.4f | %.5f, %.5f | %.0f |" % (group, len(g["err_k"]), med(g["err_k"]), med(g["err_p"]),
                                                          med(g["floor_k"]), med(g["floor_p"]), statistics.median(g["ratio"])))
+        rows.append((group, g))
+    print()
+    print("Run time against error (per probe; error against reference a, median over the members):")
+    print()
+    print("| group | stiffness: CPU, abs(dK_eps), abs(dK_psi) | dynamic, presets' settings (1e-4, 1e-5): CPU, abs(dK_eps), abs(dK_psi) | dynamic, tight (1e-7, 1e-9): CPU, floor |")
+    print("|---|---|---|---|")
+    for group, g in rows:
+        med = lambda v: statistics.median([abs(x) for x in v])
+        print("| %s | %.4f s, %.4f, %.4f | %.3f s, %.4f, %.4f | %.3f s, %.5f |" % (
+            group, statistics.median(g["cpu_s"]), med(g["err_k"]), med(g["err_p"]), statistics.median(g["cpu_p"]),
+            med(g["preset_k"]), med(g["preset_p"]), statistics.median(g["cpu_a"]), max(med(g["floor_k"]), med(g["floor_p"]))))
 
 
 if __name__ == "__main__":
