@@ -76,8 +76,11 @@ ContactGeometry contact_geometry(const World& world, const Contact& c) {
   g.fn = c.fn;
   g.ft = c.ft;
   const double mu = world.params.law.mu;
-  // Round-off aside, a contact whose spring was capped holds |f_t| = mu f_n exactly.
-  g.at_limit = c.fn > 0.0 && std::abs(c.ft) >= mu * c.fn * (1.0 - 1e-9);
+  // A contact the engine capped at its last evaluation (Contact::sliding), or one at |f_t| = mu f_n
+  // up to round-off. The flag matters: after a damped relaxation a capped contact's f_n carries the
+  // last step's dashpot, so |f_t| / mu f_n can sit 1e-5 below 1 (seen: two side particles of a
+  // 256-circle state resting on such a contact slid in every dynamic probe while the tangent held).
+  g.at_limit = c.fn > 0.0 && (c.sliding || std::abs(c.ft) >= mu * c.fn * (1.0 - 1e-9));
   g.s = c.ft >= 0.0 ? 1.0 : -1.0;
   return g;
 }

@@ -332,7 +332,7 @@ TEST(Stiffness, ActiveSetIsConsistent) {
     std::size_t limit = 0;
     for (std::size_t k = 0; k < w.contacts.size(); ++k) {
       const Contact& c = w.contacts[k];
-      if (!(c.fn > 0.0 && std::abs(c.ft) >= law.mu * c.fn * (1.0 - 1e-9))) {
+      if (!(c.fn > 0.0 && (c.sliding || std::abs(c.ft) >= law.mu * c.fn * (1.0 - 1e-9)))) {
         EXPECT_FALSE(sol.sliding[k]);  // below the limit: sticks
         continue;
       }
@@ -559,7 +559,7 @@ TEST(Stiffness, StabilityModeIsTheSmallestEigenpair) {
     for (std::size_t c = 0; c < w.contacts.size(); ++c) {
       if (!keep[c]) continue;
       const Contact& k = w.contacts[c];
-      const bool limit = k.fn > 0.0 && std::abs(k.ft) >= w.params.law.mu * k.fn * (1.0 - 1e-9);
+      const bool limit = k.fn > 0.0 && (k.sliding || std::abs(k.ft) >= w.params.law.mu * k.fn * (1.0 - 1e-9));
       const PairTangent kc = contact_tangent(w, k, limit);
       const std::size_t dof[6] = {3 * k.i, 3 * k.i + 1, 3 * k.i + 2, 3 * k.j, 3 * k.j + 1, 3 * k.j + 2};
       for (int a = 0; a < 6; ++a)

@@ -313,6 +313,18 @@ int main(int argc, char** argv) {
         std::printf(" [%zu: %.2e, %d contacts, role %d]", diff[q].second, diff[q].first, nc[diff[q].second],
                     static_cast<int>(roles[diff[q].second]));
       std::printf("\n");
+      for (int q = 0; q < 3; ++q) {
+        const std::size_t k = diff[q].second;
+        std::printf("  particle %zu dof %d: dynamic (%.3e %.3e %.3e) tangent (%.3e %.3e %.3e); f_ext (%.2e %.2e)", k,
+                    world.particles.dof[k], w.particles.x[k] - world.particles.x[k], w.particles.y[k] - world.particles.y[k],
+                    w.particles.theta[k] - world.particles.theta[k], 1e4 * sol.ux[k], 1e4 * sol.uy[k], 1e4 * sol.rotation[k],
+                    world.particles.fx_ext[k], world.particles.fy_ext[k]);
+        for (const Contact& c : world.contacts)
+          if (c.i == k || c.j == k)
+            std::printf(" [with %u: n (%.3f %.3f) fn %.3e ft/mu fn %.9f]", c.i == k ? c.j : c.i, c.normal.x(), c.normal.y(), c.fn,
+                        c.ft / (world.params.law.mu * c.fn));
+        std::printf("\n");
+      }
     }
     const int tc = 0, en = 1;
     std::printf("%-11s steps %6llu  K_eps %.4f (enc %.4f, meas %.4f, ramp/secant %.4f)  K_psi %.4f (enc %.4f, meas %.4f, "
