@@ -6,7 +6,9 @@
 #include <map>
 #include <memory>
 
+#include "engine/rve.hpp"
 #include "render/frames.hpp"
+#include "render/increment_field.hpp"
 #include "render/snapshot.hpp"
 #include "render/vtk_export.hpp"
 
@@ -29,6 +31,7 @@ render::SceneOptions scene_options(const FrameSettings& f) {
   o.flexible_chain = f.boundary_chain;
   o.periodic_cell = f.periodic_cell;
   o.orientation = f.orientation;
+  o.increment_field = f.increment_field;
   o.text = f.text;
   return o;
 }
@@ -55,9 +58,14 @@ FrameSink make_png_frame_sink(const Preset& preset, const std::string& out_dir) 
       state->renderer = std::make_unique<render::FrameRenderer>(settings.width, settings.height);
     render::SnapshotText text{name, r.stage, std::nullopt, std::nullopt};
     if (r.strain >= 0.0) text.strain = r.strain;
-    const render::Snapshot snap =
+    render::Snapshot snap =
         render::make_snapshot(r.world, r.boundary, r.rve, r.reference, text,
                               render::outline_points_per_radian_for(r.world, std::min(settings.width, settings.height)));
+    // A probe's frames carry its start: the increment since then is the field to draw.
+    if (options.increment_field && r.reference != nullptr) {
+      snap.increment = render::increment_between(*r.reference, snapshot_configuration(r.world), render::kProbeIncrementLabel,
+                                                 &r.world.cell);
+    }
     const int k = state->count[r.seed]++;
     if (settings.vtk) {
       auto& series = state->series[r.seed];

@@ -198,6 +198,7 @@ Preset parse_preset(const std::string& text, const std::string& source) {
   p.frames.boundary_chain = ov.boolean("boundary_chain", true);
   p.frames.periodic_cell = ov.boolean("periodic_cell", true);
   p.frames.orientation = ov.boolean("orientation", false);
+  p.frames.increment_field = ov.boolean("increment_field", false);
   p.frames.text = ov.boolean("text", true);
   ov.finish();
   f.finish();

@@ -23,6 +23,7 @@ struct FrameSettings {
   std::string colour_by = "role";   // role, rotation, displacement, coordination, friction
   bool force_chains = true, rotation = true, rve_through_centers = true, rve_encompassing = true,
        boundary_chain = true, periodic_cell = true, orientation = false, text = true;
+  bool increment_field = false;  // arrows and disks of the probe's increment (frames of a probe only)
 };
 
 struct Preset {

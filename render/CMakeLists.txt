@@ -13,10 +13,26 @@ list(TRANSFORM GRANBEND_VTK_MODULES PREPEND "VTK::" OUTPUT_VARIABLE GRANBEND_VTK
 add_library(granbend_render STATIC
   colour.cpp
   frames.cpp
+  increment_field.cpp
+  key_strip.cpp
+  layer_flexible_chain.cpp
+  layer_force_chains.cpp
+  layer_increment_field.cpp
+  layer_mesh.cpp
+  layer_orientation.cpp
+  layer_particles.cpp
+  layer_periodic_cell.cpp
+  layer_polyline.cpp
+  layer_rotation.cpp
+  layer_rve_encompassing.cpp
+  layer_rve_through_centres.cpp
+  layer_text.cpp
   offscreen_frame.cpp
+  particle_outlines.cpp
   scene.cpp
   snapshot.cpp
   synthetic_scene.cpp
+  text_metrics.cpp
   vtk_export.cpp)
 add_library(granbend::render ALIAS granbend_render)
 target_include_directories(granbend_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)

@@ -50,4 +50,12 @@ double diverging_t(double value, double range) {
   return std::clamp(0.5 + value / (2.0 * range), 0.0, 1.0);
 }
 
+double percentile_abs(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  for (double& x : v) x = std::abs(x);
+  const auto k = static_cast<std::size_t>(std::clamp(q, 0.0, 1.0) * static_cast<double>(v.size() - 1) + 0.5);
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
 }  // namespace granbend::render

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 namespace granbend::render {
 
@@ -23,6 +24,10 @@ Rgb8 map_colour(ColourMap map, double t);
 
 /// t for a signed value on a diverging map centred on 0: 0.5 + v / (2 range), clamped to [0, 1].
 double diverging_t(double value, double range);
+
+/// The q-quantile (q in [0, 1], nearest rank) of |v|; 0 for no values. The automatic range of a
+/// signed field on a diverging map is its 95th percentile: a few outliers do not wash it out.
+double percentile_abs(std::vector<double> values, double q);
 
 /// The fixed colours of the scene (also used by the tests to find each overlay in a frame).
 namespace palette {
@@ -47,6 +52,7 @@ inline constexpr Rgb8 rve_through_centres{0, 0, 0};
 inline constexpr Rgb8 rve_encompassing{128, 40, 150};
 inline constexpr Rgb8 flexible_chain{8, 60, 140};
 inline constexpr Rgb8 periodic_cell{0, 139, 139};
+inline constexpr Rgb8 increment_arrow{0, 100, 45};  // dark green: apart from the maps and the other lines
 }  // namespace palette
 
 }  // namespace granbend::render

@@ -5,8 +5,11 @@
 // scalar with a colour bar), rotation (the inner part of each outline coloured by the rotation
 // since the reference, diverging map centred on 0), orientation marks (centre to outline along
 // the body x axis), force chains (one band per contact, width proportional to fn / mean fn,
-// coloured by fn; sliding contacts marked by a square at the contact point), the flexible boundary chain, the periodic
-// cell, the RVE's encompassing polygon (dashed) and through-centres polygon (solid), the text.
+// coloured by fn; sliding contacts marked by a square at the contact point), the increment field
+// (an arrow per particle along its incremental displacement, over a disk coloured by its
+// incremental rotation: a probe's increment or a stiffness mode, Snapshot::increment), the flexible
+// boundary chain, the periodic cell, the RVE's encompassing polygon (dashed) and through-centres
+// polygon (solid), the text. Each layer is a file of its own (render/layer.hpp).
 // Keys (legends, colour bars) sit in a strip on the right, the text in a strip at the top; the
 // camera is a parallel projection fitted to the rest of the viewport with a margin.
 //
@@ -35,13 +38,14 @@ enum class Layer : int {
   Rotation,
   Orientation,
   ForceChains,
+  IncrementField,
   FlexibleChain,
   PeriodicCell,
   RveEncompassing,
   RveThroughCentres,
   Text,
 };
-inline constexpr int kLayerCount = 9;
+inline constexpr int kLayerCount = 10;
 std::string_view to_string(Layer layer);
 
 /// What the particles' fill shows.
@@ -80,6 +84,11 @@ struct SceneOptions {
   bool rotation = false;
   double rotation_range = 0.0;  ///< colours span [-range, range]; 0: the 95th percentile of |rotation|
   double rotation_core = 0.62;  ///< the coloured part of each outline, as a linear fraction
+
+  // The increment field (built only when the snapshot has one, Snapshot::increment).
+  bool increment_field = false;
+  double increment_arrow_length = 1.0;    ///< the largest arrow, in mean particle sizes
+  double increment_rotation_range = 0.0;  ///< disk colours span [-range, range]; 0: the 95th percentile
 
   bool rve_through_centres = true;
   bool rve_encompassing = true;

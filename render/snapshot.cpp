@@ -10,6 +10,7 @@
 #include "engine/flexible_boundary.hpp"
 #include "engine/rve.hpp"
 #include "engine/world.hpp"
+#include "render/increment_field.hpp"
 
 namespace granbend::render {
 
@@ -222,12 +223,8 @@ Snapshot make_snapshot(const World& world, const FlexibleBoundary* boundary, con
     q.role = roles[k];
     if (reference != nullptr) {
       q.rotation = p.theta[k] - reference->theta[k];
-      double dx = p.x[k] - reference->x[k], dy = p.y[k] - reference->y[k];
-      if (periodic) {  // nearest image: a particle that wrapped has not moved a cell length
-        dx -= world.cell.lx * std::round(dx / world.cell.lx);
-        dy -= world.cell.ly * std::round(dy / world.cell.ly);
-      }
-      q.displacement = std::hypot(dx, dy);
+      const Vec2 d = displacement_between(reference->x[k], reference->y[k], p.x[k], p.y[k], &world.cell);
+      q.displacement = std::hypot(d.x(), d.y());
     }
     q.coordination = coordination[k];
     q.mobilised_friction = mobilised[k];

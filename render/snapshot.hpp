@@ -85,6 +85,16 @@ struct SnapshotText {
   std::optional<std::uint64_t> step;   ///< defaults to World::step_count in make_snapshot
 };
 
+/// A per-particle incremental field, drawn by the increment-field layer: the increment of a probe
+/// (current minus its start) or a mode of the assembly's stiffness matrix (explicit vectors,
+/// arbitrary scale). render/increment_field.hpp makes one.
+struct IncrementField {
+  std::string label;               ///< what it is, for the key: "probe increment", "stability mode ..."
+  std::vector<Vec2> displacement;  ///< (du_x, du_y) per particle, in Snapshot::particles order
+  std::vector<double> rotation;    ///< d theta per particle [rad]
+  std::size_t count() const { return displacement.size(); }
+};
+
 struct Box {
   double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
   bool empty() const { return !(x1 > x0) || !(y1 > y0); }
@@ -102,6 +112,8 @@ struct Snapshot {
   std::vector<Vec2> rve_through_centres;  ///< through the RVE's peripheral centres, CCW (closed)
   std::vector<Vec2> rve_encompassing;     ///< through its contacts with outside particles (closed)
   bool has_reference = false;
+  /// An incremental field to draw (none: the layer is not built); make_snapshot() leaves it empty.
+  std::optional<IncrementField> increment;
   bool periodic = false;
   Box cell;  ///< the periodic cell [0, lx] x [0, ly] when periodic
 

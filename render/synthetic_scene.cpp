@@ -20,6 +20,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "render/layer_mesh.hpp"
+
 namespace granbend::render {
 
 namespace {
@@ -34,14 +36,6 @@ vtkSmartPointer<vtkActor> flat_actor(vtkPolyData* poly) {
   actor->SetMapper(mapper);
   actor->GetProperty()->LightingOff();  // colours exactly as given
   return actor;
-}
-
-vtkSmartPointer<vtkUnsignedCharArray> colour_array(vtkIdType n) {
-  auto colours = vtkSmartPointer<vtkUnsignedCharArray>::New();
-  colours->SetName("colour");
-  colours->SetNumberOfComponents(3);
-  colours->SetNumberOfTuples(n);
-  return colours;
 }
 
 void set_colour(vtkUnsignedCharArray* colours, vtkIdType i, Rgb8 c) {

@@ -7,7 +7,9 @@
 
 #include "cpu_time.hpp"
 #include "engine/input_error.hpp"
+#include "engine/rve.hpp"
 #include "engine/world.hpp"
+#include "render/increment_field.hpp"
 
 namespace granbend::gui {
 
@@ -174,8 +176,15 @@ void EngineWorker::publish_snapshot(const LiveCheck& c) {
   if (c.stage.strain >= 0.0) text.strain = c.stage.strain;
   // The copy is made here, on the engine thread, while the World cannot change.
   const auto t0 = std::chrono::steady_clock::now();
-  auto snap = std::make_shared<const render::Snapshot>(render::make_snapshot(
-      c.world, c.boundary, c.rve, c.reference, text, render::outline_points_per_radian_for(c.world, pixels)));
+  render::Snapshot made =
+      render::make_snapshot(c.world, c.boundary, c.rve, c.reference, text, render::outline_points_per_radian_for(c.world, pixels));
+  // During a probe the increment since its start goes along, so that its overlay can be toggled
+  // on the shown snapshot.
+  if (c.reference != nullptr) {
+    made.increment = render::increment_between(*c.reference, snapshot_configuration(c.world), render::kProbeIncrementLabel,
+                                               &c.world.cell);
+  }
+  auto snap = std::make_shared<const render::Snapshot>(std::move(made));
   const auto t1 = std::chrono::steady_clock::now();
   const std::lock_guard<std::mutex> lock(mutex_);
   snapshot_ = std::move(snap);

@@ -278,6 +278,9 @@ void MainWindow::build_actions() {
       {"force_chains", "force chains", true, "One band per contact, width and colour by normal force"},
       {"rotation", "rotations", true, "Particle cores coloured by rotation since the probe began"},
       {"orientation", "orientation", false, "Marks along each particle's body x axis"},
+      {"increment_field", "increment field", false,
+       "During a probe: an arrow per particle along its displacement since the probe began (the largest one mean "
+       "particle size long, scale in the key), over a disk coloured by its rotation"},
       {"flexible_chain", "flexible chain", true, "The flexible boundary's membrane and side chain"},
       {"rve_through_centres", "RVE through centres", true, "RVE boundary through the peripheral centres (Fig. 4d)"},
       {"rve_encompassing", "RVE encompassing", true, "RVE boundary through its contacts with outside particles (dashed)"},
@@ -449,6 +452,7 @@ void MainWindow::update_options() {
   o.force_chains = on("force_chains");
   o.rotation = on("rotation");
   o.orientation = on("orientation");
+  o.increment_field = on("increment_field");
   o.flexible_chain = on("flexible_chain");
   o.rve_through_centres = on("rve_through_centres");
   o.rve_encompassing = on("rve_encompassing");

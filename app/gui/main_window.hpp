@@ -63,8 +63,8 @@ class MainWindow : public QMainWindow {
   const nlohmann::json& results() const { return results_; }
   /// The banner's text ("" when hidden).
   QString banner_text() const;
-  /// The overlay toggles by name (force_chains, rotation, orientation, flexible_chain,
-  /// periodic_cell, rve_through_centres, rve_encompassing, particles, text, keys).
+  /// The overlay toggles by name (force_chains, rotation, orientation, increment_field,
+  /// flexible_chain, periodic_cell, rve_through_centres, rve_encompassing, particles, text, keys).
   QAction* overlay_action(const QString& name) const;
   QComboBox* colour_by() const { return colour_by_; }
   /// Takes the engine's output now (the timer does this every 30 ms).

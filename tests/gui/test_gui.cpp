@@ -262,6 +262,7 @@ class GuiTest : public QObject {
         {"force_chains", gr::Layer::ForceChains},
         {"rotation", gr::Layer::Rotation},
         {"orientation", gr::Layer::Orientation},
+        {"increment_field", gr::Layer::IncrementField},
         {"flexible_chain", gr::Layer::FlexibleChain},
         {"rve_through_centres", gr::Layer::RveThroughCentres},
         {"rve_encompassing", gr::Layer::RveEncompassing},

@@ -2,6 +2,7 @@
 include(GoogleTest)
 
 add_executable(granbend_render_tests
+  test_increment_field.cpp
   test_offscreen.cpp
   test_snapshot.cpp
   test_scene.cpp

@@ -1,8 +1,8 @@
 // Reference-image tests of the scene (tests/snapshots/*.png): each shape, each overlay, both RVE
-// variants, a bending rotation field. Headless (DISPLAY unset). Tolerant comparison, diff image on
-// failure. The packing scenes come from the states saved in tests/snapshots/bending_case/ (made
-// by the engine: isotropic packing, flexible boundary, relaxation, RVE, bending probe), so the
-// images depend on the rendering only. Regenerate states and images with
+// variants, a bending rotation field and increment field. Headless (DISPLAY unset). Tolerant
+// comparison, diff image on failure. The packing scenes come from the states saved in
+// tests/snapshots/bending_case/ (made by the engine: isotropic packing, flexible boundary,
+// relaxation, RVE, bending probe), so the images depend on the rendering only. Regenerate states and images with
 //   GRANBEND_UPDATE_SNAPSHOTS=1 ./build/release/tests/render/granbend_render_tests --gtest_filter='SnapshotImage.*'
 // and look at every image before keeping it.
 #include <gtest/gtest.h>
@@ -11,7 +11,9 @@
 
 #include "tests/render/render_test_env.hpp"
 #include "engine/flexible_boundary.hpp"
+#include "engine/rve.hpp"
 #include "render/frames.hpp"
+#include "render/increment_field.hpp"
 #include "render/snapshot.hpp"
 #include "tests/render/image_compare.hpp"
 #include "tests/render/scene_fixtures.hpp"
@@ -126,6 +128,19 @@ TEST(SnapshotImage, BendingRotationField) {
   o.rve_encompassing = false;
   check(gr::make_snapshot(c.after, &c.boundary, &c.rve, &c.reference, text("bending probe", &c)), o,
         "bending_rotation");
+}
+
+// The bending probe's increment: arrows along each particle's displacement over disks coloured by
+// its rotation (the particles by role under them, the RVE through centres over them).
+TEST(SnapshotImage, BendingIncrementField) {
+  const auto& c = bending();
+  gr::SceneOptions o;
+  o.increment_field = true;
+  o.force_chains = false;
+  o.rve_encompassing = false;
+  gr::Snapshot s = gr::make_snapshot(c.after, &c.boundary, &c.rve, &c.reference, text("bending probe", &c));
+  s.increment = gr::increment_between(c.reference, granbend::snapshot_configuration(c.after), gr::kProbeIncrementLabel);
+  check(s, o, "bending_increment_field");
 }
 
 TEST(SnapshotImage, MobilisedFrictionAndSliding) {
