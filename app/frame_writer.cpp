@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "engine/rve.hpp"
+#include "engine/stiffness.hpp"
 #include "render/frames.hpp"
 #include "render/increment_field.hpp"
 #include "render/snapshot.hpp"
@@ -61,8 +62,11 @@ FrameSink make_png_frame_sink(const Preset& preset, const std::string& out_dir) 
     render::Snapshot snap =
         render::make_snapshot(r.world, r.boundary, r.rve, r.reference, text,
                               render::outline_points_per_radian_for(r.world, std::min(settings.width, settings.height)));
-    // A probe's frames carry its start: the increment since then is the field to draw.
-    if (options.increment_field && r.reference != nullptr) {
+    // A probe's frames carry its start: the increment since then is the field to draw. The
+    // stability mode needs the flexible boundary (its membrane and sides enter the matrix).
+    if (options.increment_field && settings.increment_source == "stability_mode") {
+      if (r.boundary != nullptr) snap.increment = render::increment_of_mode(smallest_stability_mode(r.world, *r.boundary));
+    } else if (options.increment_field && r.reference != nullptr) {
       snap.increment = render::increment_between(*r.reference, snapshot_configuration(r.world), render::kProbeIncrementLabel,
                                                  &r.world.cell);
     }

@@ -49,6 +49,15 @@ int main(int argc, char** argv) {
   app.add_option("--screenshot-after", screenshot_after, "GUI: seconds before --screenshot (sooner when the run ends)")
       ->capture_default_str();
   app.add_option("--window", window_size, "GUI: window size WxH (default 1600x1000)");
+  std::vector<std::string> overlays;
+  std::string increment_source;
+  app.add_option("--overlay", overlays,
+                 "GUI: switch an overlay toggle at start, NAME on or -NAME off (particles, force_chains, rotation, "
+                 "orientation, increment_field, flexible_chain, rve_through_centres, rve_encompassing, periodic_cell, "
+                 "text, keys); repeatable")
+      ->allow_extra_args(false);
+  app.add_option("--increment-source", increment_source, "GUI: the increment field's field at start")
+      ->check(CLI::IsMember({"probe", "stability_mode"}));
   int engine_nice = 10;
   app.add_option("--engine-nice", engine_nice,
                  "GUI: scheduling niceness of the engine thread (0 = the GUI's; higher leaves more CPU to the view)")
@@ -111,6 +120,8 @@ int main(int argc, char** argv) {
     gui.bench_view = bench_view;
     gui.bench_warmup = bench_warmup;
     gui.engine_nice = engine_nice;
+    gui.overlays = overlays;
+    gui.increment_source = increment_source;
     gui.width = window_w;
     gui.height = window_h;
     return granbend::gui::run_gui(argc, argv, gui);

@@ -199,6 +199,7 @@ Preset parse_preset(const std::string& text, const std::string& source) {
   p.frames.periodic_cell = ov.boolean("periodic_cell", true);
   p.frames.orientation = ov.boolean("orientation", false);
   p.frames.increment_field = ov.boolean("increment_field", false);
+  p.frames.increment_source = ov.choice("increment_source", "probe", {"probe", "stability_mode"});
   p.frames.text = ov.boolean("text", true);
   ov.finish();
   f.finish();

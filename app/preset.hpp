@@ -23,7 +23,8 @@ struct FrameSettings {
   std::string colour_by = "role";   // role, rotation, displacement, coordination, friction
   bool force_chains = true, rotation = true, rve_through_centers = true, rve_encompassing = true,
        boundary_chain = true, periodic_cell = true, orientation = false, text = true;
-  bool increment_field = false;  // arrows and disks of the probe's increment (frames of a probe only)
+  bool increment_field = false;              // arrows and disks of an incremental field:
+  std::string increment_source = "probe";    // probe (its increment), stability_mode (flexible stages)
 };
 
 struct Preset {

@@ -5,6 +5,8 @@
 
 #include "engine/cell.hpp"
 #include "engine/rve.hpp"
+#include "engine/stiffness.hpp"
+#include "render/text_metrics.hpp"
 
 namespace granbend::render {
 
@@ -48,6 +50,14 @@ IncrementField increment_from_vectors(const std::vector<double>& ux, const std::
   for (std::size_t k = 0; k < ux.size(); ++k) f.displacement.emplace_back(ux[k], uy[k]);
   f.rotation = rotation;
   return f;
+}
+
+IncrementField increment_of_mode(const StabilityMode& mode) {
+  // The eigenvalue of K_sym over kn (engine/stiffness.hpp), Kuhn & Chang's stability measure;
+  // spelled out: VTK's embedded Arial has no Greek glyphs (a lambda came out as a blank).
+  std::string label = "mode, lambda = " + format_number(mode.eigenvalue);
+  if (!mode.converged) label += " (not converged)";
+  return increment_from_vectors(mode.ux, mode.uy, mode.rotation, std::move(label));
 }
 
 }  // namespace granbend::render

@@ -11,6 +11,7 @@
 
 namespace granbend {
 struct Cell;
+struct StabilityMode;
 }  // namespace granbend
 
 namespace granbend::render {
@@ -30,5 +31,9 @@ IncrementField increment_from_vectors(const std::vector<double>& ux, const std::
 
 /// The label of a probe's increment.
 inline constexpr const char* kProbeIncrementLabel = "probe increment";
+
+/// The smallest stability mode of a state (engine/stiffness.hpp, smallest_stability_mode), labelled
+/// with its eigenvalue ("mode, lambda = ...", "not converged" when the iteration did not).
+IncrementField increment_of_mode(const StabilityMode& mode);
 
 }  // namespace granbend::render

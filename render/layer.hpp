@@ -52,6 +52,9 @@ class SceneLayer {
   /// Before the camera fit, for a wanted layer: its key blocks, and whatever else it computes
   /// once per update (its colours). Counted as Scene's prepare time.
   virtual void prepare(const Snapshot&, const SceneOptions&, KeyList&) {}
+  /// After prepare(): grows `bounds` (world) by what it draws outside the particles' outlines (an
+  /// arrow pointing out of the assembly), so that the camera fit shows it.
+  virtual void grow_bounds(const Snapshot&, Box& /*bounds*/) const {}
   /// Pixels it needs at the top of the viewport (the text), once the key strip is `key_width`
   /// wide; the camera fit leaves them free.
   virtual int top_strip(const Snapshot&, int /*width*/, int /*height*/, int /*key_width*/) { return 0; }

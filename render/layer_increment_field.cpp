@@ -1,8 +1,12 @@
 // The incremental displacement and rotation field (Snapshot::increment): a probe's increment or a
 // mode of the stiffness matrix. Per particle an arrow from its centre along its displacement,
-// scaled so that the largest is increment_arrow_length mean particle sizes (the key says what
-// one mean size of arrow is worth), over a small disk at the centre coloured by its rotation on
-// the diverging map. The disk rather than an arc: a sense and a size of turn still read on the
+// scaled so that the 95th percentile of |du| (increment_quantile) is increment_arrow_length mean
+// particle sizes, the few longer ones cut at increment_arrow_max (the key says what one mean size
+// of arrow is worth), over a small disk at the centre coloured by its rotation on the diverging
+// map. A percentile rather than the largest: a probe's few loose membrane particles at the
+// corners move several times more than the rest (2.6e-3 against ~3e-4 in a bending probe of 256
+// circles), and a stability mode often has one particle rolling far more than its neighbours;
+// scaled by the largest, every other arrow was a dot. The disk rather than an arc: a sense and a size of turn still read on the
 // 10-pixel particles of a 4096-particle frame, where an arc would be a smudge, it has a colour
 // bar to read magnitudes from, and it leaves the particle's own fill (role, or the rotation
 // layer's core) visible around it.
@@ -27,10 +31,11 @@ constexpr vtkIdType kDiskPoints = kDiskSides + 1;  // centre and rim
 constexpr vtkIdType kArrowPoints = 7;              // shaft quad and head triangle
 constexpr double kDiskRadius = 0.2;                // of the particle's size
 
-double largest_displacement(const IncrementField& f) {
-  double m = 0.0;
-  for (const Vec2& u : f.displacement) m = std::max(m, u.norm());
-  return m;
+double displacement_quantile(const IncrementField& f, double q) {
+  std::vector<double> norms;
+  norms.reserve(f.count());
+  for (const Vec2& u : f.displacement) norms.push_back(u.norm());
+  return percentile_abs(std::move(norms), q);
 }
 
 class IncrementFieldLayer final : public SceneLayer {
@@ -49,9 +54,10 @@ class IncrementFieldLayer final : public SceneLayer {
     if (!(r > 0.0)) r = 1e-12;
     colour_.resize(s.count());
     for (std::size_t k = 0; k < s.count(); ++k) colour_[k] = map_colour(ColourMap::CoolWarm, diverging_t(f.rotation[k], r));
-    const double largest = largest_displacement(f);
-    const double length = std::max(o.increment_arrow_length, 1e-6) * s.mean_size;  // of the largest arrow
-    scale_ = largest > 0.0 ? length / largest : 0.0;
+    const double reference = displacement_quantile(f, o.increment_quantile);
+    const double length = std::max(o.increment_arrow_length, 1e-6) * s.mean_size;  // of the reference arrow
+    scale_ = reference > 0.0 ? length / reference : 0.0;
+    longest_ = std::max(o.increment_arrow_max, o.increment_arrow_length) * s.mean_size;
     // What an arrow one mean particle size long stands for.
     const double per_size = scale_ > 0.0 ? s.mean_size / scale_ : 0.0;
     KeyBlock& arrows = keys.add(f.label.empty() ? std::string("increment") : f.label);
@@ -61,6 +67,14 @@ class IncrementFieldLayer final : public SceneLayer {
     turns.lo = -r;
     turns.hi = r;
     turns.diverging = true;
+  }
+
+  void grow_bounds(const Snapshot& s, Box& b) const override {
+    if (b.empty()) return;  // nothing to grow (the camera fit makes a box of its own)
+    for (std::size_t k = 0; k < s.count(); ++k) {
+      const Vec2 tip = s.particles[k].position + arrow(s.increment->displacement[k]);
+      b = {std::min(b.x0, tip.x()), std::min(b.y0, tip.y()), std::max(b.x1, tip.x()), std::max(b.y1, tip.y())};
+    }
   }
 
   void update(const Snapshot& s, const SceneOptions&, const LayerFrame& f) override {
@@ -80,6 +94,14 @@ class IncrementFieldLayer final : public SceneLayer {
   vtkPolyData* geometry() const override { return arrows_ ? arrows_->poly.Get() : nullptr; }
 
  private:
+  // The arrow of a displacement: scaled, cut at longest_; zero when it cannot be drawn.
+  Vec2 arrow(const Vec2& du) const {
+    const Vec2 u = scale_ * du;
+    const double len = u.norm();
+    if (!(len > 0.0) || !std::isfinite(len)) return Vec2::Zero();
+    return len > longest_ ? Vec2(u * (longest_ / len)) : u;
+  }
+
   // The connectivity depends only on the particle count.
   void build(vtkIdType n, double z) {
     drop();
@@ -130,9 +152,9 @@ class IncrementFieldLayer final : public SceneLayer {
     float* d = arrows_->xyz();
     for (std::size_t k = 0; k < s.count(); ++k) {
       const Vec2 c = s.particles[k].position;
-      const Vec2 u = scale_ * s.increment->displacement[k];
+      const Vec2 u = arrow(s.increment->displacement[k]);
       const double len = u.norm();
-      if (!(len > 0.0) || !std::isfinite(len)) {  // nothing to draw: all points at the centre
+      if (!(len > 0.0)) {  // nothing to draw: all points at the centre
         for (vtkIdType i = 0; i < kArrowPoints; ++i) write_point(d, c.x(), c.y());
         continue;
       }
@@ -151,6 +173,7 @@ class IncrementFieldLayer final : public SceneLayer {
 
   std::vector<Rgb8> colour_;  // per particle: its rotation
   double scale_ = 0.0;        // arrow length per unit displacement
+  double longest_ = 0.0;      // arrows are cut at this length
   std::optional<Mesh> disks_, arrows_;
   vtkIdType count_ = 0;
 };

@@ -92,8 +92,7 @@ struct Scene::Impl {
     return nullptr;
   }
 
-  void fit_camera(const Snapshot& s, bool keys_shown, double margin) {
-    Box b = s.bounds;
+  void fit_camera(Box b, bool keys_shown, double margin) {
     if (b.empty()) {
       const double cx = 0.5 * (b.x0 + b.x1), cy = 0.5 * (b.y0 + b.y1);
       const double half = std::max({0.5, 0.5 * (b.x1 - b.x0), 0.5 * (b.y1 - b.y0)});
@@ -142,7 +141,11 @@ struct Scene::Impl {
       if (want[k]) top_strip += layers[k]->top_strip(s, width, height, keys.width());
     }
     if (o.fit_camera) {
-      fit_camera(s, !blocks.blocks().empty(), o.margin);
+      Box bounds = s.bounds;
+      for (std::size_t k = 0; k < layers.size(); ++k) {
+        if (want[k]) layers[k]->grow_bounds(s, bounds);
+      }
+      fit_camera(bounds, !blocks.blocks().empty(), o.margin);
     } else {
       read_camera();
     }

@@ -87,7 +87,9 @@ struct SceneOptions {
 
   // The increment field (built only when the snapshot has one, Snapshot::increment).
   bool increment_field = false;
-  double increment_arrow_length = 1.0;    ///< the largest arrow, in mean particle sizes
+  double increment_arrow_length = 1.0;    ///< the arrow of the reference |du|, in mean particle sizes
+  double increment_quantile = 0.95;       ///< the reference |du|: this quantile of all (1: the largest)
+  double increment_arrow_max = 3.0;       ///< longer arrows are cut at this length, in mean sizes
   double increment_rotation_range = 0.0;  ///< disk colours span [-range, range]; 0: the 95th percentile
 
   bool rve_through_centres = true;

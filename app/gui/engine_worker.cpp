@@ -8,6 +8,7 @@
 #include "cpu_time.hpp"
 #include "engine/input_error.hpp"
 #include "engine/rve.hpp"
+#include "engine/stiffness.hpp"
 #include "engine/world.hpp"
 #include "render/increment_field.hpp"
 
@@ -40,6 +41,7 @@ void EngineWorker::start(const Preset& preset, const std::string& out_dir, bool 
   snapshot_.reset();
   snapshot_waiting_ = false;
   last_snapshot_ = {};
+  mode_.reset();  // of another run's state
   status_ = EngineStatus{};
   status_.active = true;
   status_.member_count = static_cast<int>(preset.seeds.size());
@@ -130,6 +132,51 @@ void EngineWorker::set_view_pixels(int pixels) {
   view_pixels_ = std::max(64, pixels);
 }
 
+void EngineWorker::set_increment_field(bool shown, IncrementSource source) {
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (shown == field_shown_ && source == field_source_) return;
+    field_shown_ = shown;
+    field_source_ = source;
+    refresh_snapshot_ = true;
+  }
+  wake_.notify_all();
+}
+
+EngineWorker::SnapshotTimes EngineWorker::mode_times() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return mode_times_;
+}
+
+std::optional<render::IncrementField> EngineWorker::increment_field(const LiveCheck& c, bool paused) {
+  bool shown = false;
+  IncrementSource source = IncrementSource::Probe;
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    shown = field_shown_;
+    source = field_source_;
+  }
+  if (source == IncrementSource::Probe) {
+    if (c.reference == nullptr) return std::nullopt;
+    return render::increment_between(*c.reference, snapshot_configuration(c.world), render::kProbeIncrementLabel, &c.world.cell);
+  }
+  if (!shown || c.boundary == nullptr) return std::nullopt;
+  const auto now = std::chrono::steady_clock::now();
+  const bool same_state = mode_ && mode_seed_ == c.seed && mode_member_steps_ == c.member_steps;
+  const bool due = !mode_ || mode_->count() != c.world.particles.count() || (paused && !same_state) ||
+                   (!same_state && now - mode_made_ >= kModeInterval);
+  if (due) {
+    mode_ = render::increment_of_mode(smallest_stability_mode(c.world, *c.boundary));
+    mode_seed_ = c.seed;
+    mode_member_steps_ = c.member_steps;
+    mode_made_ = std::chrono::steady_clock::now();
+    const std::lock_guard<std::mutex> lock(mutex_);
+    ++mode_times_.made;
+    mode_times_.ms += std::chrono::duration<double, std::milli>(mode_made_ - now).count();
+  }
+  return mode_;
+}
+
 void EngineWorker::set_snapshot_interval(std::chrono::milliseconds interval) {
   const std::lock_guard<std::mutex> lock(mutex_);
   snapshot_interval_ = std::max(interval, std::chrono::milliseconds(1));
@@ -166,7 +213,7 @@ void EngineWorker::push(EngineEvent e) {
   events_.push_back(std::move(e));
 }
 
-void EngineWorker::publish_snapshot(const LiveCheck& c) {
+void EngineWorker::publish_snapshot(const LiveCheck& c, bool paused) {
   int pixels = 800;
   {
     const std::lock_guard<std::mutex> lock(mutex_);
@@ -174,16 +221,12 @@ void EngineWorker::publish_snapshot(const LiveCheck& c) {
   }
   render::SnapshotText text{preset_name_ + ", seed " + std::to_string(c.seed), c.stage.name, std::nullopt, std::nullopt};
   if (c.stage.strain >= 0.0) text.strain = c.stage.strain;
+  std::optional<render::IncrementField> field = increment_field(c, paused);  // timed apart (a mode)
   // The copy is made here, on the engine thread, while the World cannot change.
   const auto t0 = std::chrono::steady_clock::now();
   render::Snapshot made =
       render::make_snapshot(c.world, c.boundary, c.rve, c.reference, text, render::outline_points_per_radian_for(c.world, pixels));
-  // During a probe the increment since its start goes along, so that its overlay can be toggled
-  // on the shown snapshot.
-  if (c.reference != nullptr) {
-    made.increment = render::increment_between(*c.reference, snapshot_configuration(c.world), render::kProbeIncrementLabel,
-                                               &c.world.cell);
-  }
+  made.increment = std::move(field);
   auto snap = std::make_shared<const render::Snapshot>(std::move(made));
   const auto t1 = std::chrono::steady_clock::now();
   const std::lock_guard<std::mutex> lock(mutex_);
@@ -217,11 +260,18 @@ void EngineWorker::on_check(const LiveCheck& c) {
   }
   // Paused: the GUI gets this very state, then the thread waits.
   lock.unlock();
-  publish_snapshot(c);
+  publish_snapshot(c, true);
   lock.lock();
   status_.paused = true;
   elapsed_before_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - run_clock_).count();
-  wake_.wait(lock, [&] { return cancel_ || !paused_ || step_budget_ > 0; });
+  for (;;) {
+    refresh_snapshot_ = false;
+    wake_.wait(lock, [&] { return cancel_ || !paused_ || step_budget_ > 0 || refresh_snapshot_; });
+    if (cancel_ || !paused_ || step_budget_ > 0) break;
+    lock.unlock();  // the increment field changed: the same state with the new one
+    publish_snapshot(c, true);
+    lock.lock();
+  }
   status_.paused = false;
   run_clock_ = std::chrono::steady_clock::now();
   if (cancel_) throw Cancelled{};

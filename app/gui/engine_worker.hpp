@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -96,6 +97,15 @@ class EngineWorker {
   std::shared_ptr<const render::Snapshot> take_snapshot();
   /// The view's smaller side in pixels (outline sampling of the snapshots).
   void set_view_pixels(int pixels);
+  /// The incremental field the snapshots carry for the view's increment-field overlay: during a
+  /// probe its increment since the probe began (always, it costs a copy), or, while the overlay
+  /// is `shown`, the smallest stability mode of the state (flexible boundaries only; one sparse
+  /// factorisation and an inverse iteration on the engine thread, so at most once per
+  /// kModeInterval while running, and for the very state when paused). A change while paused
+  /// publishes the paused state again with the new field.
+  enum class IncrementSource { Probe, StabilityMode };
+  static constexpr std::chrono::milliseconds kModeInterval{1000};
+  void set_increment_field(bool shown, IncrementSource source);
   /// The shortest time between two snapshots (the view asks for fewer when its updates are slow).
   void set_snapshot_interval(std::chrono::milliseconds interval);
   /// Snapshots made so far and the engine thread's time in make_snapshot (milliseconds).
@@ -104,6 +114,8 @@ class EngineWorker {
     double ms = 0.0;
   };
   SnapshotTimes snapshot_times() const;
+  /// Stability modes computed so far and the engine thread's time in them (milliseconds).
+  SnapshotTimes mode_times() const;
   /// The engine thread's scheduling niceness (0-19, applied when a run starts). Above the GUI's
   /// 0 by default: on a machine with few cores the engine thread would otherwise hold a core
   /// that the view's rasteriser (llvmpipe's threads) and the GUI thread need for a fluid frame
@@ -120,7 +132,10 @@ class EngineWorker {
   struct Cancelled {};
   void thread_main(Preset preset, std::string out_dir);
   void on_check(const LiveCheck& c);
-  void publish_snapshot(const LiveCheck& c);
+  /// `paused`: the state the GUI will stay on, so a stability mode is computed for it afresh.
+  void publish_snapshot(const LiveCheck& c, bool paused = false);
+  /// The field to attach for `c` under the current settings (null when none).
+  std::optional<render::IncrementField> increment_field(const LiveCheck& c, bool paused);
   void push(EngineEvent e);
 
   mutable std::mutex mutex_;
@@ -130,6 +145,14 @@ class EngineWorker {
   int step_budget_ = 0;
   std::uint64_t stages_begun_ = 0, stage_mark_ = 0;  // stage hooks seen in this run; at "to stage end"
   int view_pixels_ = 800;
+  bool field_shown_ = false;
+  IncrementSource field_source_ = IncrementSource::Probe;
+  bool refresh_snapshot_ = false;  // the field changed while paused
+  // The last stability mode (engine thread only) and when it was made.
+  std::optional<render::IncrementField> mode_;
+  std::uint64_t mode_seed_ = 0, mode_member_steps_ = 0;  // the state it belongs to
+  std::chrono::steady_clock::time_point mode_made_{};
+  SnapshotTimes mode_times_;
   EngineStatus status_;
   std::vector<EngineEvent> events_;
   std::shared_ptr<const render::Snapshot> snapshot_;

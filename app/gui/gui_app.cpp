@@ -1,6 +1,8 @@
 #include "gui_app.hpp"
 
+#include <QAction>
 #include <QApplication>
+#include <QComboBox>
 #include <QDir>
 #include <QElapsedTimer>
 #include <QFileInfo>
@@ -203,6 +205,16 @@ int run_gui(int argc, char** argv, const GuiOptions& options) {
   window.resize(options.width, options.height);
   const QString preset = options.preset_path.empty() ? default_preset() : QString::fromStdString(options.preset_path);
   if (!preset.isEmpty()) window.open_preset(preset);
+  for (const std::string& name : options.overlays) {
+    const bool off = !name.empty() && name.front() == '-';
+    QAction* toggle = window.overlay_action(QString::fromStdString(off ? name.substr(1) : name));
+    if (toggle == nullptr) {
+      std::fprintf(stderr, "granbend-gui: --overlay %s: no such overlay\n", name.c_str());
+      return 1;
+    }
+    toggle->setChecked(!off);
+  }
+  if (options.increment_source == "stability_mode") window.increment_source()->setCurrentIndex(1);
   window.show();
   if (options.run) QTimer::singleShot(0, &window, [&] { window.run(); });
 

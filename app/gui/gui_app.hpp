@@ -2,6 +2,7 @@
 // Entry point of the Qt6 workbench (granbend-gui without --headless), with the hidden helpers
 // used for screenshots and for measuring the view's frame rate.
 #include <string>
+#include <vector>
 
 namespace granbend::gui {
 
@@ -14,6 +15,8 @@ struct GuiOptions {
   double bench_warmup = 10;      // seconds of running before the measurement
   int width = 1600, height = 1000;  // window size
   int engine_nice = 10;          // the engine thread's niceness (EngineWorker::set_engine_nice)
+  std::vector<std::string> overlays;  // overlay toggles to set at start: NAME on, -NAME off
+  std::string increment_source;  // the increment field's field at start: probe or stability_mode
 };
 
 /// True when Qt can open a window here; otherwise `why` says what is missing.

@@ -297,6 +297,15 @@ void MainWindow::build_actions() {
     overlay_bar->addAction(a);
     overlays_[t.name] = a;
   }
+  overlay_bar->addWidget(new QLabel(" field "));
+  increment_source_ = new QComboBox;
+  increment_source_->addItems({"probe increment", "stability mode"});
+  increment_source_->setToolTip(
+      "What the increment field shows: the probe's increment since it began, or the smallest eigenmode of the "
+      "symmetric tangent stiffness of the state (flexible boundaries; Kuhn and Chang's stability measure, its "
+      "eigenvalue in the key; recomputed at most once a second while running)");
+  connect(increment_source_, &QComboBox::currentIndexChanged, this, [this] { update_options(); });
+  overlay_bar->addWidget(increment_source_);
 }
 
 void MainWindow::build_menus() {
@@ -453,6 +462,9 @@ void MainWindow::update_options() {
   o.rotation = on("rotation");
   o.orientation = on("orientation");
   o.increment_field = on("increment_field");
+  worker_.set_increment_field(o.increment_field, increment_source_ != nullptr && increment_source_->currentIndex() == 1
+                                                     ? EngineWorker::IncrementSource::StabilityMode
+                                                     : EngineWorker::IncrementSource::Probe);
   o.flexible_chain = on("flexible_chain");
   o.rve_through_centres = on("rve_through_centres");
   o.rve_encompassing = on("rve_encompassing");

@@ -67,6 +67,8 @@ class MainWindow : public QMainWindow {
   /// flexible_chain, periodic_cell, rve_through_centres, rve_encompassing, particles, text, keys).
   QAction* overlay_action(const QString& name) const;
   QComboBox* colour_by() const { return colour_by_; }
+  /// The increment-field overlay's field: "probe increment" or "stability mode".
+  QComboBox* increment_source() const { return increment_source_; }
   /// Takes the engine's output now (the timer does this every 30 ms).
   void poll();
   bool run_finished() const { return finished_; }
@@ -121,6 +123,7 @@ class MainWindow : public QMainWindow {
   QProgressBar* stage_bar_ = nullptr;
   QProgressBar* ensemble_bar_ = nullptr;
   QComboBox* colour_by_ = nullptr;
+  QComboBox* increment_source_ = nullptr;
   QTimer* poll_timer_ = nullptr;
   QMenu* recent_menu_ = nullptr;
   QMenu* presets_menu_ = nullptr;

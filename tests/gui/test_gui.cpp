@@ -279,6 +279,22 @@ class GuiTest : public QObject {
                  qPrintable(QString("%1 %2 (contacts %3)").arg(name).arg(on ? "on" : "off").arg(snap->contacts.size())));
       }
     }
+    // The increment field's second field: the stability mode of the paused state, computed on the
+    // engine thread and published again with it; back to the probe's increment.
+    QAction* field = window_->overlay_action("increment_field");
+    QVERIFY(field && !field->isChecked());
+    field->setChecked(true);
+    const auto field_label = [&] {
+      auto s = window_->view()->snapshot();
+      return s && s->increment ? QString::fromStdString(s->increment->label) : QString();
+    };
+    window_->increment_source()->setCurrentIndex(1);
+    QVERIFY2(wait_for([&] { return field_label().startsWith("mode, lambda = ") && scene.is_built(gr::Layer::IncrementField); }, 20000),
+             qPrintable(field_label()));
+    QCOMPARE(window_->worker().mode_times().made, 1);
+    window_->increment_source()->setCurrentIndex(0);
+    QVERIFY(wait_for([&] { return field_label() == "probe increment"; }, 5000));
+    field->setChecked(false);
     // The periodic cell belongs to the periodic stages: the layer follows its toggle there only.
     QAction* cell = window_->overlay_action("periodic_cell");
     QVERIFY(cell && cell->isChecked());

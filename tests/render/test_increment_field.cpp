@@ -4,6 +4,7 @@
 // two configurations of the engine (a probe's increment) or from per-particle vectors (a mode).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "engine/cell.hpp"
@@ -55,6 +56,27 @@ double largest(const FourParticles& f) {
   return m;
 }
 
+// The arrow colour's pixels within `radius` pixels of `centre` (pixel coordinates): their mean
+// offset (world orientation, y up), the farthest and how many.
+struct ArrowPixels {
+  Vec2 sum = Vec2::Zero();
+  double reach = 0.0;
+  int count = 0;
+};
+ArrowPixels arrow_pixels(const gr::RgbaImage& image, const Vec2& centre, double radius) {
+  ArrowPixels a;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) {
+      const Vec2 d(x + 0.5 - centre.x(), centre.y() - (y + 0.5));  // rows run down, world y up
+      if (d.norm() < radius && gt::near_rgb(image.at(x, y), gr::palette::increment_arrow, 2)) {
+        a.sum += d;
+        a.reach = std::max(a.reach, d.norm());
+        ++a.count;
+      }
+    }
+  return a;
+}
+
 }  // namespace
 
 // The mean of an arrow's pixels, seen from its particle's centre, points along the displacement;
@@ -73,26 +95,46 @@ TEST(IncrementField, ArrowsPointAlongEachParticlesDisplacement) {
     const Vec2 c = frames.scene().world_to_pixel(f.snapshot.particles[k].position);
     const Vec2 u(f.ux[k], f.uy[k]);
     const double length_px = scale * u.norm() * ppu;
-    Vec2 sum = Vec2::Zero();
-    double reach = 0.0;
-    int n = 0;
-    for (int y = 0; y < image.height; ++y)
-      for (int x = 0; x < image.width; ++x) {
-        const Vec2 d(x + 0.5 - c.x(), c.y() - (y + 0.5));  // rows run down, world y up
-        if (d.norm() < 1.2 * length_px + 2.0 && gt::near_rgb(image.at(x, y), gr::palette::increment_arrow, 2)) {
-          sum += d;
-          reach = std::max(reach, d.norm());
-          ++n;
-        }
-      }
-    ASSERT_GT(n, 10);
-    const double error = std::abs(std::remainder(std::atan2(sum.y(), sum.x()) - std::atan2(u.y(), u.x()), 2.0 * granbend::kPi));
+    const ArrowPixels a = arrow_pixels(image, c, 1.2 * length_px + 2.0);
+    ASSERT_GT(a.count, 10);
+    const double error = std::abs(std::remainder(std::atan2(a.sum.y(), a.sum.x()) - std::atan2(u.y(), u.x()), 2.0 * granbend::kPi));
     worst_angle = std::max(worst_angle, error);
-    worst_length = std::max(worst_length, std::abs(reach - length_px));
-    EXPECT_LT(error, 0.03);
-    EXPECT_NEAR(reach, length_px, 2.0);  // the tip, within a pixel or two of antialiasing-free rasterisation
+    worst_length = std::max(worst_length, std::abs(a.reach - length_px));
+    EXPECT_LT(error, 0.01);  // measured: up to 0.0009 rad (about 10x below)
+    EXPECT_NEAR(a.reach, length_px, 2.0);  // the tip, within the pixels that rasterisation rounds to
   }
   std::printf("arrow direction error up to %.4f rad, tip within %.2f px\n", worst_angle, worst_length);
+}
+
+// The reference |du| is a quantile of all (the largest by default, of four), and arrows longer
+// than increment_arrow_max mean sizes are cut there: a probe's few loose membrane particles or a
+// mode's one rolling particle would otherwise shrink every other arrow to a dot.
+TEST(IncrementField, ArrowsAreScaledByAQuantileAndCut) {
+  FourParticles f = four_particles();
+  // |du| of 1, 2, 4 and 8e-5, each pointing away from the others (diagonally outwards).
+  const double magnitude[4] = {1e-5, 2e-5, 4e-5, 8e-5};
+  std::vector<double> norms;
+  for (std::size_t k = 0; k < 4; ++k) {
+    const Vec2 out = Vec2(k % 2 == 0 ? -1.0 : 1.0, k / 2 == 0 ? -1.0 : 1.0).normalized();
+    f.snapshot.increment->displacement[k] = magnitude[k] * out;
+    norms.push_back(magnitude[k]);
+  }
+  const std::vector<double> sorted(norms);
+  gr::SceneOptions o = field_only();
+  o.increment_quantile = 0.34;  // nearest rank 1 of 0..3: the second smallest |du|, 2e-5 -> 1 D
+  o.increment_arrow_max = 1.5;  // 4e-5 and 8e-5 (2 D and 4 D) are cut to 1.5 D
+  gr::FrameRenderer frames(400, 400);
+  const gr::RgbaImage image = frames.render(f.snapshot, o);
+  const double ppu = 1.0 / frames.scene().world_per_pixel();
+  int cut = 0;
+  for (std::size_t k = 0; k < 4; ++k) {
+    SCOPED_TRACE(k);
+    const double length = std::min(norms[k] / sorted[1], 1.5) * f.snapshot.mean_size * ppu;
+    cut += norms[k] / sorted[1] > 1.5 ? 1 : 0;
+    const ArrowPixels a = arrow_pixels(image, frames.scene().world_to_pixel(f.snapshot.particles[k].position), 1.2 * length + 2.0);
+    EXPECT_NEAR(a.reach, length, 2.0);
+  }
+  EXPECT_EQ(cut, 2);
 }
 
 // Opposite to its arrow, the disk at each centre has the colour of the particle's rotation on the
