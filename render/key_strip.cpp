@@ -71,18 +71,7 @@ vtkSmartPointer<vtkTextActor> key_text(const std::string& s, double x, double y,
                                        bool centred_vertically) {
   auto t = vtkSmartPointer<vtkTextActor>::New();
   t->SetInput(s.c_str());
-  vtkTextProperty* tp = t->GetTextProperty();
-  tp->SetFontFamilyToArial();
-  tp->SetFontSize(size);
-  tp->SetColor(palette::text.r / 255.0, palette::text.g / 255.0, palette::text.b / 255.0);
-  tp->SetJustificationToLeft();
-  if (centred_vertically) {
-    tp->SetVerticalJustificationToCentered();
-  } else {
-    tp->SetVerticalJustificationToTop();
-  }
-  tp->SetBold(bold);
-  tp->ShadowOff();
+  set_overlay_text_style(*t->GetTextProperty(), size, bold, centred_vertically);
   t->SetPosition(x, y);
   t->PickableOff();
   return t;

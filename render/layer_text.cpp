@@ -72,15 +72,8 @@ class TextLayer final : public SceneLayer {
     }
     tally(fresh);
     text_->SetInput(all.c_str());
-    vtkTextProperty* tp = text_->GetTextProperty();
-    tp->SetFontFamilyToArial();
-    tp->SetFontSize(font_);
-    tp->SetColor(palette::text.r / 255.0, palette::text.g / 255.0, palette::text.b / 255.0);
-    tp->SetJustificationToLeft();
-    tp->SetVerticalJustificationToTop();
-    tp->SetLineSpacing(1.15);
-    tp->ShadowOff();
-    tp->BoldOff();
+    set_overlay_text_style(*text_->GetTextProperty(), font_, false, false);
+    text_->GetTextProperty()->SetLineSpacing(1.15);
     text_->SetPosition(0.6 * font_, f.height - 0.5 * font_);
   }
 

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "render/colour.hpp"
+
 namespace granbend::render {
 
 std::string format_number(double v) {
@@ -32,6 +34,20 @@ double text_width(const std::string& text, int size, bool bold) {
   vtkTextRenderer* tr = vtkTextRenderer::GetInstance();
   if (tr != nullptr && tr->GetBoundingBox(tp, text, bbox, 72)) return bbox[1] - bbox[0] + 1;
   return 0.6 * size * static_cast<double>(text.size());
+}
+
+void set_overlay_text_style(vtkTextProperty& tp, int size, bool bold, bool centred_vertically) {
+  tp.SetFontFamilyToArial();
+  tp.SetFontSize(size);
+  tp.SetColor(palette::text.r / 255.0, palette::text.g / 255.0, palette::text.b / 255.0);
+  tp.SetJustificationToLeft();
+  if (centred_vertically) {
+    tp.SetVerticalJustificationToCentered();
+  } else {
+    tp.SetVerticalJustificationToTop();
+  }
+  tp.SetBold(bold);
+  tp.ShadowOff();
 }
 
 int overlay_font_size(int width, int height) {

@@ -5,6 +5,8 @@
 
 #include <string>
 
+class vtkTextProperty;
+
 namespace granbend::render {
 
 /// The smallest font the key and text strips shrink to on small frames.
@@ -19,5 +21,9 @@ double text_width(const std::string& text, int size, bool bold);
 
 /// The overlays' font size for a viewport: 2.3 % of its smaller side, within [12, 32].
 int overlay_font_size(int width, int height);
+
+/// The overlays' text style (Arial, palette::text, left-aligned, no shadow) at `size`; vertically
+/// centred on its position or hanging from it.
+void set_overlay_text_style(vtkTextProperty& tp, int size, bool bold, bool centred_vertically);
 
 }  // namespace granbend::render

@@ -110,6 +110,22 @@ void write_particles_vtp(const Snapshot& s, const std::filesystem::path& path) {
                                                              velocity, spin, role, coordination, mobilised}) {
     poly->GetCellData()->AddArray(a);
   }
+  // The increment field, when the snapshot has one of its particles: ParaView's Glyph filter
+  // draws the arrows from it (its label in the field data).
+  if (s.increment && s.increment->count() == s.count() && s.increment->rotation.size() == s.count()) {
+    auto du = named<vtkDoubleArray>("increment_displacement", 3, n);
+    auto dtheta = named<vtkDoubleArray>("increment_rotation", 1, n);
+    for (vtkIdType k = 0; k < n; ++k) {
+      set3(du, k, s.increment->displacement[static_cast<std::size_t>(k)]);
+      dtheta->SetValue(k, s.increment->rotation[static_cast<std::size_t>(k)]);
+    }
+    poly->GetCellData()->AddArray(du);
+    poly->GetCellData()->AddArray(dtheta);
+    vtkNew<vtkStringArray> label;
+    label->SetName("increment_label");
+    label->InsertNextValue(s.increment->label);
+    poly->GetFieldData()->AddArray(label);
+  }
   poly->GetCellData()->SetActiveScalars("role");
   add_names(poly);
   write(poly, path);

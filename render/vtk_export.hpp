@@ -16,7 +16,8 @@ namespace granbend::render {
 
 /// One polygon per particle (its outline), cell data: id, shape (kind code), template, size,
 /// angle, rotation, displacement, velocity (3 components, z = 0), spin, role (code),
-/// coordination, mobilised_friction.
+/// coordination, mobilised_friction; with Snapshot::increment also increment_displacement (3
+/// components) and increment_rotation, its label in the field data ("increment_label").
 void write_particles_vtp(const Snapshot& snapshot, const std::filesystem::path& path);
 
 /// One line per contact, centre of i to centre of j's image (through the contact point for

@@ -1,5 +1,5 @@
 // VTK XML export for ParaView: the .vtp files read back with VTK's own reader (cells, arrays,
-// values), and the .pvd series lists its files.
+// values, the increment field when there is one), and the .pvd series lists its files.
 #include <gtest/gtest.h>
 
 #include <vtkCellData.h>
@@ -13,6 +13,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "engine/rve.hpp"
+#include "render/increment_field.hpp"
 #include "render/vtk_export.hpp"
 #include "tests/render/scene_fixtures.hpp"
 
@@ -142,4 +144,29 @@ TEST(VtkExport, PvdSeriesListsEveryFrame) {
     }
     EXPECT_GT(read(dir / names[1])->GetNumberOfCells(), 0);
   }
+}
+
+TEST(VtkExport, IncrementFieldGoesAlong) {
+  const auto& c = gt::bending_case();
+  gr::Snapshot s = gr::make_snapshot(c.after, &c.boundary, &c.rve, &c.reference);
+  const std::filesystem::path dir = output_dir / "increment";
+  std::filesystem::remove_all(dir);
+  const auto without = read(gr::write_vtk(s, dir, "plain").particles);
+  EXPECT_EQ(without->GetCellData()->GetArray("increment_displacement"), nullptr);
+  s.increment = gr::increment_between(c.reference, granbend::snapshot_configuration(c.after), gr::kProbeIncrementLabel);
+  const auto particles = read(gr::write_vtk(s, dir, "bend").particles);
+  vtkDataArray* du = particles->GetCellData()->GetArray("increment_displacement");
+  vtkDataArray* dtheta = particles->GetCellData()->GetArray("increment_rotation");
+  ASSERT_NE(du, nullptr);
+  ASSERT_NE(dtheta, nullptr);
+  EXPECT_EQ(du->GetNumberOfComponents(), 3);
+  for (vtkIdType k = 0; k < particles->GetNumberOfCells(); ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    EXPECT_DOUBLE_EQ(du->GetComponent(k, 0), s.increment->displacement[i].x());
+    EXPECT_DOUBLE_EQ(du->GetComponent(k, 1), s.increment->displacement[i].y());
+    EXPECT_DOUBLE_EQ(dtheta->GetTuple1(k), s.increment->rotation[i]);
+  }
+  auto* label = vtkStringArray::SafeDownCast(particles->GetFieldData()->GetAbstractArray("increment_label"));
+  ASSERT_NE(label, nullptr);
+  EXPECT_EQ(label->GetValue(0), "probe increment");
 }
