@@ -47,7 +47,10 @@ class SceneLayer {
 
   /// Whether the layer shows something: its option is on and the snapshot has what it draws.
   virtual bool wanted(const Snapshot& s, const SceneOptions& o) const = 0;
-  /// Where its keys go in the strip, top first (blocks of the same title merge: the boundaries).
+  /// Where its keys go in the strip, top first: particles 0, rotation 10, force chains 20,
+  /// increment field 30, then the shared "boundaries" block's entries, RVE through centres 40,
+  /// encompassing 41, flexible chain 42, periodic cell 43 (the strip's order differs from the
+  /// drawing order there: the RVE, on top, is listed first). Layers without keys: 1000.
   virtual int key_rank() const { return 1000; }
   /// Before the camera fit, for a wanted layer: its key blocks, and whatever else it computes
   /// once per update (its colours). Counted as Scene's prepare time.
