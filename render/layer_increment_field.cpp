@@ -4,9 +4,9 @@
 // particle sizes, the few longer ones cut at increment_arrow_max (the key says what one mean size
 // of arrow is worth), over a small disk at the centre coloured by its rotation on the diverging
 // map. A percentile rather than the largest: a probe's few loose membrane particles at the
-// corners move several times more than the rest (2.6e-3 against ~3e-4 in a bending probe of 256
-// circles), and a stability mode often has one particle rolling far more than its neighbours;
-// scaled by the largest, every other arrow was a dot. The disk rather than an arc: a sense and a size of turn still read on the
+// corners move several times more than the rest (largest |du| 2.6e-3, 95th percentile 6.8e-4 in
+// a relaxed bending probe of 256 circles), and a stability mode often has one particle rolling
+// far more than its neighbours; scaled by the largest, every interior arrow was a dot. The disk rather than an arc: a sense and a size of turn still read on the
 // 10-pixel particles of a 4096-particle frame, where an arc would be a smudge, it has a colour
 // bar to read magnitudes from, and it leaves the particle's own fill (role, or the rotation
 // layer's core) visible around it.
