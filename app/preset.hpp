@@ -23,6 +23,8 @@ struct FrameSettings {
   std::string colour_by = "role";   // role, rotation, displacement, coordination, friction
   bool force_chains = true, rotation = true, rve_through_centers = true, rve_encompassing = true,
        boundary_chain = true, periodic_cell = true, orientation = false, text = true;
+  bool increment_field = false;              // arrows and disks of an incremental field:
+  std::string increment_source = "probe";    // probe (its increment), stability_mode (flexible stages)
 };
 
 // How the probes' increments are found on a prepared state: by explicit dynamics (the probe's
