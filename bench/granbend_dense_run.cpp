@@ -14,9 +14,11 @@
 #include <sys/resource.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "bench/dense_packings.hpp"
 #include "engine/assembly_csv.hpp"
@@ -120,6 +122,31 @@ int main(int argc, char** argv) {
     std::printf("granbend_pairs_per_particle=%.4f\n", static_cast<double>(w.pair_list.pairs.size()) / dn);
     std::printf("granbend_pair_builds=%llu\n", static_cast<unsigned long long>(w.pair_list.builds - builds0));
     std::printf("granbend_ke_final=%.10g\ngranbend_erot_final=%.10g\n", ke, erot);
+    // FNV-1a over the bits of the final state (positions, velocities, forces, tangential springs and
+    // the contact records): equal digests mean bit-identical runs (for checking that a faster step
+    // changes nothing).
+    {
+      std::uint64_t h = 1469598103934665603ull;
+      auto mix = [&h](const void* data, std::size_t bytes) {
+        const auto* b = static_cast<const unsigned char*>(data);
+        for (std::size_t k = 0; k < bytes; ++k) h = (h ^ b[k]) * 1099511628211ull;
+      };
+      for (const std::vector<double>* col : {&p.x, &p.y, &p.theta, &p.vx, &p.vy, &p.w, &p.fx, &p.fy, &p.tz})
+        mix(col->data(), col->size() * sizeof(double));
+      for (const NeighborPair& pair : w.pair_list.pairs)
+        for (int s = 0; s < pair.slot_count; ++s) mix(&pair.slots[s].tangential_spring, sizeof(double));
+      for (const Contact& c : w.contacts) {
+        const double v[] = {c.point.x(), c.point.y(), c.normal.x(), c.normal.y(), c.branch.x(), c.branch.y(),
+                            c.overlap, c.fn, c.ft, c.sliding ? 1.0 : 0.0};
+        const std::uint32_t ij[] = {c.i, c.j};
+        mix(ij, sizeof ij);
+        mix(v, sizeof v);
+      }
+      const EnergyAccumulators& e = w.energy;
+      const double en[] = {e.initial, e.boundary_work, e.body_damping, e.friction, e.contact_damping, e.opened, e.kinetic};
+      mix(en, sizeof en);
+      std::printf("granbend_state_digest=%016llx\n", static_cast<unsigned long long>(h));
+    }
     if (w.profile_enabled && prof.total() > 0.0) {
       const double t = prof.total();
       std::printf("granbend_share_pairs=%.4f\ngranbend_share_geometry=%.4f\ngranbend_share_collide=%.4f\n"
