@@ -70,8 +70,10 @@ inline bool on_arc(const Arcs& arcs, std::uint32_t begin, std::uint32_t count, d
 // bounding circle has centre (bx, by) and radius rb? Its circumference must
 // pass within rb of that centre, and one of its arcs must face the bounding
 // circle (the arc's half-angle widened by the angle the circle subtends).
-inline bool circle_can_reach(const Circles& c, const Arcs& arcs, std::uint32_t k, double cs, double sn, double bx,
-                             double by, double rb) {
+// This is the reference form of the test; circle_can_reach below gives the
+// same answer without its square roots and divisions.
+inline bool circle_can_reach_exact(const Circles& c, const Arcs& arcs, std::uint32_t k, double cs, double sn, double bx,
+                                   double by, double rb) {
   const double vx = bx - c.wx[k], vy = by - c.wy[k];
   const double d2 = vx * vx + vy * vy;
   const double r = c.radius[k];
@@ -87,6 +89,54 @@ inline bool circle_can_reach(const Circles& c, const Arcs& arcs, std::uint32_t k
     // cos(h + alpha) = cos h cos alpha - sin h sin alpha; past pi everything faces.
     const double limit = arcs.cos_half[a] * ca - arcs.sin_half[a] * sa;
     if (ux * arcs.mid_x[a] + uy * arcs.mid_y[a] >= limit) return true;
+  }
+  return false;
+}
+
+// The same test as circle_can_reach_exact, decided without square roots or
+// divisions wherever the answer is certain, and by circle_can_reach_exact at
+// near-ties (bit-identical answers, hence bit-identical contacts). Multiplied
+// by d, the arc test u . m >= ch ca - sh sa reads L >= ch S with q = (R v) . m,
+// L = q + sh rb and S = sqrt(d^2 - rb^2), and its sign follows from L and
+// g = L^2 - ch^2 S^2 (for L >= 0 and ch >= 0, or both < 0). The margins:
+// |L - ch S| = |g| / |L + ch S| >= |g| / (|L| + |ch| d), so |g| > eps d (|L| + |ch| d)
+// puts u . m - limit at least eps away from 0 (eps = 1e-10), far beyond the
+// round-off of either form (~1e-15; the exact form's ca = sqrt(1 - sa^2) loses
+// accuracy as d -> rb, hence the exact form whenever d^2 - rb^2 < 1e-4 d^2).
+inline bool circle_can_reach(const Circles& c, const Arcs& arcs, std::uint32_t k, double cs, double sn, double bx,
+                             double by, double rb) {
+  const double vx = bx - c.wx[k], vy = by - c.wy[k];
+  const double d2 = vx * vx + vy * vy;
+  const double r = c.radius[k];
+  if (d2 >= (r + rb) * (r + rb)) return false;
+  if (r > rb && d2 <= (r - rb) * (r - rb)) return false;
+  const std::uint32_t a0 = c.arc_begin[k];
+  if (arcs.cos_half[a0] < -1.0) return true;
+  const double rb2 = rb * rb;
+  const double s2 = d2 - rb2;  // S^2 (d > rb when this is positive)
+  constexpr double kEps = 1e-10;
+  if (!(s2 > 1e-4 * d2)) return circle_can_reach_exact(c, arcs, k, cs, sn, bx, by, rb);
+  const double wx = cs * vx + sn * vy, wy = -sn * vx + cs * vy;  // R v = d u
+  // d only enters the margins, where any upper bound of it serves.
+  const double dmax = std::abs(vx) + std::abs(vy);
+  for (std::uint32_t a = a0; a < a0 + c.arc_count[k]; ++a) {
+    const double ch = arcs.cos_half[a];
+    if (ch < -1.0) return true;
+    const double L = wx * arcs.mid_x[a] + wy * arcs.mid_y[a] + arcs.sin_half[a] * rb;
+    const double g = L * L - ch * ch * s2;
+    const double margin = kEps * dmax * (std::abs(L) + std::abs(ch) * dmax);
+    if (ch >= 0.0) {
+      if (L < -kEps * dmax) continue;          // L < 0 <= ch S: faces away
+      if (L < 0.0) return circle_can_reach_exact(c, arcs, k, cs, sn, bx, by, rb);
+      if (g > margin) return true;             // L > ch S
+      if (g < -margin) continue;               // L < ch S
+      return circle_can_reach_exact(c, arcs, k, cs, sn, bx, by, rb);
+    }
+    if (L > kEps * dmax) return true;          // L > 0 >= ch S
+    if (L >= 0.0) return circle_can_reach_exact(c, arcs, k, cs, sn, bx, by, rb);
+    if (g < -margin) return true;              // |L| < |ch| S: L > ch S
+    if (g > margin) continue;
+    return circle_can_reach_exact(c, arcs, k, cs, sn, bx, by, rb);
   }
   return false;
 }
