@@ -187,6 +187,13 @@ void rebuild_pairs(World& world) {
   list.ly_built = cell.ly;
   list.skin = skin;
   list.range = range;
+  list.all_disks = list.all_full = true;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t k0 = p.circle_begin[i];
+    if (!(p.circle_count[i] == 1 && world.circles.bx[k0] == 0.0 && world.circles.by[k0] == 0.0)) list.all_disks = false;
+    for (std::uint32_t k = k0; k < k0 + p.circle_count[i]; ++k)
+      if (!(world.arcs.cos_half[world.circles.arc_begin[k]] < -1.0)) list.all_full = false;
+  }
   ++list.builds;
   list.valid = true;
 }

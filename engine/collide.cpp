@@ -103,13 +103,11 @@ inline bool circle_can_reach_exact(const Circles& c, const Arcs& arcs, std::uint
 // puts u . m - limit at least eps away from 0 (eps = 1e-10), far beyond the
 // round-off of either form (~1e-15; the exact form's ca = sqrt(1 - sa^2) loses
 // accuracy as d -> rb, hence the exact form whenever d^2 - rb^2 < 1e-4 d^2).
-inline bool circle_can_reach(const Circles& c, const Arcs& arcs, std::uint32_t k, double cs, double sn, double bx,
-                             double by, double rb) {
+// The arc part, for a circle that passed the distance tests.
+inline bool circle_faces(const Circles& c, const Arcs& arcs, std::uint32_t k, double cs, double sn, double bx,
+                         double by, double rb) {
   const double vx = bx - c.wx[k], vy = by - c.wy[k];
   const double d2 = vx * vx + vy * vy;
-  const double r = c.radius[k];
-  if (d2 >= (r + rb) * (r + rb)) return false;
-  if (r > rb && d2 <= (r - rb) * (r - rb)) return false;
   const std::uint32_t a0 = c.arc_begin[k];
   if (arcs.cos_half[a0] < -1.0) return true;
   const double rb2 = rb * rb;
@@ -139,6 +137,41 @@ inline bool circle_can_reach(const Circles& c, const Arcs& arcs, std::uint32_t k
     return circle_can_reach_exact(c, arcs, k, cs, sn, bx, by, rb);
   }
   return false;
+}
+
+// The outline circles of one body (circles k0 .. k0 + count) that pass
+// circle_can_reach, in order, into `near`; returns how many. When every circle
+// of the world is a full circle (disks, nobbies) only the distance tests
+// remain, and they run without branches over the body's contiguous circles.
+template <bool kAllFull>
+inline int near_circles(const Circles& c, const Arcs& arcs, std::uint32_t k0, std::uint32_t count, double cs, double sn,
+                        double bx, double by, double rb, std::uint32_t* near) {
+  const double* __restrict wx = c.wx.data();
+  const double* __restrict wy = c.wy.data();
+  const double* __restrict radius = c.radius.data();
+  int n = 0;
+  if constexpr (kAllFull) {
+    for (std::uint32_t k = k0; k < k0 + count; ++k) {
+      const double vx = bx - wx[k], vy = by - wy[k];
+      const double d2 = vx * vx + vy * vy;
+      const double r = radius[k];
+      const bool beyond = d2 >= (r + rb) * (r + rb);
+      const bool enclosed = (r > rb) & (d2 <= (r - rb) * (r - rb));  // the bounding circle lies inside: no outline nearby
+      near[n] = k;
+      n += !(beyond | enclosed);
+    }
+  } else {
+    // Most circles pass the distance tests here (ovals: 70 %), and the arc test decides.
+    for (std::uint32_t k = k0; k < k0 + count; ++k) {
+      const double vx = bx - wx[k], vy = by - wy[k];
+      const double d2 = vx * vx + vy * vy;
+      const double r = radius[k];
+      if (d2 >= (r + rb) * (r + rb)) continue;
+      if (r > rb && d2 <= (r - rb) * (r - rb)) continue;
+      if (circle_faces(c, arcs, k, cs, sn, bx, by, rb)) near[n++] = k;
+    }
+  }
+  return n;
 }
 
 [[noreturn]] void overlap_blowup(const World& world, std::uint32_t i, std::uint32_t j, double overlap, double r) {
@@ -219,7 +252,11 @@ template <bool kEnergy>
   c.sliding = sliding;
 }
 
-template <bool kEnergy>
+// kAllDisks: every particle is a disk (one circle at its centre); kAllFull:
+// every outline circle is a full circle (disks and nobbies), so that no arc
+// test can fail (for finite states). Both only skip tests whose outcome they
+// know: the contacts and forces are bit for bit those of the general path.
+template <bool kEnergy, bool kAllDisks, bool kAllFull>
 void collide_impl(World& world) {
   Particles& p = world.particles;
   const Circles& c = world.circles;
@@ -264,9 +301,9 @@ void collide_impl(World& world) {
       if (pair.slot_count) forget_slots<kEnergy>(ctx, pair);
       continue;
     }
-    const std::uint32_t ci0 = p.circle_begin[i], cj0 = p.circle_begin[j];
-    if (p.circle_count[i] == 1 && p.circle_count[j] == 1 && c.bx[ci0] == 0.0 && c.by[ci0] == 0.0 &&
-        c.bx[cj0] == 0.0 && c.by[cj0] == 0.0) {
+    if (kAllDisks || (p.circle_count[i] == 1 && p.circle_count[j] == 1 && c.bx[p.circle_begin[i]] == 0.0 &&
+                      c.by[p.circle_begin[i]] == 0.0 && c.bx[p.circle_begin[j]] == 0.0 &&
+                      c.by[p.circle_begin[j]] == 0.0)) {
       // Two disks: the bounding circles are the outlines.
       const double dist = std::sqrt(d2);
       const double overlap = reach - dist;
@@ -281,19 +318,20 @@ void collide_impl(World& world) {
       pair.slots[0] = ContactSlot{0, 0, spring};
       continue;
     }
+    if constexpr (kAllDisks) continue;  // (not reached)
+    const std::uint32_t ci0 = p.circle_begin[i], cj0 = p.circle_begin[j];
     Touch touch[kMaxContactsPerPair];
     int touches = 0;
     // Only the circles that can reach the other body's bounding circle.
     std::uint32_t near_i[kMaxCirclesPerShape], near_j[kMaxCirclesPerShape];
-    int ni = 0, nj = 0;
-    for (std::uint32_t k = ci0; k < ci0 + p.circle_count[i]; ++k)
-      if (circle_can_reach(c, arcs, k, p.cos_theta[i], p.sin_theta[i], px[j] + ox, py[j] + oy, bound[j])) near_i[ni++] = k;
+    const int ni = near_circles<kAllFull>(c, arcs, ci0, p.circle_count[i], p.cos_theta[i], p.sin_theta[i], px[j] + ox,
+                                          py[j] + oy, bound[j], near_i);
     if (ni == 0) {
       if (pair.slot_count) forget_slots<kEnergy>(ctx, pair);
       continue;
     }
-    for (std::uint32_t k = cj0; k < cj0 + p.circle_count[j]; ++k)
-      if (circle_can_reach(c, arcs, k, p.cos_theta[j], p.sin_theta[j], px[i] - ox, py[i] - oy, bound[i])) near_j[nj++] = k;
+    const int nj = near_circles<kAllFull>(c, arcs, cj0, p.circle_count[j], p.cos_theta[j], p.sin_theta[j], px[i] - ox,
+                                          py[i] - oy, bound[i], near_j);
     for (int a = 0; a < ni; ++a) {
       const std::uint32_t ci = near_i[a];
       for (int b = 0; b < nj; ++b) {
@@ -314,7 +352,7 @@ void collide_impl(World& world) {
         // arc stands for its convex body (an oval: its centroid), a full
         // circle for itself. This rejects "touches" of two arcs on the far
         // sides of elongated neighbours, which the spans alone let through.
-        {
+        if constexpr (!kAllFull) {
           const bool full_i = arcs.cos_half[c.arc_begin[ci]] < -1.0, full_j = arcs.cos_half[c.arc_begin[cj]] < -1.0;
           if (!(full_i && full_j)) {
             const double rx = (full_j ? c.wx[cj] + ox : px[j] + ox) - (full_i ? c.wx[ci] : px[i]);
@@ -322,8 +360,10 @@ void collide_impl(World& world) {
             if (rx * nx + ry * ny <= 0.0) continue;
           }
         }
-        if (!on_arc(arcs, c.arc_begin[ci], c.arc_count[ci], p.cos_theta[i], p.sin_theta[i], nx, ny)) continue;
-        if (!on_arc(arcs, c.arc_begin[cj], c.arc_count[cj], p.cos_theta[j], p.sin_theta[j], -nx, -ny)) continue;
+        if constexpr (!kAllFull) {
+          if (!on_arc(arcs, c.arc_begin[ci], c.arc_count[ci], p.cos_theta[i], p.sin_theta[i], nx, ny)) continue;
+          if (!on_arc(arcs, c.arc_begin[cj], c.arc_count[cj], p.cos_theta[j], p.sin_theta[j], -nx, -ny)) continue;
+        }
         const double overlap = rsum - dist;
         if (overlap > overlap_limit * std::min(c.radius[ci], c.radius[cj]))
           overlap_blowup(world, i, j, overlap, std::min(c.radius[ci], c.radius[cj]));
@@ -376,10 +416,19 @@ void collide_impl(World& world) {
 }  // namespace
 
 void collide(World& world) {
-  if (world.energy.enabled)
-    collide_impl<true>(world);
-  else
-    collide_impl<false>(world);
+  // The flags of the last pair-list build hold while it is valid (adding or
+  // removing particles invalidates it).
+  const PairList& list = world.pair_list;
+  const bool known = list.valid && list.x_built.size() == world.particles.count();
+  const bool all_disks = known && list.all_disks, all_full = known && list.all_full;
+  const bool e = world.energy.enabled;
+  if (all_disks) {
+    if (e) collide_impl<true, true, true>(world); else collide_impl<false, true, true>(world);
+  } else if (all_full) {
+    if (e) collide_impl<true, false, true>(world); else collide_impl<false, false, true>(world);
+  } else {
+    if (e) collide_impl<true, false, false>(world); else collide_impl<false, false, false>(world);
+  }
 }
 
 }  // namespace granbend

@@ -34,6 +34,10 @@ struct PairList {
   double range = 0.0;   // largest centre distance that can touch + skin
   std::uint64_t builds = 0;
   bool valid = false;
+  // Of the particles at the last build (collide's fast paths): every particle
+  // is a disk (one outline circle, at its centre); every outline circle is a
+  // full circle (disks and nobbies: no arc limits its contacts).
+  bool all_disks = false, all_full = false;
 };
 
 }  // namespace granbend
