@@ -2,6 +2,7 @@
 // outline circles whose contact direction lies on an arc of both bodies is a
 // contact; the linear-frictional law (contact_law.hpp) gives its force.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 
@@ -382,25 +383,28 @@ void collide_impl(World& world) {
         }
       }
     }
-    ContactSlot slots[kMaxContactsPerPair];
+    // The new slots are written in place, matched against a copy of the old ones (one
+    // fixed-size copy; a copy of `touches` slots became a call to memcpy per pair, and a
+    // local array copied back stalled on store forwarding: 5 % of a nobby step each).
+    const std::array<ContactSlot, kMaxContactsPerPair> old = pair.slots;
+    const int old_count = pair.slot_count;
     unsigned carried = 0;  // old slots that continue as a touch
     for (int k = 0; k < touches; ++k) {
       const Touch& t = touch[k];
       double spring = 0.0;  // a new contact starts with a relaxed tangential spring
-      for (int s = 0; s < pair.slot_count; ++s)
-        if (pair.slots[s].group_i == t.gi && pair.slots[s].group_j == t.gj) {
-          spring = pair.slots[s].tangential_spring;
+      for (int s = 0; s < old_count; ++s)
+        if (old[s].group_i == t.gi && old[s].group_j == t.gj) {
+          spring = old[s].tangential_spring;
           carried |= 1u << s;
         }
       apply_contact<kEnergy>(ctx, pair, t, dx, dy, ox, oy, spring);
-      slots[k] = ContactSlot{t.gi, t.gj, spring};
+      pair.slots[k] = ContactSlot{t.gi, t.gj, spring};
     }
     if constexpr (kEnergy)
-      for (int s = 0; s < pair.slot_count; ++s)
+      for (int s = 0; s < old_count; ++s)
         if (!(carried & (1u << s)))
-          ctx.opened += ctx.half_inv_kt * pair.slots[s].tangential_spring * pair.slots[s].tangential_spring;
+          ctx.opened += ctx.half_inv_kt * old[s].tangential_spring * old[s].tangential_spring;
     pair.slot_count = static_cast<std::uint8_t>(touches);
-    for (int k = 0; k < touches; ++k) pair.slots[k] = slots[k];
   }
   world.contacts.resize(ctx.count);  // no reallocation: shrinking keeps the capacity
   if constexpr (kEnergy) {
