@@ -1,0 +1,99 @@
+// collide's fast paths (a world of disks only, a world of full circles only:
+// pair_list.all_disks / all_full) skip tests whose outcome they know; they
+// must give bit for bit the state of the general path.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <vector>
+
+#include "engine/random.hpp"
+#include "engine/world.hpp"
+
+using namespace granbend;
+
+namespace {
+// A gas of one shape in a periodic cell that shrinks, so that contacts form,
+// slide, open and the pair list is rebuilt.
+World compressed_gas(ShapeKind kind, std::uint64_t seed) {
+  World w;
+  w.params.law.mu = 0.5;
+  w.params.damping = DampingStyle::CundallLocal;
+  w.cell.periodic = true;
+  w.cell.lx = w.cell.ly = 16.0;
+  w.cell.lx_rate = w.cell.ly_rate = -1.2e-2;  // to about 0.8 solid fraction
+  ShapeSpec spec;
+  spec.kind = kind;
+  const int shape = add_shape(w, spec);
+  Random rng(seed);
+  for (int r = 0; r < 10; ++r)
+    for (int c = 0; c < 10; ++c) {
+      const std::uint32_t k =
+          add_particle(w, shape, rng.uniform(0.7, 1.3), {1.6 * c + 0.8, 1.6 * r + 0.8}, rng.uniform(0, 2 * kPi));
+      w.particles.vx[k] = rng.uniform(-1e-2, 1e-2);
+      w.particles.vy[k] = rng.uniform(-1e-2, 1e-2);
+      w.particles.w[k] = rng.uniform(-1e-2, 1e-2);
+    }
+  update_time_step(w);
+  return w;
+}
+
+// step(), with the fast-path flags of the pair list cleared before collide.
+void general_step(World& w) {
+  update_pairs(w);
+  w.pair_list.all_disks = w.pair_list.all_full = false;
+  update_geometry(w);
+  collide(w);
+  integrate(w);
+  ++w.step_count;
+  w.time += w.dt;
+  check_state(w);
+}
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+void expect_fast_equals_general(ShapeKind kind, bool expect_disks, bool expect_full) {
+  World fast = compressed_gas(kind, 5);
+  World general = fast;
+  std::size_t contacts = 0;
+  for (int k = 0; k < 8000; ++k) {
+    if (k == 6500)  // hold the cell: the assembly relaxes under the load it has
+      for (World* w : {&fast, &general}) w->cell.lx_rate = w->cell.ly_rate = 0.0;
+    step(fast);
+    general_step(general);
+    contacts += fast.contacts.size();
+  }
+  ASSERT_GT(contacts, 20000u);           // the gas was compressed into contact
+  ASSERT_GT(fast.pair_list.builds, 2u);  // and the pair list rebuilt
+  EXPECT_EQ(fast.pair_list.all_disks, expect_disks);
+  EXPECT_EQ(fast.pair_list.all_full, expect_full);
+  const Particles& a = fast.particles;
+  const Particles& b = general.particles;
+  EXPECT_TRUE(same_bits(a.x, b.x));
+  EXPECT_TRUE(same_bits(a.y, b.y));
+  EXPECT_TRUE(same_bits(a.theta, b.theta));
+  EXPECT_TRUE(same_bits(a.vx, b.vx));
+  EXPECT_TRUE(same_bits(a.vy, b.vy));
+  EXPECT_TRUE(same_bits(a.w, b.w));
+  EXPECT_TRUE(same_bits(a.fx, b.fx));
+  EXPECT_TRUE(same_bits(a.tz, b.tz));
+  ASSERT_EQ(fast.contacts.size(), general.contacts.size());
+  for (std::size_t c = 0; c < fast.contacts.size(); ++c) {
+    EXPECT_EQ(fast.contacts[c].i, general.contacts[c].i);
+    EXPECT_EQ(fast.contacts[c].j, general.contacts[c].j);
+    EXPECT_EQ(std::memcmp(&fast.contacts[c].fn, &general.contacts[c].fn, sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(&fast.contacts[c].ft, &general.contacts[c].ft, sizeof(double)), 0);
+  }
+  EXPECT_EQ(std::memcmp(&fast.energy.friction, &general.energy.friction, sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(&fast.energy.body_damping, &general.energy.body_damping, sizeof(double)), 0);
+}
+}  // namespace
+
+TEST(CollideFastPaths, DisksOnlyGiveTheGeneralPathsBits) { expect_fast_equals_general(ShapeKind::Circle, true, true); }
+
+TEST(CollideFastPaths, FullCirclesOnlyGiveTheGeneralPathsBits) {
+  expect_fast_equals_general(ShapeKind::Nobby, false, true);
+}
+
+TEST(CollideFastPaths, OvalsTakeTheGeneralPath) { expect_fast_equals_general(ShapeKind::Oval, false, false); }
