@@ -71,8 +71,8 @@ inline bool on_arc(const Arcs& arcs, std::uint32_t begin, std::uint32_t count, d
 // bounding circle has centre (bx, by) and radius rb? Its circumference must
 // pass within rb of that centre, and one of its arcs must face the bounding
 // circle (the arc's half-angle widened by the angle the circle subtends).
-// This is the reference form of the test; circle_can_reach below gives the
-// same answer without its square roots and divisions.
+// This is the reference form of the test; near_circles below (with
+// circle_faces) gives the same answer without its square roots and divisions.
 inline bool circle_can_reach_exact(const Circles& c, const Arcs& arcs, std::uint32_t k, double cs, double sn, double bx,
                                    double by, double rb) {
   const double vx = bx - c.wx[k], vy = by - c.wy[k];
@@ -94,17 +94,17 @@ inline bool circle_can_reach_exact(const Circles& c, const Arcs& arcs, std::uint
   return false;
 }
 
-// The same test as circle_can_reach_exact, decided without square roots or
-// divisions wherever the answer is certain, and by circle_can_reach_exact at
-// near-ties (bit-identical answers, hence bit-identical contacts). Multiplied
-// by d, the arc test u . m >= ch ca - sh sa reads L >= ch S with q = (R v) . m,
-// L = q + sh rb and S = sqrt(d^2 - rb^2), and its sign follows from L and
-// g = L^2 - ch^2 S^2 (for L >= 0 and ch >= 0, or both < 0). The margins:
-// |L - ch S| = |g| / |L + ch S| >= |g| / (|L| + |ch| d), so |g| > eps d (|L| + |ch| d)
-// puts u . m - limit at least eps away from 0 (eps = 1e-10), far beyond the
-// round-off of either form (~1e-15; the exact form's ca = sqrt(1 - sa^2) loses
-// accuracy as d -> rb, hence the exact form whenever d^2 - rb^2 < 1e-4 d^2).
-// The arc part, for a circle that passed the distance tests.
+// The arc part of circle_can_reach_exact, for a circle that passed its
+// distance tests, decided without square roots or divisions wherever the
+// answer is certain, and by circle_can_reach_exact at near-ties (bit-identical
+// answers, hence bit-identical contacts). Multiplied by d, the arc test
+// u . m >= ch ca - sh sa reads L >= ch S, with q = (R v) . m, L = q + sh rb and
+// S = sqrt(d^2 - rb^2); its sign follows from L and g = L^2 - ch^2 S^2 (for
+// L >= 0 and ch >= 0, or both < 0). The margins: |L - ch S| = |g| / |L + ch S|
+// >= |g| / (|L| + |ch| d), so |g| > eps d (|L| + |ch| d) puts u . m - limit at
+// least eps away from 0 (eps = 1e-10), far beyond the round-off of either form
+// (~1e-15; the exact form's ca = sqrt(1 - sa^2) loses accuracy as d -> rb,
+// hence the exact form whenever d^2 - rb^2 < 1e-4 d^2).
 inline bool circle_faces(const Circles& c, const Arcs& arcs, std::uint32_t k, double cs, double sn, double bx,
                          double by, double rb) {
   const double vx = bx - c.wx[k], vy = by - c.wy[k];
@@ -141,7 +141,7 @@ inline bool circle_faces(const Circles& c, const Arcs& arcs, std::uint32_t k, do
 }
 
 // The outline circles of one body (circles k0 .. k0 + count) that pass
-// circle_can_reach, in order, into `near`; returns how many. When every circle
+// circle_can_reach_exact, in order, into `near`; returns how many. When every circle
 // of the world is a full circle (disks, nobbies) only the distance tests
 // remain, and they run without branches over the body's contiguous circles.
 template <bool kAllFull>
