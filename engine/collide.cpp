@@ -2,6 +2,7 @@
 // outline circles whose contact direction lies on an arc of both bodies is a
 // contact; the linear-frictional law (contact_law.hpp) gives its force.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 
@@ -70,8 +71,10 @@ inline bool on_arc(const Arcs& arcs, std::uint32_t begin, std::uint32_t count, d
 // bounding circle has centre (bx, by) and radius rb? Its circumference must
 // pass within rb of that centre, and one of its arcs must face the bounding
 // circle (the arc's half-angle widened by the angle the circle subtends).
-inline bool circle_can_reach(const Circles& c, const Arcs& arcs, std::uint32_t k, double cs, double sn, double bx,
-                             double by, double rb) {
+// This is the reference form of the test; near_circles below (with
+// circle_faces) gives the same answer without its square roots and divisions.
+inline bool circle_can_reach_exact(const Circles& c, const Arcs& arcs, std::uint32_t k, double cs, double sn, double bx,
+                                   double by, double rb) {
   const double vx = bx - c.wx[k], vy = by - c.wy[k];
   const double d2 = vx * vx + vy * vy;
   const double r = c.radius[k];
@@ -89,6 +92,87 @@ inline bool circle_can_reach(const Circles& c, const Arcs& arcs, std::uint32_t k
     if (ux * arcs.mid_x[a] + uy * arcs.mid_y[a] >= limit) return true;
   }
   return false;
+}
+
+// The arc part of circle_can_reach_exact, for a circle that passed its
+// distance tests, decided without square roots or divisions wherever the
+// answer is certain, and by circle_can_reach_exact at near-ties (bit-identical
+// answers, hence bit-identical contacts). Multiplied by d, the arc test
+// u . m >= ch ca - sh sa reads L >= ch S, with q = (R v) . m, L = q + sh rb and
+// S = sqrt(d^2 - rb^2); its sign follows from L and g = L^2 - ch^2 S^2 (for
+// L >= 0 and ch >= 0, or both < 0). The margins: |L - ch S| = |g| / |L + ch S|
+// >= |g| / (|L| + |ch| d), so |g| > eps d (|L| + |ch| d) puts u . m - limit at
+// least eps away from 0 (eps = 1e-10), far beyond the round-off of either form
+// (~1e-15; the exact form's ca = sqrt(1 - sa^2) loses accuracy as d -> rb,
+// hence the exact form whenever d^2 - rb^2 < 1e-4 d^2).
+inline bool circle_faces(const Circles& c, const Arcs& arcs, std::uint32_t k, double cs, double sn, double bx,
+                         double by, double rb) {
+  const double vx = bx - c.wx[k], vy = by - c.wy[k];
+  const double d2 = vx * vx + vy * vy;
+  const std::uint32_t a0 = c.arc_begin[k];
+  if (arcs.cos_half[a0] < -1.0) return true;
+  const double rb2 = rb * rb;
+  const double s2 = d2 - rb2;  // S^2 (d > rb when this is positive)
+  constexpr double kEps = 1e-10;
+  if (!(s2 > 1e-4 * d2)) return circle_can_reach_exact(c, arcs, k, cs, sn, bx, by, rb);
+  const double wx = cs * vx + sn * vy, wy = -sn * vx + cs * vy;  // R v = d u
+  // d only enters the margins, where any upper bound of it serves.
+  const double dmax = std::abs(vx) + std::abs(vy);
+  for (std::uint32_t a = a0; a < a0 + c.arc_count[k]; ++a) {
+    const double ch = arcs.cos_half[a];
+    if (ch < -1.0) return true;
+    const double L = wx * arcs.mid_x[a] + wy * arcs.mid_y[a] + arcs.sin_half[a] * rb;
+    const double g = L * L - ch * ch * s2;
+    const double margin = kEps * dmax * (std::abs(L) + std::abs(ch) * dmax);
+    if (ch >= 0.0) {
+      if (L < -kEps * dmax) continue;          // L < 0 <= ch S: faces away
+      if (L < 0.0) return circle_can_reach_exact(c, arcs, k, cs, sn, bx, by, rb);
+      if (g > margin) return true;             // L > ch S
+      if (g < -margin) continue;               // L < ch S
+      return circle_can_reach_exact(c, arcs, k, cs, sn, bx, by, rb);
+    }
+    if (L > kEps * dmax) return true;          // L > 0 >= ch S
+    if (L >= 0.0) return circle_can_reach_exact(c, arcs, k, cs, sn, bx, by, rb);
+    if (g < -margin) return true;              // |L| < |ch| S: L > ch S
+    if (g > margin) continue;
+    return circle_can_reach_exact(c, arcs, k, cs, sn, bx, by, rb);
+  }
+  return false;
+}
+
+// The outline circles of one body (circles k0 .. k0 + count) that pass
+// circle_can_reach_exact, in order, into `near`; returns how many. When every circle
+// of the world is a full circle (disks, nobbies) only the distance tests
+// remain, and they run without branches over the body's contiguous circles.
+template <bool kAllFull>
+inline int near_circles(const Circles& c, const Arcs& arcs, std::uint32_t k0, std::uint32_t count, double cs, double sn,
+                        double bx, double by, double rb, std::uint32_t* near) {
+  const double* __restrict wx = c.wx.data();
+  const double* __restrict wy = c.wy.data();
+  const double* __restrict radius = c.radius.data();
+  int n = 0;
+  if constexpr (kAllFull) {
+    for (std::uint32_t k = k0; k < k0 + count; ++k) {
+      const double vx = bx - wx[k], vy = by - wy[k];
+      const double d2 = vx * vx + vy * vy;
+      const double r = radius[k];
+      const bool beyond = d2 >= (r + rb) * (r + rb);
+      const bool enclosed = (r > rb) & (d2 <= (r - rb) * (r - rb));  // the bounding circle lies inside: no outline nearby
+      near[n] = k;
+      n += !(beyond | enclosed);
+    }
+  } else {
+    // Most circles pass the distance tests here (ovals: 70 %), and the arc test decides.
+    for (std::uint32_t k = k0; k < k0 + count; ++k) {
+      const double vx = bx - wx[k], vy = by - wy[k];
+      const double d2 = vx * vx + vy * vy;
+      const double r = radius[k];
+      if (d2 >= (r + rb) * (r + rb)) continue;
+      if (r > rb && d2 <= (r - rb) * (r - rb)) continue;
+      if (circle_faces(c, arcs, k, cs, sn, bx, by, rb)) near[n++] = k;
+    }
+  }
+  return n;
 }
 
 [[noreturn]] void overlap_blowup(const World& world, std::uint32_t i, std::uint32_t j, double overlap, double r) {
@@ -169,7 +253,11 @@ template <bool kEnergy>
   c.sliding = sliding;
 }
 
-template <bool kEnergy>
+// kAllDisks: every particle is a disk (one circle at its centre); kAllFull:
+// every outline circle is a full circle (disks and nobbies), so that no arc
+// test can fail (for finite states). Both only skip tests whose outcome they
+// know: the contacts and forces are bit for bit those of the general path.
+template <bool kEnergy, bool kAllDisks, bool kAllFull>
 void collide_impl(World& world) {
   Particles& p = world.particles;
   const Circles& c = world.circles;
@@ -214,9 +302,9 @@ void collide_impl(World& world) {
       if (pair.slot_count) forget_slots<kEnergy>(ctx, pair);
       continue;
     }
-    const std::uint32_t ci0 = p.circle_begin[i], cj0 = p.circle_begin[j];
-    if (p.circle_count[i] == 1 && p.circle_count[j] == 1 && c.bx[ci0] == 0.0 && c.by[ci0] == 0.0 &&
-        c.bx[cj0] == 0.0 && c.by[cj0] == 0.0) {
+    if (kAllDisks || (p.circle_count[i] == 1 && p.circle_count[j] == 1 && c.bx[p.circle_begin[i]] == 0.0 &&
+                      c.by[p.circle_begin[i]] == 0.0 && c.bx[p.circle_begin[j]] == 0.0 &&
+                      c.by[p.circle_begin[j]] == 0.0)) {
       // Two disks: the bounding circles are the outlines.
       const double dist = std::sqrt(d2);
       const double overlap = reach - dist;
@@ -231,19 +319,20 @@ void collide_impl(World& world) {
       pair.slots[0] = ContactSlot{0, 0, spring};
       continue;
     }
+    if constexpr (kAllDisks) continue;  // (not reached)
+    const std::uint32_t ci0 = p.circle_begin[i], cj0 = p.circle_begin[j];
     Touch touch[kMaxContactsPerPair];
     int touches = 0;
     // Only the circles that can reach the other body's bounding circle.
     std::uint32_t near_i[kMaxCirclesPerShape], near_j[kMaxCirclesPerShape];
-    int ni = 0, nj = 0;
-    for (std::uint32_t k = ci0; k < ci0 + p.circle_count[i]; ++k)
-      if (circle_can_reach(c, arcs, k, p.cos_theta[i], p.sin_theta[i], px[j] + ox, py[j] + oy, bound[j])) near_i[ni++] = k;
+    const int ni = near_circles<kAllFull>(c, arcs, ci0, p.circle_count[i], p.cos_theta[i], p.sin_theta[i], px[j] + ox,
+                                          py[j] + oy, bound[j], near_i);
     if (ni == 0) {
       if (pair.slot_count) forget_slots<kEnergy>(ctx, pair);
       continue;
     }
-    for (std::uint32_t k = cj0; k < cj0 + p.circle_count[j]; ++k)
-      if (circle_can_reach(c, arcs, k, p.cos_theta[j], p.sin_theta[j], px[i] - ox, py[i] - oy, bound[i])) near_j[nj++] = k;
+    const int nj = near_circles<kAllFull>(c, arcs, cj0, p.circle_count[j], p.cos_theta[j], p.sin_theta[j], px[i] - ox,
+                                          py[i] - oy, bound[i], near_j);
     for (int a = 0; a < ni; ++a) {
       const std::uint32_t ci = near_i[a];
       for (int b = 0; b < nj; ++b) {
@@ -264,7 +353,7 @@ void collide_impl(World& world) {
         // arc stands for its convex body (an oval: its centroid), a full
         // circle for itself. This rejects "touches" of two arcs on the far
         // sides of elongated neighbours, which the spans alone let through.
-        {
+        if constexpr (!kAllFull) {
           const bool full_i = arcs.cos_half[c.arc_begin[ci]] < -1.0, full_j = arcs.cos_half[c.arc_begin[cj]] < -1.0;
           if (!(full_i && full_j)) {
             const double rx = (full_j ? c.wx[cj] + ox : px[j] + ox) - (full_i ? c.wx[ci] : px[i]);
@@ -272,8 +361,10 @@ void collide_impl(World& world) {
             if (rx * nx + ry * ny <= 0.0) continue;
           }
         }
-        if (!on_arc(arcs, c.arc_begin[ci], c.arc_count[ci], p.cos_theta[i], p.sin_theta[i], nx, ny)) continue;
-        if (!on_arc(arcs, c.arc_begin[cj], c.arc_count[cj], p.cos_theta[j], p.sin_theta[j], -nx, -ny)) continue;
+        if constexpr (!kAllFull) {
+          if (!on_arc(arcs, c.arc_begin[ci], c.arc_count[ci], p.cos_theta[i], p.sin_theta[i], nx, ny)) continue;
+          if (!on_arc(arcs, c.arc_begin[cj], c.arc_count[cj], p.cos_theta[j], p.sin_theta[j], -nx, -ny)) continue;
+        }
         const double overlap = rsum - dist;
         if (overlap > overlap_limit * std::min(c.radius[ci], c.radius[cj]))
           overlap_blowup(world, i, j, overlap, std::min(c.radius[ci], c.radius[cj]));
@@ -292,25 +383,28 @@ void collide_impl(World& world) {
         }
       }
     }
-    ContactSlot slots[kMaxContactsPerPair];
+    // The new slots are written in place, matched against a copy of the old ones (one
+    // fixed-size copy; a copy of `touches` slots became a call to memcpy per pair, and a
+    // local array copied back stalled on store forwarding: 5 % of a nobby step each).
+    const std::array<ContactSlot, kMaxContactsPerPair> old = pair.slots;
+    const int old_count = pair.slot_count;
     unsigned carried = 0;  // old slots that continue as a touch
     for (int k = 0; k < touches; ++k) {
       const Touch& t = touch[k];
       double spring = 0.0;  // a new contact starts with a relaxed tangential spring
-      for (int s = 0; s < pair.slot_count; ++s)
-        if (pair.slots[s].group_i == t.gi && pair.slots[s].group_j == t.gj) {
-          spring = pair.slots[s].tangential_spring;
+      for (int s = 0; s < old_count; ++s)
+        if (old[s].group_i == t.gi && old[s].group_j == t.gj) {
+          spring = old[s].tangential_spring;
           carried |= 1u << s;
         }
       apply_contact<kEnergy>(ctx, pair, t, dx, dy, ox, oy, spring);
-      slots[k] = ContactSlot{t.gi, t.gj, spring};
+      pair.slots[k] = ContactSlot{t.gi, t.gj, spring};
     }
     if constexpr (kEnergy)
-      for (int s = 0; s < pair.slot_count; ++s)
+      for (int s = 0; s < old_count; ++s)
         if (!(carried & (1u << s)))
-          ctx.opened += ctx.half_inv_kt * pair.slots[s].tangential_spring * pair.slots[s].tangential_spring;
+          ctx.opened += ctx.half_inv_kt * old[s].tangential_spring * old[s].tangential_spring;
     pair.slot_count = static_cast<std::uint8_t>(touches);
-    for (int k = 0; k < touches; ++k) pair.slots[k] = slots[k];
   }
   world.contacts.resize(ctx.count);  // no reallocation: shrinking keeps the capacity
   if constexpr (kEnergy) {
@@ -326,10 +420,19 @@ void collide_impl(World& world) {
 }  // namespace
 
 void collide(World& world) {
-  if (world.energy.enabled)
-    collide_impl<true>(world);
-  else
-    collide_impl<false>(world);
+  // The flags of the last pair-list build hold while it is valid (adding or
+  // removing particles invalidates it).
+  const PairList& list = world.pair_list;
+  const bool known = list.valid && list.x_built.size() == world.particles.count();
+  const bool all_disks = known && list.all_disks, all_full = known && list.all_full;
+  const bool e = world.energy.enabled;
+  if (all_disks) {
+    if (e) collide_impl<true, true, true>(world); else collide_impl<false, true, true>(world);
+  } else if (all_full) {
+    if (e) collide_impl<true, false, true>(world); else collide_impl<false, false, true>(world);
+  } else {
+    if (e) collide_impl<true, false, false>(world); else collide_impl<false, false, false>(world);
+  }
 }
 
 }  // namespace granbend
