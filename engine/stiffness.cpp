@@ -250,6 +250,22 @@ void assemble(const std::vector<ContactGeometry>& geo, const std::vector<std::ui
 
 }  // namespace
 
+namespace {
+
+// Takes the mean of the free vertical degrees of freedom out of v (a uniform vertical force or
+// displacement: the free vertical translation's component).
+void remove_vertical_mean(const DofMap& m, Eigen::VectorXd& v) {
+  double sum = 0.0;
+  int vertical = 0;
+  for (std::size_t d = 1; d < m.free_index.size(); d += 3)
+    if (m.free_index[d] >= 0) sum += v[m.free_index[d]], ++vertical;
+  if (vertical == 0) return;
+  for (std::size_t d = 1; d < m.free_index.size(); d += 3)
+    if (m.free_index[d] >= 0) v[m.free_index[d]] -= sum / vertical;
+}
+
+}  // namespace
+
 PairTangent contact_tangent(const World& world, const Contact& contact, bool sliding, bool geometric_terms) {
   return pair_tangent(contact_geometry(world, contact), world.params.law, sliding, geometric_terms);
 }
@@ -299,14 +315,7 @@ StiffnessSolution solve_stiffness_increment(const World& world, const FlexibleBo
     // net vertical load increment would only accelerate the sample as a whole (seen: 3e-10 of
     // membrane load on particles whose contacts have opened in a continued state), so it is taken
     // out as a uniform body force, and the translation is fixed below by a zero mean u_2.
-    {
-      double net = 0.0;
-      int vertical = 0;
-      for (std::size_t k = 0; k < n; ++k)
-        if (m.free_index[3 * k + 1] >= 0) net += rhs[m.free_index[3 * k + 1]], ++vertical;
-      for (std::size_t k = 0; k < n; ++k)
-        if (m.free_index[3 * k + 1] >= 0) rhs[m.free_index[3 * k + 1]] -= net / std::max(vertical, 1);
-    }
+    remove_vertical_mean(m, rhs);
     for (int d = 0; d < free_count; ++d) triplets.emplace_back(d, d, kRegularization * law.kn);
     SparseMatrix kff(free_count, free_count);
     kff.setFromTriplets(triplets.begin(), triplets.end());
@@ -317,14 +326,7 @@ StiffnessSolution solve_stiffness_increment(const World& world, const FlexibleBo
                                lu.lastErrorMessage() + ")");
     Eigen::VectorXd uf = lu.solve(rhs);
     ++sol.factorisations;
-    {
-      double mean = 0.0;
-      int vertical = 0;
-      for (std::size_t k = 0; k < n; ++k)
-        if (m.free_index[3 * k + 1] >= 0) mean += uf[m.free_index[3 * k + 1]], ++vertical;
-      for (std::size_t k = 0; k < n; ++k)
-        if (m.free_index[3 * k + 1] >= 0) uf[m.free_index[3 * k + 1]] -= mean / std::max(vertical, 1);
-    }
+    remove_vertical_mean(m, uf);
     const double rhs_norm = rhs.norm();
     sol.residual = rhs_norm > 0.0 ? (kff * uf - rhs).norm() / rhs_norm : 0.0;
     for (std::size_t d = 0; d < 3 * n; ++d)

@@ -305,4 +305,22 @@ TEST(Headless, StiffnessSolverBesideTheDynamicProbes) {
       EXPECT_TRUE(m0["stability_eigenvalue"]["mean"].is_number());
     }
   }
+  // A continued state (moving, its membrane loads on particles whose contacts may have opened):
+  // the free vertical translation stays out of the increment. With it in, the net load of such
+  // particles over the regularisation translated the sample by 1e-2 D and the moment sums about a
+  // fixed origin gave K_psi = -600 at 0 %. Measured here: K_psi 1.055, K_eps 0.960 (without the fix
+  // K_psi -2016).
+  preset["probes"]["solver"] = "stiffness";
+  preset["probes"]["style"] = "continued";
+  const fs::path file = dir / "continued.json", out = dir / "continued";
+  std::ofstream(file) << preset.dump();
+  ASSERT_EQ(run_gui("--preset " + file.string() + " --out " + out.string() + " --seed 11 -q"), 0);
+  std::ifstream min(out / "members" / "seed11.json");
+  const auto member = nlohmann::json::parse(min);
+  const auto& bending = member["states"][0]["flexible"]["probes"]["bending"]["variants"]["through_centers"];
+  const auto& compression = member["states"][0]["flexible"]["probes"]["compression"]["variants"]["through_centers"];
+  const double k_psi = bending["K_psi"]["imposed"].get<double>(), k_eps = compression["K_eps"]["imposed"].get<double>();
+  std::printf("continued 0 %%: K_psi %.4f K_eps %.4f (stiffness)\n", k_psi, k_eps);
+  EXPECT_GT(k_psi, 0.5 * k_eps);
+  EXPECT_LT(k_psi, 1.5 * k_eps);
 }
