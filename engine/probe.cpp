@@ -235,18 +235,25 @@ std::vector<std::uint32_t> rve_members(const Rve& rve) {
 }
 double kinetic_ratio_now(const World& w, const Rve& rve) { return kinetic_ratio_of(w, rve_members(rve)); }
 
-ProbeResult run_relaxed(World& world, FlexibleBoundary& boundary, const Rve& rve, ProbeKind kind,
-                        const ProbeParams& params, const StepObserver& observer) {
+// What a probe of one increment records first: its kind and style, the imposed increments of
+// Eqs. (1)-(2) for the RVE's half height, the RVE's stresses (both variants), the Voigt modulus.
+ProbeResult start_probe(const World& world, const Rve& rve, ProbeKind kind, ProbeStyle style, double increment) {
   ProbeResult r;
   r.kind = kind;
-  r.style = ProbeStyle::Relaxed;
+  r.style = style;
+  imposed_increments(kind, increment, rve_half_height(world, rve), r.d_eps, r.d_psi);
+  for (int v = 0; v < 2; ++v) r.before[v] = rve_stress(world, rve, static_cast<RveBoundary>(v));
+  r.voigt_modulus = voigt_modulus(world, rve, RveBoundary::ThroughCenters);
+  return r;
+}
+
+ProbeResult run_relaxed(World& world, FlexibleBoundary& boundary, const Rve& rve, ProbeKind kind,
+                        const ProbeParams& params, const StepObserver& observer) {
+  ProbeResult r = start_probe(world, rve, kind, ProbeStyle::Relaxed, params.strain_increment);
   const double k = world.params.law.kn;
   const double h = rve_half_height(world, rve);
-  imposed_increments(kind, params.strain_increment, h, r.d_eps, r.d_psi);
   const Configuration reference = snapshot_configuration(world);
-  for (int v = 0; v < 2; ++v) r.before[v] = rve_stress(world, rve, static_cast<RveBoundary>(v));
   r.reactions_before = side_reactions(world, boundary);
-  r.voigt_modulus = voigt_modulus(world, rve, RveBoundary::ThroughCenters);
   const std::uint64_t step0 = world.step_count;
   // Ramp: constant rates of Eqs. (1)-(2).
   const double duration = static_cast<double>(params.ramp_steps) * world.dt;
@@ -421,15 +428,10 @@ constexpr double kLinear = 1e-4;
 
 ProbeResult run_stiffness_probe(const World& world, const FlexibleBoundary& boundary, const Rve& rve, ProbeKind kind,
                                 const ProbeParams& params, StiffnessSolution* solution) {
-  ProbeResult r;
-  r.kind = kind;
-  r.style = ProbeStyle::Stiffness;
+  ProbeResult r = start_probe(world, rve, kind, ProbeStyle::Stiffness, params.strain_increment);
   const double k = world.params.law.kn;
   const double h = rve_half_height(world, rve);
-  imposed_increments(kind, params.strain_increment, h, r.d_eps, r.d_psi);
   const Configuration reference = snapshot_configuration(world);
-  for (int v = 0; v < 2; ++v) r.before[v] = rve_stress(world, rve, static_cast<RveBoundary>(v));
-  r.voigt_modulus = voigt_modulus(world, rve, RveBoundary::ThroughCenters);
   // The response is linear in the increment: it is applied scaled by kLinear, so that the
   // positions' own change (second order, a relative 2e-4 between compression and extension at
   // the nominal 1e-4) stays out of the sums, and the measures are scaled back.

@@ -471,8 +471,7 @@ StabilityMode smallest_stability_mode(const World& world, const FlexibleBoundary
     return ldlt;
   };
   // Block inverse iteration with the shift sigma and Rayleigh-Ritz: the eigenpair nearest sigma.
-  auto iterate = [&](double sigma) {
-    const auto ldlt = factor(sigma, nullptr);
+  auto iterate = [&](double sigma, const Eigen::SimplicialLDLT<SparseMatrix>* ldlt) {
     const int b = std::max(1, std::min(params.block, nf));
     Eigen::MatrixXd x(nf, b);
     std::uint64_t state = 0x9E3779B97F4A7C15ull;  // a fixed start: the same mode every run
@@ -505,7 +504,7 @@ StabilityMode smallest_stability_mode(const World& world, const FlexibleBoundary
     mode.iterations += std::min(it, params.max_iterations);
     return std::tuple(lambda, vec, converged);
   };
-  factor(0.0, &mode.negative_eigenvalues);
+  const auto at_zero = factor(0.0, &mode.negative_eigenvalues);
   double shift = 0.0;
   if (mode.negative_eigenvalues > 0) {
     // Bracket the most negative eigenvalue by the inertia, then iterate just below it, where it is
@@ -521,7 +520,8 @@ StabilityMode smallest_stability_mode(const World& world, const FlexibleBoundary
     }
     shift = lo;
   }
-  auto [lambda, vec, converged] = iterate(shift);
+  const auto shifted = shift == 0.0 ? nullptr : factor(shift, nullptr);
+  auto [lambda, vec, converged] = iterate(shift, shifted ? shifted.get() : at_zero.get());
   mode.eigenvalue = lambda;
   mode.converged = converged;
   double largest = 0.0;
