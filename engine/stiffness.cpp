@@ -150,45 +150,6 @@ ContactChange change_of(const ContactGeometry& g, const ContactLaw& law, bool sl
   return contact_change(g, law, sliding, geometric, dq);
 }
 
-// The membrane's load increment for the prescribed motion q (only its sides' x moves the loads):
-// the one-sided derivative of apply_flexible_boundary along it. The loads are piecewise linear in
-// the sides' x, with kinks where a strip changes hands (two particles reaching equally far): a
-// difference over a step that crosses one jumps by p w over the step (seen: K_eps_unload 6.98 for
-// a compression modulus of 0.73 at a 256-nobby state). So the step shrinks from 1e-7 mean sizes
-// of the largest side motion until two successive differences agree.
-void membrane_load_increment(const World& world, const FlexibleBoundary& boundary, const Eigen::VectorXd& q,
-                             std::vector<double>& dfx, std::vector<double>& dfy) {
-  const std::size_t n = world.particles.count();
-  dfx.assign(n, 0.0);
-  dfy.assign(n, 0.0);
-  double largest = 0.0;
-  for (std::size_t k = 0; k < n; ++k) largest = std::max(largest, std::abs(q[static_cast<Eigen::Index>(3 * k)]));
-  if (!(largest > 0.0) || !(boundary.pressure > 0.0)) return;
-  double mean_size = 0.0;
-  for (double d : world.particles.size) mean_size += d;
-  mean_size /= static_cast<double>(n);
-  World moved = world;
-  apply_flexible_boundary(moved, boundary);
-  const std::vector<double> fx0 = moved.particles.fx_ext, fy0 = moved.particles.fy_ext;
-  // A load's derivative is of order p times the largest side motion: agreement to 1e-7 of that.
-  const double tolerance = 1e-7 * boundary.pressure * largest;
-  std::vector<double> last_x, last_y;
-  for (double step = 1e-7; step >= 1e-12; step *= 0.1) {
-    const double h = step * mean_size / largest;
-    for (std::size_t k = 0; k < n; ++k)
-      moved.particles.x[k] = world.particles.x[k] + ((world.particles.dof[k] & kPrescribedX) ? h * q[static_cast<Eigen::Index>(3 * k)] : 0.0);
-    apply_flexible_boundary(moved, boundary);
-    double change = last_x.empty() ? 1e300 : 0.0;
-    for (std::size_t k = 0; k < n; ++k) {
-      dfx[k] = (moved.particles.fx_ext[k] - fx0[k]) / h;
-      dfy[k] = (moved.particles.fy_ext[k] - fy0[k]) / h;
-      if (!last_x.empty()) change = std::max({change, std::abs(dfx[k] - last_x[k]), std::abs(dfy[k] - last_y[k])});
-    }
-    if (change <= tolerance) return;
-    last_x = dfx;
-    last_y = dfy;
-  }
-}
 
 }  // namespace
 
@@ -265,6 +226,44 @@ void remove_vertical_mean(const DofMap& m, Eigen::VectorXd& v) {
 }
 
 }  // namespace
+
+// apply_flexible_boundary's loads are piecewise linear in the sides' x, with kinks where a strip
+// changes hands: the step shrinks from 1e-7 mean sizes of the largest side motion until two
+// successive one-sided differences agree (one across a kink jumped by p w over the step: seen,
+// K_eps_unload 6.98 for a compression modulus of 0.73 at a 256-nobby state).
+void membrane_load_increment(const World& world, const FlexibleBoundary& boundary, const Eigen::VectorXd& q,
+                             std::vector<double>& dfx, std::vector<double>& dfy) {
+  const std::size_t n = world.particles.count();
+  dfx.assign(n, 0.0);
+  dfy.assign(n, 0.0);
+  double largest = 0.0;
+  for (std::size_t k = 0; k < n; ++k) largest = std::max(largest, std::abs(q[static_cast<Eigen::Index>(3 * k)]));
+  if (!(largest > 0.0) || !(boundary.pressure > 0.0)) return;
+  double mean_size = 0.0;
+  for (double d : world.particles.size) mean_size += d;
+  mean_size /= static_cast<double>(n);
+  World moved = world;
+  apply_flexible_boundary(moved, boundary);
+  const std::vector<double> fx0 = moved.particles.fx_ext, fy0 = moved.particles.fy_ext;
+  // A load's derivative is of order p times the largest side motion: agreement to 1e-7 of that.
+  const double tolerance = 1e-7 * boundary.pressure * largest;
+  std::vector<double> last_x, last_y;
+  for (double step = 1e-7; step >= 1e-12; step *= 0.1) {
+    const double h = step * mean_size / largest;
+    for (std::size_t k = 0; k < n; ++k)
+      moved.particles.x[k] = world.particles.x[k] + ((world.particles.dof[k] & kPrescribedX) ? h * q[static_cast<Eigen::Index>(3 * k)] : 0.0);
+    apply_flexible_boundary(moved, boundary);
+    double change = last_x.empty() ? 1e300 : 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      dfx[k] = (moved.particles.fx_ext[k] - fx0[k]) / h;
+      dfy[k] = (moved.particles.fy_ext[k] - fy0[k]) / h;
+      if (!last_x.empty()) change = std::max({change, std::abs(dfx[k] - last_x[k]), std::abs(dfy[k] - last_y[k])});
+    }
+    if (change <= tolerance) return;
+    last_x = dfx;
+    last_y = dfy;
+  }
+}
 
 PairTangent contact_tangent(const World& world, const Contact& contact, bool sliding, bool geometric_terms) {
   return pair_tangent(contact_geometry(world, contact), world.params.law, sliding, geometric_terms);

@@ -84,6 +84,12 @@ StiffnessSolution solve_stiffness_increment(const World& world, const FlexibleBo
 // frames, contact points moved, membrane loads changed. The RVE measures (rve.hpp) apply to it.
 World apply_increment(const World& world, const StiffnessSolution& solution);
 
+// The membrane's load increment (d fx_ext, d fy_ext per particle) for the prescribed motion q
+// (3 per particle: u_1, u_2, theta_3; only the sides' u_1 moves the loads): the one-sided
+// derivative of apply_flexible_boundary along q, the strips kept by the particles that hold them.
+void membrane_load_increment(const World& world, const FlexibleBoundary& boundary, const Eigen::VectorXd& q,
+                             std::vector<double>& dfx, std::vector<double>& dfy);
+
 // One contact's tangent, K_c = -dG/dq over (u_i, theta_i, u_j, theta_j) (j through its periodic
 // image), G = (-F, tau_i, F, tau_j) the generalised forces of the contact force F on j, for the
 // contact sticking or sliding; for tests against finite differences of the contact law.

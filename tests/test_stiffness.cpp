@@ -593,3 +593,41 @@ TEST(Stiffness, StabilityModeIsTheSmallestEigenpair) {
     EXPECT_EQ(m.negative_eigenvalues, negative);
   }
 }
+
+TEST(Stiffness, MembraneLoadIncrementKeepsEachStripWithItsParticle) {
+  // Four disks: sides L (x = 0) and R (x = 3, radius 0.7), top particles A (radius 0.6, x = 1) and
+  // B (radius 0.5, x = 1.9); three strips of width 1 between the sides' ends, centred at 0.5, 1.5,
+  // 2.5. Over the centre 1.5, A reaches higher than B, and their arcs cross 1e-8 to the right of it. Moving R by h moves that centre by h / 2, so a difference with h > 2e-8 hands the
+  // strip to B and jumps by p w / h. The increment is the derivative with every strip kept: each
+  // winner's p w grows by p / 3 per unit of R's motion (A holds two strips, R one).
+  World w;
+  w.cell.periodic = false;
+  const ShapeSpec disk{};
+  const int shape = find_or_add_shape(w, disk);
+  const double ha = std::sqrt(0.36 - 0.25), hb = std::sqrt(0.25 - 0.16);  // heights over x = 1.5
+  const double slope = 0.5 / ha + 0.4 / hb;  // d(h_A - h_B)/dx at 1.5, in magnitude
+  add_particle(w, shape, 1.0, {0.0, 0.0}, 0.0);                                 // L
+  add_particle(w, shape, 1.2, {1.0, 0.0}, 0.0);                                 // A
+  add_particle(w, shape, 1.0, {1.9, ha - hb - slope * 1e-8}, 0.0);             // B
+  add_particle(w, shape, 1.4, {3.0, 0.0}, 0.0);                                 // R (its shadow covers 2.5 with room)
+  w.particles.dof[0] = w.particles.dof[3] = kPrescribedX | kPrescribedRotation;
+  update_geometry(w);
+  FlexibleBoundary b;
+  b.pressure = 1e-3;
+  b.origin = Vec2(1.5, -10.0);  // every particle above it: all top
+  b.chain = {0, 1, 2, 3};
+  b.left = {0};
+  b.right = {3};
+  b.strip_width = 1.01;  // three strips of width 1 (a width of 1 would make the count jump to 4)
+  b.load_bearing.assign(4, 1);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(12);
+  q[9] = 1.0;  // R's u_1
+  std::vector<double> dfx, dfy;
+  membrane_load_increment(w, b, q, dfx, dfy);
+  const double p3 = b.pressure / 3.0;
+  const double expected[4] = {0.0, -2.0 * p3, 0.0, -p3};  // downward on the top's strips
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_NEAR(dfy[static_cast<std::size_t>(k)], expected[k], 1e-6 * b.pressure) << "particle " << k;
+    EXPECT_EQ(dfx[static_cast<std::size_t>(k)], 0.0);
+  }
+}
