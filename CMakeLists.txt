@@ -23,6 +23,16 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
+# SuiteSparse's KLU (Debian's libsuitesparse-dev ships no CMake package): the stiffness probes'
+# sparse LU (engine/stiffness.cpp; docs/stiffness.md says why KLU).
+find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
+foreach(lib klu btf amd colamd suitesparseconfig)
+  find_library(KLU_${lib}_LIBRARY ${lib} REQUIRED)
+  list(APPEND KLU_LIBRARIES ${KLU_${lib}_LIBRARY})
+endforeach()
+add_library(SuiteSparse::KLU INTERFACE IMPORTED)
+target_include_directories(SuiteSparse::KLU INTERFACE ${KLU_INCLUDE_DIR})
+target_link_libraries(SuiteSparse::KLU INTERFACE ${KLU_LIBRARIES})
 
 # Rendering (render/: VTK 9.1 + OSMesa, never Qt), where libvtk9-dev and libosmesa6-dev are.
 option(GRANBEND_BUILD_RENDER "Build render/ and its tests when VTK 9.1 and OSMesa are found" ON)

@@ -16,6 +16,7 @@
 #include "engine/equilibrium.hpp"
 #include "engine/state_file.hpp"
 #include "engine/stiffness.hpp"
+#include "app/cpu_time.hpp"
 #include "engine/stress.hpp"
 #include "engine/text_file.hpp"
 
@@ -244,13 +245,20 @@ json stiffness_probes(const Preset& preset, const ProbeParams& params, const Wor
                       const Rve& rve, const Reload* reload) {
   json out{{"probes", json::object()}};
   double worst = 0.0;
-  for (ProbeKind kind : preset.probe_kinds) {
-    const ProbeResult r = run_stiffness_probe(world, boundary, rve, kind, params);
-    if (kind != ProbeKind::Null) worst = std::max(worst, r.max_mismatch());
-    out["probes"][to_string(kind)] = probe_json(r);
-    out["probes"][to_string(kind)]["flags"] = probe_flags(r, reload, preset.probe_limits);
+  const double cpu0 = thread_cpu_ms();
+  {
+    StiffnessSystem system(world, boundary);  // one factorisation for every kind
+    for (ProbeKind kind : preset.probe_kinds) {
+      const ProbeResult r = run_stiffness_probe(system, world, rve, kind, params);
+      if (kind != ProbeKind::Null) worst = std::max(worst, r.max_mismatch());
+      out["probes"][to_string(kind)] = probe_json(r);
+      out["probes"][to_string(kind)]["flags"] = probe_flags(r, reload, preset.probe_limits);
+    }
   }
+  const double cpu1 = thread_cpu_ms();
   const StabilityMode mode = smallest_stability_mode(world, boundary);
+  out["probes_cpu_seconds"] = 1e-3 * (cpu1 - cpu0);
+  out["stability_cpu_seconds"] = 1e-3 * (thread_cpu_ms() - cpu1);
   out["stability"] = {{"eigenvalue", number_or_null(mode.eigenvalue)},
                       {"negative_eigenvalues", mode.negative_eigenvalues},
                       {"free_dofs", mode.free_dofs},
@@ -335,6 +343,7 @@ json probe_state(const Preset& preset, ProbeStyle style, const World& periodic_s
   }
   const bool dynamic = preset.probe_solver != ProbeSolver::Stiffness;
   double worst = 0.0;
+  const double dynamic_cpu0 = thread_cpu_ms();
   for (ProbeKind kind : preset.probe_kinds) {
     if (!dynamic) break;
     World w = world;
@@ -357,6 +366,7 @@ json probe_state(const Preset& preset, ProbeStyle style, const World& periodic_s
              " steps" + (relaxed && !r.relax.converged ? ", NOT relaxed" : "") + ")");
   }
   state["max_sum_mismatch"] = worst;
+  if (dynamic) state["probes_cpu_seconds"] = 1e-3 * (thread_cpu_ms() - dynamic_cpu0);  // this member's thread
   if (preset.probe_solver != ProbeSolver::Dynamic) {
     const auto t0 = std::chrono::steady_clock::now();
     json st = stiffness_probes(preset, params, world, boundary, rve, relaxed ? nullptr : &prepared.reload);
@@ -368,6 +378,7 @@ json probe_state(const Preset& preset, ProbeStyle style, const World& periodic_s
       state["probes"] = st["probes"];
       state["stability"] = st["stability"];
       state["max_sum_mismatch"] = st["max_sum_mismatch"];
+      state["probes_cpu_seconds"] = st["probes_cpu_seconds"];
     } else if (stiffness_state) {
       st["strain"] = strain;
       *stiffness_state = std::move(st);

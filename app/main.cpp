@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "engine/allocator.hpp"
 #include "headless.hpp"
 #ifdef GRANBEND_HAVE_RENDER
 #include "frame_writer.hpp"
@@ -13,6 +14,7 @@
 #endif
 
 int main(int argc, char** argv) {
+  granbend::retain_freed_memory();  // engine/allocator.hpp: the stiffness probes' factorisations reuse memory
   CLI::App app{"granbend: 2D DEM workbench for higher-order stress-strain experiments (Kuhn & Chang)",
                "granbend-gui"};
   granbend::HeadlessOptions options;

@@ -1,6 +1,7 @@
 #include "flexible_boundary.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
@@ -207,14 +208,17 @@ void apply_flexible_boundary(World& world, const FlexibleBoundary& b) {
       }
     }
     // A strip that no ring particle reaches (a gap between two of them) is bridged: its share goes
-    // to the nearest strip's particle.
-    for (std::size_t j = 0; j < strips; ++j) {
-      std::uint32_t k = winner[j];
-      for (std::size_t d = 1; k == kNone && d < strips; ++d) {
-        if (j >= d && winner[j - d] != kNone) k = winner[j - d];
-        else if (j + d < strips && winner[j + d] != kNone) k = winner[j + d];
-      }
-      if (k != kNone) p.fy_ext[k] += sign * b.pressure * w;
+    // to the nearest reached strip's particle, the left one at equal distance. The nearest reached
+    // strip on each side comes from one sweep each way (a search outward from every strip cost
+    // strips x gap: seen, 59 % of a stiffness probe and 24 % of a continued probe's steps at 1024).
+    // (The loads are added in strip order, as before, so that the sums round the same.)
+    std::vector<std::size_t> right_reached(strips, SIZE_MAX);
+    for (std::size_t j = strips, next = SIZE_MAX; j-- > 0;) right_reached[j] = next = winner[j] != kNone ? j : next;
+    for (std::size_t j = 0, left = SIZE_MAX; j < strips; ++j) {
+      if (winner[j] != kNone) left = j;
+      const std::size_t right = right_reached[j];
+      const std::size_t from = left != SIZE_MAX && (right == SIZE_MAX || j - left <= right - j) ? left : right;
+      if (from != SIZE_MAX) p.fy_ext[winner[from]] += sign * b.pressure * w;
     }
   };
   press(p.x[tl], p.x[tr], -1.0);

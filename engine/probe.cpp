@@ -428,6 +428,12 @@ constexpr double kLinear = 1e-4;
 
 ProbeResult run_stiffness_probe(const World& world, const FlexibleBoundary& boundary, const Rve& rve, ProbeKind kind,
                                 const ProbeParams& params, StiffnessSolution* solution) {
+  StiffnessSystem system(world, boundary);
+  return run_stiffness_probe(system, world, rve, kind, params, solution);
+}
+
+ProbeResult run_stiffness_probe(StiffnessSystem& system, const World& world, const Rve& rve, ProbeKind kind,
+                                const ProbeParams& params, StiffnessSolution* solution) {
   ProbeResult r = start_probe(world, rve, kind, ProbeStyle::Stiffness, params.strain_increment);
   const double k = world.params.law.kn;
   const double h = rve_half_height(world, rve);
@@ -435,7 +441,7 @@ ProbeResult run_stiffness_probe(const World& world, const FlexibleBoundary& boun
   // The response is linear in the increment: it is applied scaled by kLinear, so that the
   // positions' own change (second order, a relative 2e-4 between compression and extension at
   // the nominal 1e-4) stays out of the sums, and the measures are scaled back.
-  StiffnessSolution s = solve_stiffness_increment(world, boundary, kLinear * r.d_eps, kLinear * r.d_psi);
+  StiffnessSolution s = system.solve(kLinear * r.d_eps, kLinear * r.d_psi);
 
   const World after = apply_increment(world, s);
   auto extrapolate = [](const MacroStress& before, MacroStress& a) {

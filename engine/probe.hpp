@@ -150,8 +150,13 @@ ProbeResult run_probe(World& world, FlexibleBoundary& boundary, const Rve& rve, 
 
 // The quasi-static probe of a state (stiffness.hpp): the increment of the contact network's tangent
 // stiffness under the probe's imposed increments, measured by the same RVE sums and kinematics.
+// The probes of one state share its factorised stiffness (pass one StiffnessSystem of world and
+// boundary to each kind); the overload without it makes one of its own.
 struct StiffnessSolution;
+class StiffnessSystem;
 ProbeResult run_stiffness_probe(const World& world, const FlexibleBoundary& boundary, const Rve& rve, ProbeKind kind,
+                                const ProbeParams& params, StiffnessSolution* solution = nullptr);
+ProbeResult run_stiffness_probe(StiffnessSystem& system, const World& world, const Rve& rve, ProbeKind kind,
                                 const ProbeParams& params, StiffnessSolution* solution = nullptr);
 
 // RVE half-height used to scale the bending increment, and its width (peripheral centres).

@@ -5,7 +5,7 @@
 #include <Eigen/Sparse>
 #include <Eigen/Dense>
 #include <Eigen/SparseCholesky>
-#include <Eigen/SparseLU>
+#include <Eigen/KLUSupport>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -269,84 +269,234 @@ PairTangent contact_tangent(const World& world, const Contact& contact, bool sli
   return pair_tangent(contact_geometry(world, contact), world.params.law, sliding, geometric_terms);
 }
 
-StiffnessSolution solve_stiffness_increment(const World& world, const FlexibleBoundary& boundary, double d_eps,
-                                            double d_psi, const StiffnessParams& params) {
-  const Particles& p = world.particles;
-  const ContactLaw& law = world.params.law;
-  const std::size_t n = p.count();
+// One state's system. Each active set is solved from the factors of a "base" set that differs from
+// it in a few contacts F, by Sherman-Morrison-Woodbury (Golub & Van Loan, 4th ed., Sect. 2.1.4):
+//   u = K_B^-1 (b_B - sum_{d in F} sigma_d h_d gamma_d),   (I + M Sigma) gamma = g0,
+// b_B = f - K_B,fp u_p, M_cd = w_c . K_B^-1 h_d, g0_c = w_c . (K_B^-1 b_B, u_p), sigma_d = +1 for a
+// contact that sticks where the base slides (K_stick = K_slide + h w^T), -1 the other way. Only the
+// columns K_B^-1 h_d enter, through d f_n and d f_t,trial at the contacts at the limit, so they are
+// kept as those 2 |limit| numbers each. The first base slides every contact at the limit (the
+// loading branch of all of them, where the iterations start); a set that every base could reach
+// only through more than params.columns_per_factorisation new columns becomes a base of its own. Bases and
+// columns stay for the state's later kinds.
+constexpr std::size_t kMaxBases = 4;
+constexpr Eigen::Index kColumnBlock = 8;              // columns per multiple right-hand-side solve
+
+struct StiffnessBase {
+  std::vector<std::uint8_t> sliding;
+  Eigen::KLU<SparseMatrix> lu;
+  std::vector<int> column_of;        // per slot (contact at the limit): its column, -1 if not solved
+  Eigen::MatrixXd fn_of_z, ft_of_z;  // (slot e, column d): d f_n and d f_t,trial of K_B^-1 h_d at e
+  Eigen::Index columns = 0;
+};
+
+struct StiffnessSystem::Impl {
+  const World& world;
+  const FlexibleBoundary& boundary;
+  StiffnessParams params;
   std::vector<ContactGeometry> geo;
-  geo.reserve(world.contacts.size());
-  std::vector<bool> touching(n, false);
-  for (const Contact& c : world.contacts) {
-    geo.push_back(contact_geometry(world, c));
-    touching[c.i] = touching[c.j] = true;
+  std::vector<bool> touching;
+  DofMap numbering;                        // the free degrees of freedom (prescribed values zero)
+  std::vector<std::uint8_t> first_sliding;  // every contact at the limit slides
+  std::vector<PairTangent> first_tangent;  // per contact, in that set
+  // The contacts at the limit ("slots"): the gradients of d f_n and d f_t,trial over the pair's six
+  // degrees of freedom, h (the generalised vector of a unit tangential force) and the six free indices.
+  std::vector<std::size_t> limit;
+  std::vector<std::array<double, 6>> grad_fn, grad_ft_trial, unit_ft;
+  std::vector<std::array<int, 6>> slot_free;
+  std::vector<std::unique_ptr<StiffnessBase>> bases;
+  Eigen::MatrixXd block_in, block_out;     // reused: kColumnBlock right-hand sides
+
+  Impl(const World& w, const FlexibleBoundary& b, const StiffnessParams& p) : world(w), boundary(b), params(p) {
+    const std::size_t n = world.particles.count();
+    geo.reserve(world.contacts.size());
+    touching.assign(n, false);
+    for (const Contact& c : world.contacts) {
+      geo.push_back(contact_geometry(world, c));
+      touching[c.i] = touching[c.j] = true;
+    }
+    numbering = number_dofs(world, boundary, touching, 0.0, 0.0);
+    first_sliding.resize(geo.size());
+    first_tangent.resize(geo.size());
+    const ContactLaw& law = world.params.law;
+    for (std::size_t c = 0; c < geo.size(); ++c) {
+      first_sliding[c] = geo[c].at_limit;
+      first_tangent[c] = pair_tangent(geo[c], law, first_sliding[c], params.geometric_terms);
+      if (!geo[c].at_limit) continue;
+      limit.push_back(c);
+      std::array<double, 6> fn{}, ft{};
+      for (int j = 0; j < 6; ++j) {
+        double dq[6] = {};
+        dq[j] = 1.0;
+        const ContactChange d = contact_change(geo[c], law, false, params.geometric_terms, dq);
+        fn[j] = d.dfn;
+        ft[j] = d.dft_trial;
+      }
+      grad_fn.push_back(fn);
+      grad_ft_trial.push_back(ft);
+      const ContactGeometry& g = geo[c];
+      // d G / d f_t: the force t on j, -t on i, and their moments about the centres (contact_change).
+      unit_ft.push_back({-g.t.x(), -g.t.y(), -cross(g.r_i, g.t), g.t.x(), g.t.y(), cross(g.r_j, g.t)});
+      const auto dof = pair_dofs(g);
+      std::array<int, 6> f{};
+      for (int a = 0; a < 6; ++a) f[a] = numbering.free_index[dof[a]];
+      slot_free.push_back(f);
+    }
   }
-  DofMap m = number_dofs(world, boundary, touching, d_eps, d_psi);
-  Eigen::VectorXd& q = m.q;
-  const int free_count = m.free_count;
-  StiffnessSolution sol;
-  sol.free_dofs = static_cast<std::size_t>(free_count);
-  sol.contacts = geo.size();
-  if (params.membrane_load_stiffness) {
-    membrane_load_increment(world, boundary, q, sol.dfx_ext, sol.dfy_ext);
-  } else {
-    sol.dfx_ext.assign(n, 0.0);
-    sol.dfy_ext.assign(n, 0.0);
+
+  int free_count() const { return numbering.free_count; }
+
+  // K_ff of an active set (with the regularising shift), in the pattern every set shares.
+  SparseMatrix matrix(const std::vector<std::uint8_t>& sliding) const {
+    std::vector<Triplet> triplets;
+    assemble(geo, sliding, world.params.law, params.geometric_terms, numbering, nullptr, triplets, nullptr);
+    for (int d = 0; d < free_count(); ++d) triplets.emplace_back(d, d, kRegularization * world.params.law.kn);
+    SparseMatrix k(free_count(), free_count());
+    k.setFromTriplets(triplets.begin(), triplets.end());
+    return k;
   }
-  std::vector<std::uint8_t> sliding(geo.size(), 0);
-  for (std::size_t c = 0; c < geo.size(); ++c) {
-    sliding[c] = geo[c].at_limit;  // start from the loading branch: every contact at the limit slides
-    sol.limit_contacts += geo[c].at_limit;
+
+  StiffnessBase& add_base(const std::vector<std::uint8_t>& sliding, StiffnessSolution& sol) {
+    auto base = std::make_unique<StiffnessBase>();
+    base->sliding = sliding;
+    base->lu.compute(matrix(sliding));
+    if (base->lu.info() != Eigen::Success)
+      throw std::runtime_error("StiffnessSystem: the KLU factorisation of the stiffness matrix failed");
+    ++sol.factorisations;
+    base->column_of.assign(limit.size(), -1);
+    bases.push_back(std::move(base));
+    return *bases.back();
   }
-  Eigen::SparseLU<SparseMatrix, Eigen::COLAMDOrdering<int>> lu;
-  // Every active set's matrix has the same pattern: one symbolic analysis, a numeric factorisation
-  // per solve. (Tried: BiCGSTAB preconditioned by the first set's factors; at 1024 particles it took
-  // as long as a factorisation when a few contacts flipped and did not converge when many did.)
-  std::vector<Triplet> triplets;
-  for (sol.iterations = 1; sol.iterations <= params.max_active_set_iterations; ++sol.iterations) {
-    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(free_count);
-    for (std::size_t k = 0; k < n; ++k) {  // the membrane's load increment: K u = d F_ext
+
+  // Columns a set needs from a base that it has not solved yet.
+  std::size_t missing_columns(const StiffnessBase& b, const std::vector<std::uint8_t>& sliding) const {
+    std::size_t missing = 0;
+    for (std::size_t e = 0; e < limit.size(); ++e) missing += sliding[limit[e]] != b.sliding[limit[e]] && b.column_of[e] < 0;
+    return missing;
+  }
+
+  // d f_n and d f_t,trial at a slot of a free vector v (column `col` of a matrix), plus the
+  // prescribed motion q where given.
+  template <class V>
+  std::pair<double, double> slot_trial(std::size_t e, const V& v, const Eigen::VectorXd* q) const {
+    const auto dof = pair_dofs(geo[limit[e]]);
+    double fn = 0.0, ft = 0.0;
+    for (int a = 0; a < 6; ++a) {
+      const int f = slot_free[e][a];
+      const double x = f >= 0 ? v[f] : (q ? (*q)[static_cast<Eigen::Index>(dof[a])] : 0.0);
+      fn += grad_fn[e][a] * x;
+      ft += grad_ft_trial[e][a] * x;
+    }
+    return {fn, ft};
+  }
+
+  // h_e over the free degrees of freedom, its vertical mean taken out as the right-hand side's is.
+  void add_unit_ft(std::size_t e, double weight, Eigen::Ref<Eigen::VectorXd> v) const {
+    for (int a = 0; a < 6; ++a)
+      if (const int f = slot_free[e][a]; f >= 0) v[f] += weight * unit_ft[e][a];
+  }
+
+  // K_B^-1 h_d for the slots the base has not solved yet, kColumnBlock at a time.
+  void solve_columns(StiffnessBase& b, const std::vector<int>& slots, StiffnessSolution& sol) {
+    std::vector<int> fresh;
+    for (int e : slots)
+      if (b.column_of[static_cast<std::size_t>(e)] < 0) fresh.push_back(e);
+    if (fresh.empty()) return;
+    const Eigen::Index slots_n = static_cast<Eigen::Index>(limit.size());
+    if (b.fn_of_z.cols() < b.columns + static_cast<Eigen::Index>(fresh.size())) {
+      const Eigen::Index capacity = std::max<Eigen::Index>(2 * b.fn_of_z.cols(), b.columns + static_cast<Eigen::Index>(fresh.size()));
+      b.fn_of_z.conservativeResize(slots_n, capacity);
+      b.ft_of_z.conservativeResize(slots_n, capacity);
+    }
+    block_in.resize(free_count(), kColumnBlock);
+    for (std::size_t start = 0; start < fresh.size(); start += static_cast<std::size_t>(kColumnBlock)) {
+      const Eigen::Index width = std::min<Eigen::Index>(kColumnBlock, static_cast<Eigen::Index>(fresh.size() - start));
+      block_in.setZero();
+      for (Eigen::Index k = 0; k < width; ++k) {
+        add_unit_ft(static_cast<std::size_t>(fresh[start + static_cast<std::size_t>(k)]), 1.0, block_in.col(k));
+        Eigen::VectorXd col = block_in.col(k);
+        remove_vertical_mean(numbering, col);  // as the right-hand side (a uniform vertical force is taken out)
+        block_in.col(k) = col;
+      }
+      block_out = b.lu.solve(block_in);
+      sol.column_solves += static_cast<std::size_t>(width);
+      for (Eigen::Index k = 0; k < width; ++k) {
+        const Eigen::Index d = b.columns++;
+        b.column_of[static_cast<std::size_t>(fresh[start + static_cast<std::size_t>(k)])] = static_cast<int>(d);
+        for (std::size_t e = 0; e < limit.size(); ++e) {
+          const auto [fn, ft] = slot_trial(e, block_out.col(k), nullptr);
+          b.fn_of_z(static_cast<Eigen::Index>(e), d) = fn;
+          b.ft_of_z(static_cast<Eigen::Index>(e), d) = ft;
+        }
+      }
+    }
+  }
+
+  // The right-hand side of an active set: the membrane's load increment and -K_fp u_p, the vertical
+  // mean taken out (the free vertical translation is a zero mode: the membrane holds a force, not a
+  // position; a net vertical load increment would only accelerate the sample as a whole, seen: 3e-10
+  // of membrane load on particles whose contacts have opened in a continued state).
+  Eigen::VectorXd right_hand_side(const DofMap& m, const StiffnessSolution& sol, const std::vector<std::uint8_t>& sliding) const {
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(free_count());
+    const std::size_t n = world.particles.count();
+    for (std::size_t k = 0; k < n; ++k) {  // K u = d F_ext
       if (m.free_index[3 * k] >= 0) rhs[m.free_index[3 * k]] += sol.dfx_ext[k];
       if (m.free_index[3 * k + 1] >= 0) rhs[m.free_index[3 * k + 1]] += sol.dfy_ext[k];
     }
-    assemble(geo, sliding, law, params.geometric_terms, m, nullptr, triplets, &rhs);
-    // The free vertical translation is a zero mode (the membrane holds a force, not a position): a
-    // net vertical load increment would only accelerate the sample as a whole (seen: 3e-10 of
-    // membrane load on particles whose contacts have opened in a continued state), so it is taken
-    // out as a uniform body force, and the translation is fixed below by a zero mean u_2.
+    for (std::size_t c = 0; c < geo.size(); ++c) {
+      const auto dof = pair_dofs(geo[c]);
+      bool prescribed = false;
+      for (int a = 0; a < 6; ++a) prescribed |= m.free_index[dof[a]] < 0;
+      if (!prescribed) continue;
+      const PairTangent kc = sliding[c] == first_sliding[c]
+                                 ? first_tangent[c]
+                                 : pair_tangent(geo[c], world.params.law, sliding[c], params.geometric_terms);
+      for (int a = 0; a < 6; ++a) {
+        const int row = m.free_index[dof[a]];
+        if (row < 0) continue;
+        for (int b = 0; b < 6; ++b)
+          if (m.free_index[dof[b]] < 0) rhs[row] -= kc(a, b) * m.q[static_cast<Eigen::Index>(dof[b])];  // K_fp u_p
+      }
+    }
     remove_vertical_mean(m, rhs);
-    for (int d = 0; d < free_count; ++d) triplets.emplace_back(d, d, kRegularization * law.kn);
-    SparseMatrix kff(free_count, free_count);
-    kff.setFromTriplets(triplets.begin(), triplets.end());
-    if (sol.iterations == 1) lu.analyzePattern(kff);
-    lu.factorize(kff);
-    if (lu.info() != Eigen::Success)
-      throw std::runtime_error("solve_stiffness_increment: the factorisation of the stiffness matrix failed (" +
-                               lu.lastErrorMessage() + ")");
-    Eigen::VectorXd uf = lu.solve(rhs);
-    ++sol.factorisations;
-    remove_vertical_mean(m, uf);
-    const double rhs_norm = rhs.norm();
-    sol.residual = rhs_norm > 0.0 ? (kff * uf - rhs).norm() / rhs_norm : 0.0;
-    for (std::size_t d = 0; d < 3 * n; ++d)
-      if (m.free_index[d] >= 0) q[static_cast<Eigen::Index>(d)] = uf[m.free_index[d]];
-    // The active set: a contact at the limit slides if the trial (sticking) increment pushes its
-    // tangential force past the cap's own increment, s d f_t,trial > mu d f_n.
-    // Every inconsistent contact flips at first; after kFlipAllIterations solves (the set cycles:
-    // the non-associated problem need not have a unique solution) only the most inconsistent one
-    // flips per solve, its violation measured as the force increment it gets wrong.
+    return rhs;
+  }
+
+  // |K_ff u - rhs| / |rhs| of an active set, contact by contact (K q = -sum of the contacts' dG).
+  double residual(const DofMap& m, const Eigen::VectorXd& u, const Eigen::VectorXd& rhs,
+                  const std::vector<std::uint8_t>& sliding) const {
+    Eigen::VectorXd ku = kRegularization * world.params.law.kn * u;
+    for (std::size_t c = 0; c < geo.size(); ++c) {
+      const auto dof = pair_dofs(geo[c]);
+      double dq[6];
+      for (int a = 0; a < 6; ++a) dq[a] = m.free_index[dof[a]] >= 0 ? u[m.free_index[dof[a]]] : 0.0;
+      const ContactChange d = contact_change(geo[c], world.params.law, sliding[c], params.geometric_terms, dq);
+      for (int a = 0; a < 6; ++a)
+        if (const int row = m.free_index[dof[a]]; row >= 0) ku[row] -= d.dg[a];
+    }
+    const double norm = rhs.norm();
+    return norm > 0.0 ? (ku - rhs).norm() / norm : 0.0;
+  }
+
+  // One step of the active set from the trial increments (d f_n, d f_t,trial per slot): a contact
+  // at the limit slides if the trial (sticking) increment pushes its tangential force past the
+  // cap's own increment, s d f_t,trial > mu d f_n. Every inconsistent contact flips at first; after
+  // kFlipAllIterations sets (the set cycles: the non-associated problem need not have a unique
+  // solution) only the most inconsistent one flips per set, its violation measured as the force
+  // increment it gets wrong. Returns whether the set changed.
+  bool update_active_set(int iteration, const std::vector<double>& dfn, const std::vector<double>& dft_trial,
+                         std::vector<std::uint8_t>& sliding) const {
     constexpr int kFlipAllIterations = 10;
+    const double mu = world.params.law.mu;
     bool changed = false;
     double worst = 0.0;
     std::size_t worst_contact = geo.size();
-    for (std::size_t c = 0; c < geo.size(); ++c) {
-      const ContactGeometry& g = geo[c];
-      if (!g.at_limit) continue;
-      const ContactChange d = change_of(g, law, false, params.geometric_terms, q);
-      const std::uint8_t slide = g.s * d.dft_trial > law.mu * d.dfn;
+    for (std::size_t e = 0; e < limit.size(); ++e) {
+      const std::size_t c = limit[e];
+      const std::uint8_t slide = geo[c].s * dft_trial[e] > mu * dfn[e];
       if (slide == sliding[c]) continue;
-      const double violation = std::abs(g.s * d.dft_trial - law.mu * d.dfn);
-      if (sol.iterations <= kFlipAllIterations) {
+      const double violation = std::abs(geo[c].s * dft_trial[e] - mu * dfn[e]);
+      if (iteration <= kFlipAllIterations) {
         sliding[c] = slide;
         changed = true;
       } else if (violation > worst) {
@@ -358,12 +508,166 @@ StiffnessSolution solve_stiffness_increment(const World& world, const FlexibleBo
       sliding[worst_contact] = !sliding[worst_contact];
       changed = true;
     }
-    if (!changed) {
-      sol.converged = true;
-      break;
+    return changed;
+  }
+
+  // The active set by low-rank updates of the bases' factors.
+  void solve_by_updates(DofMap& m, StiffnessSolution& sol, std::vector<std::uint8_t>& sliding, Eigen::VectorXd& u) {
+    const double mu = world.params.law.mu;
+    if (bases.empty()) add_base(first_sliding, sol);
+    // Per base, this increment's right-hand side, its solution x0 and the trial increments under it.
+    struct Trial {
+      bool ready = false;
+      Eigen::VectorXd rhs;
+      std::vector<double> fn0, ft0;
+    };
+    std::vector<Trial> trials;
+    std::size_t current = 0;
+    std::vector<int> changed;  // slots whose contact differs from the current base
+    std::vector<double> sigma, dfn, dft_trial;
+    Eigen::VectorXd gamma;
+    // gamma of the set in `sliding`: the base that needs the fewest new columns, (I + M Sigma) gamma = g0.
+    auto solve_set = [&](std::size_t forced = SIZE_MAX) {
+      current = forced < bases.size() ? forced : 0;
+      for (std::size_t b = 1; b < bases.size() && forced >= bases.size(); ++b)
+        if (missing_columns(*bases[b], sliding) < missing_columns(*bases[current], sliding)) current = b;
+      if (forced >= bases.size() && missing_columns(*bases[current], sliding) > params.columns_per_factorisation && bases.size() < kMaxBases) {
+        add_base(sliding, sol);
+        current = bases.size() - 1;
+      }
+      StiffnessBase& base = *bases[current];
+      trials.resize(bases.size());
+      Trial& trial = trials[current];
+      if (!trial.ready) {
+        trial.rhs = right_hand_side(m, sol, base.sliding);
+        const Eigen::VectorXd x0 = base.lu.solve(trial.rhs);
+        trial.fn0.resize(limit.size());
+        trial.ft0.resize(limit.size());
+        for (std::size_t e = 0; e < limit.size(); ++e) std::tie(trial.fn0[e], trial.ft0[e]) = slot_trial(e, x0, &m.q);
+        trial.ready = true;
+      }
+      changed.clear();
+      for (std::size_t e = 0; e < limit.size(); ++e)
+        if (sliding[limit[e]] != base.sliding[limit[e]]) changed.push_back(static_cast<int>(e));
+      solve_columns(base, changed, sol);
+      const Eigen::Index f = static_cast<Eigen::Index>(changed.size());
+      sigma.resize(changed.size());
+      for (std::size_t r = 0; r < changed.size(); ++r) sigma[r] = base.sliding[limit[static_cast<std::size_t>(changed[r])]] ? 1.0 : -1.0;
+      Eigen::MatrixXd capacitance = Eigen::MatrixXd::Identity(f, f);
+      Eigen::VectorXd g0(f);
+      for (Eigen::Index r = 0; r < f; ++r) {
+        const Eigen::Index e = changed[static_cast<std::size_t>(r)];
+        const double s = geo[limit[static_cast<std::size_t>(e)]].s;
+        g0[r] = mu * s * trial.fn0[static_cast<std::size_t>(e)] - trial.ft0[static_cast<std::size_t>(e)];  // gamma = w . q
+        for (Eigen::Index col = 0; col < f; ++col) {
+          const Eigen::Index d = base.column_of[static_cast<std::size_t>(changed[static_cast<std::size_t>(col)])];
+          capacitance(r, col) += (mu * s * base.fn_of_z(e, d) - base.ft_of_z(e, d)) * sigma[static_cast<std::size_t>(col)];
+        }
+      }
+      gamma = f > 0 ? Eigen::VectorXd(capacitance.partialPivLu().solve(g0)) : Eigen::VectorXd();
+    };
+    sol.converged = false;
+    for (sol.iterations = 1; sol.iterations <= params.max_active_set_iterations; ++sol.iterations) {
+      solve_set();
+      const StiffnessBase& base = *bases[current];
+      dfn = trials[current].fn0;
+      dft_trial = trials[current].ft0;
+      for (std::size_t col = 0; col < changed.size(); ++col) {
+        const Eigen::Index d = base.column_of[static_cast<std::size_t>(changed[col])];
+        const double weight = sigma[col] * gamma[static_cast<Eigen::Index>(col)];
+        for (std::size_t e = 0; e < limit.size(); ++e) {
+          dfn[e] -= weight * base.fn_of_z(static_cast<Eigen::Index>(e), d);
+          dft_trial[e] -= weight * base.ft_of_z(static_cast<Eigen::Index>(e), d);
+        }
+      }
+      if (!update_active_set(sol.iterations, dfn, dft_trial, sliding)) {
+        sol.converged = true;
+        break;
+      }
+    }
+    if (!sol.converged) {
+      sol.iterations = params.max_active_set_iterations;
+      solve_set();  // the set the last update ended on
+    }
+    // u = K_B^-1 (b_B - sum sigma_d gamma_d h_d): one solve.
+    auto increment = [&] {
+      Eigen::VectorXd correction = Eigen::VectorXd::Zero(free_count());
+      for (std::size_t col = 0; col < changed.size(); ++col)
+        add_unit_ft(static_cast<std::size_t>(changed[col]), -sigma[col] * gamma[static_cast<Eigen::Index>(col)], correction);
+      remove_vertical_mean(m, correction);
+      u = bases[current]->lu.solve(trials[current].rhs + correction);
+      sol.residual = residual(m, u, right_hand_side(m, sol, sliding), sliding);
+    };
+    increment();
+    if (sol.residual > params.update_residual_limit) {
+      // The updates lost accuracy (an ill-conditioned capacitance): the final set from its own factors.
+      sol.refactorised = true;
+      add_base(sliding, sol);
+      solve_set(bases.size() - 1);
+      increment();
     }
   }
-  if (!sol.converged) sol.iterations = params.max_active_set_iterations;
+
+  // The active set with every set factorised anew (from the set given).
+  void solve_directly(DofMap& m, StiffnessSolution& sol, std::vector<std::uint8_t>& sliding, Eigen::VectorXd& u) {
+    Eigen::KLU<SparseMatrix> lu;
+    sol.converged = false;
+    std::vector<double> dfn(limit.size()), dft_trial(limit.size());
+    for (sol.iterations = 1; sol.iterations <= params.max_active_set_iterations; ++sol.iterations) {
+      const Eigen::VectorXd rhs = right_hand_side(m, sol, sliding);
+      const SparseMatrix kff = matrix(sliding);
+      if (sol.iterations == 1) lu.analyzePattern(kff);
+      lu.factorize(kff);
+      if (lu.info() != Eigen::Success)
+        throw std::runtime_error("StiffnessSystem: the KLU factorisation of the stiffness matrix failed");
+      ++sol.factorisations;
+      u = lu.solve(rhs);
+      sol.residual = residual(m, u, rhs, sliding);
+      for (std::size_t e = 0; e < limit.size(); ++e) std::tie(dfn[e], dft_trial[e]) = slot_trial(e, u, &m.q);
+      if (!update_active_set(sol.iterations, dfn, dft_trial, sliding)) {
+        sol.converged = true;
+        return;
+      }
+    }
+    sol.iterations = params.max_active_set_iterations;
+  }
+};
+
+StiffnessSystem::StiffnessSystem(const World& world, const FlexibleBoundary& boundary, const StiffnessParams& params)
+    : impl_(std::make_unique<Impl>(world, boundary, params)) {}
+
+StiffnessSystem::~StiffnessSystem() = default;
+
+StiffnessSolution StiffnessSystem::solve(double d_eps, double d_psi) {
+  Impl& s = *impl_;
+  const World& world = s.world;
+  const ContactLaw& law = world.params.law;
+  const std::size_t n = world.particles.count();
+  DofMap m = number_dofs(world, s.boundary, s.touching, d_eps, d_psi);
+  StiffnessSolution sol;
+  sol.free_dofs = static_cast<std::size_t>(m.free_count);
+  sol.contacts = s.geo.size();
+  sol.limit_contacts = s.limit.size();
+  if (s.params.membrane_load_stiffness) {
+    membrane_load_increment(world, s.boundary, m.q, sol.dfx_ext, sol.dfy_ext);
+  } else {
+    sol.dfx_ext.assign(n, 0.0);
+    sol.dfy_ext.assign(n, 0.0);
+  }
+  std::vector<std::uint8_t> sliding = s.first_sliding;  // start from the loading branch: every contact at the limit slides
+  Eigen::VectorXd u;
+  if (m.free_count > 0) {
+    if (s.params.low_rank_updates)
+      s.solve_by_updates(m, sol, sliding, u);
+    else
+      s.solve_directly(m, sol, sliding, u);
+    remove_vertical_mean(m, u);
+    for (std::size_t d = 0; d < 3 * n; ++d)
+      if (m.free_index[d] >= 0) m.q[static_cast<Eigen::Index>(d)] = u[m.free_index[d]];
+  } else {
+    sol.converged = true;
+  }
+  const Eigen::VectorXd& q = m.q;
   sol.ux.resize(n);
   sol.uy.resize(n);
   sol.rotation.resize(n);
@@ -372,13 +676,14 @@ StiffnessSolution solve_stiffness_increment(const World& world, const FlexibleBo
     sol.uy[k] = q[static_cast<Eigen::Index>(3 * k + 1)];
     sol.rotation[k] = q[static_cast<Eigen::Index>(3 * k + 2)];
   }
-  sol.dfn.resize(geo.size());
-  sol.dft.resize(geo.size());
-  sol.dphi.resize(geo.size());
-  sol.dpoint.resize(geo.size());
+  const std::size_t contacts = s.geo.size();
+  sol.dfn.resize(contacts);
+  sol.dft.resize(contacts);
+  sol.dphi.resize(contacts);
+  sol.dpoint.resize(contacts);
   sol.sliding = sliding;
-  for (std::size_t c = 0; c < geo.size(); ++c) {
-    const ContactChange d = change_of(geo[c], law, sliding[c], params.geometric_terms, q);
+  for (std::size_t c = 0; c < contacts; ++c) {
+    const ContactChange d = change_of(s.geo[c], law, sliding[c], s.params.geometric_terms, q);
     sol.dfn[c] = d.dfn;  // d f_n = -kn delta_n
     sol.dft[c] = d.dft;  // Coulomb, or -kt delta_t
     sol.dphi[c] = d.dphi;
@@ -386,6 +691,11 @@ StiffnessSolution solve_stiffness_increment(const World& world, const FlexibleBo
     sol.sliding_contacts += sliding[c];
   }
   return sol;
+}
+
+StiffnessSolution solve_stiffness_increment(const World& world, const FlexibleBoundary& boundary, double d_eps,
+                                            double d_psi, const StiffnessParams& params) {
+  return StiffnessSystem(world, boundary, params).solve(d_eps, d_psi);
 }
 
 StabilityMode smallest_stability_mode(const World& world, const FlexibleBoundary& boundary, const StabilityParams& params) {

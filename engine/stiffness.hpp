@@ -37,12 +37,22 @@
 // zero); zero-energy modes of the rest (the assembly's free vertical translation, a particle
 // that can roll on a single contact) are closed by a shift of kRegularization kn on the
 // diagonal, which changes no force of a loaded mode.
-// The solver is Eigen's SparseLU with COLAMD ordering: the sliding rows make K unsymmetric,
-// which rules out the Cholesky factorisations. The stability measure (smallest_stability_mode)
+// The solver is SuiteSparse's KLU through Eigen's KLUSupport (Davis & Palamadai Natarajan 2010,
+// ACM TOMS 37): the sliding rows make K unsymmetric, which rules out the Cholesky factorisations,
+// and KLU is made for many small sparse LUs (measured against Eigen's SparseLU, UMFPACK and
+// SuperLU in docs/stiffness.md). One state's matrix is factorised once, with every contact at the
+// limit sliding; another active set differs from it by one rank-one term per contact that
+// changed (a sliding contact's d f_t = mu s d f_n replaces kt's spring: K_slide - K_stick =
+// -h w^T, h the generalised vector of a unit tangential force, w the gradient of mu s d f_n -
+// d f_t,trial), so each set is solved by the Sherman-Morrison-Woodbury formula (Golub & Van Loan,
+// 4th ed., Sect. 2.1.4) from one solve per changed contact, shared by the probes of every kind of
+// that state (StiffnessSystem). The result is checked by its residual and solved directly from
+// its own factorisation where that check fails. The stability measure (smallest_stability_mode)
 // uses the symmetric part, factorised by SimplicialLDLT (symmetric, possibly indefinite, with
 // the inertia in its diagonal).
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "flexible_boundary.hpp"
@@ -56,6 +66,14 @@ struct StiffnessParams {
   // Diagnostic switches (docs/stiffness.md measures what each term does); both on in every probe.
   bool geometric_terms = true;
   bool membrane_load_stiffness = true;
+  // false: every active set factorised anew (the reference the low-rank updates are tested against).
+  bool low_rank_updates = true;
+  // |K u - f| / |f| above this after the low-rank updates: the set is solved from its own factors.
+  double update_residual_limit = 1e-8;
+  // A set that every factorised set could reach only through more new column solves than this is
+  // factorised itself (a KLU factorisation with its assembly costs about 100 column solves at 1024
+  // circles: docs/stiffness.md).
+  std::size_t columns_per_factorisation = 100;
 };
 
 // The increment of a contact state under prescribed side rates (d eps_11, d psi_112).
@@ -67,15 +85,35 @@ struct StiffnessSolution {
   std::vector<double> dfx_ext, dfy_ext;   // per particle: the membrane's load increment
   std::vector<std::uint8_t> sliding;      // per contact, in the final active set
   std::size_t free_dofs = 0, contacts = 0, limit_contacts = 0, sliding_contacts = 0;
-  int iterations = 0;                     // solves until the active set was consistent
-  int factorisations = 0;                 // numeric LU factorisations (one symbolic analysis)
+  int iterations = 0;                     // active sets tried until one was consistent
+  int factorisations = 0;                 // numeric LU factorisations this solve made (one symbolic analysis per state)
+  std::size_t column_solves = 0;          // solves with the shared factors for contacts changed (low-rank updates)
+  bool refactorised = false;              // the low-rank updates missed update_residual_limit: solved directly
   bool converged = false;                 // the active set settled within max_active_set_iterations
   double residual = 0.0;                  // |K_ff u_f + K_fp u_p| / |K_fp u_p|
 };
 
+// One contact state's tangent stiffness, factorised once and shared by the increments of every
+// kind (the three probes of a state solve with the same factors). Holds references: world and
+// boundary must outlive it and stay unchanged.
+class StiffnessSystem {
+ public:
+  StiffnessSystem(const World& world, const FlexibleBoundary& boundary, const StiffnessParams& params = {});
+  ~StiffnessSystem();
+  StiffnessSystem(const StiffnessSystem&) = delete;
+  StiffnessSystem& operator=(const StiffnessSystem&) = delete;
+  // The increment with the boundary's sides moved by Eqs. (1)-(2) with d_eps, d_psi.
+  // Throws std::runtime_error if a factorisation fails.
+  StiffnessSolution solve(double d_eps, double d_psi);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 // Solves for the increment of the world's current contact state (world.contacts, as after
-// evaluate_contacts or a step) with the boundary's sides moved by Eqs. (1)-(2) with d_eps, d_psi.
-// Throws std::runtime_error if the factorisation fails.
+// evaluate_contacts or a step) with the boundary's sides moved by Eqs. (1)-(2) with d_eps, d_psi
+// (a StiffnessSystem of its own). Throws std::runtime_error if the factorisation fails.
 StiffnessSolution solve_stiffness_increment(const World& world, const FlexibleBoundary& boundary, double d_eps,
                                             double d_psi, const StiffnessParams& params = {});
 

@@ -354,6 +354,53 @@ TEST(Stiffness, ActiveSetIsConsistent) {
   EXPECT_GT(k_unload, k_load * 1.02);  // measured 0.384 against 0.342 (0.418 and 0.383 without the geometric terms)
 }
 
+TEST(Stiffness, LowRankUpdatesEqualFactorisingEverySet) {
+  // One system shared by the three kinds (its factors and columns reused), against every active
+  // set factorised anew: the same sets and increments, for the updates as they run, with a new
+  // factorised set wherever one column is missing, and with every result re-solved from its own
+  // factors. Measured at this state (15 contacts at the limit): the sets identical, the
+  // increments as below.
+  RandomState s = random_state(1, 0.01);
+  const FlexibleBoundary& b = s.prepared.boundary;
+  StiffnessParams direct;
+  direct.low_rank_updates = false;
+  StiffnessParams eager;
+  eager.columns_per_factorisation = 0;
+  StiffnessParams resolved;
+  resolved.update_residual_limit = 0.0;
+  const double h = rve_half_height(s.world, s.prepared.rve);
+  const std::array<std::pair<double, double>, 3> increments{{{1e-6, 0.0}, {-1e-6, 0.0}, {0.0, 1e-6 / h}}};
+  for (const StiffnessParams& params : {StiffnessParams{}, eager, resolved}) {
+    StiffnessSystem system(s.world, b, params);
+    int factorisations = 0;
+    for (const auto& [d_eps, d_psi] : increments) {
+      const StiffnessSolution ref = solve_stiffness_increment(s.world, b, d_eps, d_psi, direct);
+      const StiffnessSolution sol = system.solve(d_eps, d_psi);
+      ASSERT_TRUE(ref.converged && sol.converged);
+      EXPECT_EQ(sol.sliding, ref.sliding) << "d_eps " << d_eps << " d_psi " << d_psi;
+      EXPECT_EQ(sol.iterations, ref.iterations);
+      EXPECT_EQ(sol.refactorised, params.update_residual_limit == 0.0);
+      double largest = 0.0, worst = 0.0;
+      for (std::size_t k = 0; k < sol.ux.size(); ++k) {
+        largest = std::max({largest, std::abs(ref.ux[k]), std::abs(ref.uy[k])});
+        worst = std::max({worst, std::abs(sol.ux[k] - ref.ux[k]), std::abs(sol.uy[k] - ref.uy[k]),
+                          std::abs(sol.rotation[k] - ref.rotation[k])});
+      }
+      // Updates from a set whose sliding contacts leave mechanisms (closed only by the 1e-10 kn
+      // shift) lose digits: measured 1.5e-11..6.1e-10 of the largest increment (residual up to
+      // 1.8e-10, the direct solves' 1.4e-15); from the exact set's own factors 2.9e-14.
+      const bool exact = params.columns_per_factorisation == 0 || params.update_residual_limit == 0.0;
+      EXPECT_LT(worst, (exact ? 1e-12 : 1e-8) * largest) << "d_eps " << d_eps << " d_psi " << d_psi;
+      EXPECT_LE(sol.residual, exact ? 1e-13 : params.update_residual_limit);
+      factorisations += sol.factorisations;
+    }
+    // The default shares one factorisation among the kinds; the eager one factorises the sets it
+    // cannot reach from those it has.
+    if (params.columns_per_factorisation == 0) EXPECT_GT(factorisations, 1);
+    if (params.update_residual_limit > 0.0 && params.columns_per_factorisation > 0) EXPECT_EQ(factorisations, 1);
+  }
+}
+
 TEST(Stiffness, RelaxedProbesConvergeToTheTangent) {
   // A random 256-circle packing at 0 % (no contact at the limit): the relaxed dynamic probes
   // approach the stiffness probes as their increment shrinks (secant to tangent). Measured,

@@ -5,7 +5,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
-#include "cpu_time.hpp"
+#include "app/cpu_time.hpp"
 #include "engine/input_error.hpp"
 #include "engine/rve.hpp"
 #include "engine/stiffness.hpp"

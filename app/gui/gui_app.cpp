@@ -15,7 +15,7 @@
 #include <string>
 #include <cstdlib>
 
-#include "cpu_time.hpp"
+#include "app/cpu_time.hpp"
 #include "engine_worker.hpp"
 #include "main_window.hpp"
 #include "plots_panel.hpp"

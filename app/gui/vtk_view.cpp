@@ -1,6 +1,6 @@
 #include "vtk_view.hpp"
 
-#include "cpu_time.hpp"
+#include "app/cpu_time.hpp"
 
 #include <QCoreApplication>
 #include <QMouseEvent>

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "app/preset.hpp"
+#include "engine/allocator.hpp"
 #include "engine/probe.hpp"
 #include "engine/state_file.hpp"
 #include "engine/stiffness.hpp"
@@ -47,6 +48,7 @@ std::vector<std::pair<double, std::size_t>> by_kinetic_energy(const World& w, do
 }  // namespace
 
 int main(int argc, char** argv) {
+  granbend::retain_freed_memory();
   CLI::App app{"probe_study: probes of one saved state"};
   std::string frozen;
   std::string state_path, preset_path, style = "continued", kinds_text = "compression,extension,bending,null", series;
@@ -61,9 +63,11 @@ int main(int argc, char** argv) {
   app.add_option("--sample", sample, "Continued: steps between samples");
   app.add_option("--lx0", lx0, "Cell width at the start of the loading");
   app.add_option("--rate-factor", rate_factor, "Continued: the loading's rate times this");
+  int warm_up = 0;
   bool no_reload = false, stiffness = false, stiffness_only = false;
   app.add_flag("--stiffness", stiffness, "Also the stiffness probes (engine/stiffness.hpp) of the prepared state, then the dynamic ones");
   app.add_flag("--stiffness-only", stiffness_only, "The stiffness probes and stability only, no dynamic probes");
+  app.add_option("--warm-up", warm_up, "Stiffness probes run this many times unmeasured before the measured ones");
   app.add_flag("--no-reload", no_reload, "Continued: branch the probes right at the conversion");
   app.add_option("--series", series, "CSV of the continued probes' samples");
   app.add_option("--frozen", frozen, "Diagnostic: membrane, sides or ring under the frozen crossing forces");
@@ -230,19 +234,34 @@ int main(int argc, char** argv) {
                 mode.negative_eigenvalues, mode.free_dofs, mode.pruned_particles, mode.converged ? "" : " (NOT converged)");
     // The tangent of the prepared state's contact network (static after a relaxed preparation; the
     // moving, reloaded state of a continued one, its contacts as they are).
+    // One system for every kind (its factorisation shared); its set-up counts in the first kind's CPU.
+    // --warm-up: as an ensemble process's later states find the memory of the earlier ones
+    // (engine/allocator.hpp), the first measured state does not pay this process's first page faults.
+    for (int rep = 0; rep < warm_up; ++rep) {
+      StiffnessSystem sys(world, prep.boundary);
+      for (ProbeKind kind : kinds) run_stiffness_probe(sys, world, prep.rve, kind, params);
+    }
+    const std::clock_t setup = std::clock();
+    StiffnessSystem system(world, prep.boundary);
+    std::clock_t c0 = setup;
+    double total = 0.0;
     for (ProbeKind kind : kinds) {
       if (kind == ProbeKind::Null) continue;
       StiffnessSolution sol;
-      const std::clock_t c0 = std::clock();
-      const ProbeResult r = run_stiffness_probe(world, prep.boundary, prep.rve, kind, params, &sol);
-      const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+      const ProbeResult r = run_stiffness_probe(system, world, prep.rve, kind, params, &sol);
+      const std::clock_t c1 = std::clock();
+      const double cpu = static_cast<double>(c1 - c0) / CLOCKS_PER_SEC;
+      total += cpu;
+      c0 = c1;
       stiffness_solutions[static_cast<int>(kind)] = sol;
       std::printf("stiffness %-11s K_eps %.4f (enc %.4f, meas %.4f)  K_psi %.4f (enc %.4f, meas %.4f)  K_theta %.4f  "
-                  "contacts %zu at the limit %zu sliding %zu  solves %d (%d LU)%s  cpu %.4f s\n",
+                  "contacts %zu at the limit %zu sliding %zu  sets %d (%d LU, %zu column solves%s) residual %.1e%s  cpu %.4f s\n",
                   to_string(kind), r.k_eps[0].imposed, r.k_eps[1].imposed, r.k_eps[0].measured, r.k_psi[0].imposed,
                   r.k_psi[1].imposed, r.k_psi[0].measured, r.k_theta[0].imposed, sol.contacts, sol.limit_contacts,
-                  sol.sliding_contacts, sol.iterations, sol.factorisations, sol.converged ? "" : " (active set NOT converged)", cpu);
+                  sol.sliding_contacts, sol.iterations, sol.factorisations, sol.column_solves,
+                  sol.refactorised ? ", solved directly" : "", sol.residual, sol.converged ? "" : " (active set NOT converged)", cpu);
     }
+    std::printf("stiffness all kinds cpu %.4f s\n", total);
   }
   if (stiffness_only) return 0;
   for (ProbeKind kind : kinds) {

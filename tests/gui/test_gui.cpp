@@ -70,8 +70,7 @@ gr::RgbaImage to_rgba(const QImage& image) {
 
 nlohmann::json without_timing(nlohmann::json j) {
   if (j.is_object()) {
-    j.erase("wall_seconds");
-    j.erase("profile");
+    for (const char* timing : {"wall_seconds", "profile", "probes_cpu_seconds", "stability_cpu_seconds"}) j.erase(timing);
     for (auto& [k, v] : j.items()) v = without_timing(v);
   } else if (j.is_array()) {
     for (auto& v : j) v = without_timing(v);

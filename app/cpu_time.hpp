@@ -1,8 +1,9 @@
 #pragma once
-// CPU time of a thread, for the view's and the engine thread's measurements (--bench-view).
+// CPU time of a thread: the view's and the engine thread's measurements (--bench-view), and the
+// probes' CPU in results.json (a member's thread, whatever the other members are doing).
 #include <ctime>
 
-namespace granbend::gui {
+namespace granbend {
 
 /// The CPU time on `clock` (a thread's CPU clock) in milliseconds; `fallback` when it cannot be
 /// read (the thread has ended).
@@ -15,4 +16,4 @@ inline double cpu_clock_ms(clockid_t clock, double fallback = 0.0) {
 /// The calling thread's CPU time in milliseconds.
 inline double thread_cpu_ms() { return cpu_clock_ms(CLOCK_THREAD_CPUTIME_ID); }
 
-}  // namespace granbend::gui
+}  // namespace granbend
