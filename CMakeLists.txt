@@ -23,6 +23,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED)  # threads within one assembly (WorldParams::threads)
 # SuiteSparse's KLU (Debian's libsuitesparse-dev ships no CMake package): the stiffness probes'
 # sparse LU (engine/stiffness.cpp; docs/stiffness.md says why KLU).
 find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)

@@ -132,6 +132,7 @@ int run_headless(const HeadlessOptions& options) {
   Preset preset;
   try {
     preset = load_preset(options.preset_path);
+    if (options.threads_per_member > 0) preset.world.threads = options.threads_per_member;
   } catch (const InputError& e) {
     std::fprintf(stderr, "granbend: error: %s\n", e.what());
     return kExitInputError;

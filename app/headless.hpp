@@ -29,6 +29,7 @@ struct HeadlessOptions {
   bool resume = false;
   int shard_index = 0, shard_count = 1;
   int threads = -1;              // -1: the preset's; 0: all cores
+  int threads_per_member = 0;    // 0: the preset's threads_per_member
   // Frames: set by the executable when the build can render; when it is set
   // and the preset (or the command line) asks for frames, members run one at
   // a time (one GL context).

@@ -30,6 +30,9 @@ int main(int argc, char** argv) {
   app.add_flag("--resume", options.resume, "Skip members already finished in --out");
   app.add_option("--shard", shard, "Run shard i of n (every n-th member, from 0), e.g. 3/10");
   app.add_option("--threads", options.threads, "Members in parallel (0 = all cores; default: the preset's)");
+  app.add_option("--threads-per-member", options.threads_per_member,
+                 "Threads stepping each member (default: the preset's threads_per_member; results are the same bit for bit)")
+      ->check(CLI::Range(1, 256));
   app.add_option("--merge", merge, "Merge the member results of these output directories into --out (needs --preset)")
       ->check(CLI::ExistingDirectory);
   app.add_flag("-q,--quiet", options.quiet, "No progress on stderr");

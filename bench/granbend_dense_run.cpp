@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
   std::uint64_t steps = 2000, warmup = 0;
   double dt = 0.0, skin = WorldParams{}.skin;
   bool no_profile = false, sort_spatially = false;
+  int threads = 1;
   app.add_option("--shape", shape, "circle, oval or nobby")->check(CLI::IsMember({"circle", "oval", "nobby"}));
   app.add_option("--n", n, "particle count, 1024 k^2 (1024, 4096, 16384, ...)");
   app.add_option("--steps", steps, "timed steps")->check(CLI::PositiveNumber);
@@ -53,6 +54,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"none", "local"}));
   app.add_option("--dt", dt, "time step (default: the engine's, 0.1 sqrt(m_min / k))");
   app.add_option("--skin", skin, "Verlet skin")->check(CLI::PositiveNumber);
+  app.add_option("--threads", threads, "threads stepping the one assembly (WorldParams::threads)")->check(CLI::Range(1, 256));
   app.add_flag("--no-profile", no_profile, "turn the per-stage timers off (world.profile_enabled = false)");
   app.add_flag("--sort-spatially", sort_spatially,
                "diagnostic: renumber the particles in spatial bins before running (after any export; LAMMPS sorts "
@@ -80,6 +82,7 @@ int main(int argc, char** argv) {
     }
     if (sort_spatially) w = bench::reorder_particles(w, bench::spatial_order(w));
     if (dt > 0.0) w.dt = dt;
+    w.params.threads = threads;
     w.profile_enabled = !no_profile;
 
     // Setup (untimed, as in LAMMPS): build the pair list, evaluate forces once.
@@ -110,6 +113,7 @@ int main(int argc, char** argv) {
     std::printf("granbend_steps=%llu\n", static_cast<unsigned long long>(steps));
     std::printf("granbend_damping=%s\n", damping.c_str());
     std::printf("granbend_numbering=%s\n", sort_spatially ? "spatial" : "generated");
+    std::printf("granbend_threads=%d\n", threads);
     std::printf("granbend_dt=%.17g\n", w.dt);
     std::printf("granbend_skin=%.17g\n", w.params.skin);
     std::printf("granbend_kn=%.17g\ngranbend_kt=%.17g\ngranbend_mu=%.17g\n", w.params.law.kn, w.params.law.kt,

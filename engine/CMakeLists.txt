@@ -1,8 +1,8 @@
-# The engine: standard library, Eigen and SuiteSparse's KLU only (no Qt, no VTK). One concept per file.
+# The engine: standard library, Eigen, SuiteSparse's KLU and OpenMP only (no Qt, no VTK). One concept per file.
 file(GLOB GRANBEND_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(granbend_engine STATIC ${GRANBEND_ENGINE_SOURCES})
 add_library(granbend::engine ALIAS granbend_engine)
 target_include_directories(granbend_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(granbend_engine PUBLIC Eigen3::Eigen PRIVATE SuiteSparse::KLU)
+target_link_libraries(granbend_engine PUBLIC Eigen3::Eigen PRIVATE SuiteSparse::KLU OpenMP::OpenMP_CXX)
 target_compile_options(granbend_engine PRIVATE ${GRANBEND_WARNINGS})
 set_target_properties(granbend_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)

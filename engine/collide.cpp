@@ -4,13 +4,23 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <exception>
 #include <sstream>
+
+#include <omp.h>
 
 #include "world.hpp"
 
 namespace granbend {
 
 namespace {
+
+// One contact's force on j (fx, fy) and torques on i and j, kept by a thread for the gather that
+// adds them to the particles in the serial order (collide_threaded).
+struct ForceRecord {
+  std::uint32_t i, j;
+  double fx, fy, tzi, tzj;
+};
 
 struct Touch {
   std::int16_t gi, gj;
@@ -34,6 +44,7 @@ struct CollideContext {
   double* __restrict tz;
   std::vector<Contact>& out;
   std::size_t count;
+  std::vector<ForceRecord>* records;  // threaded: each contact's forces, added later in contact order
   const ContactLaw& law;
   double dt, erx, ery;
   bool damped;
@@ -184,7 +195,7 @@ inline int near_circles(const Circles& c, const Arcs& arcs, std::uint32_t k0, st
 
 // The linear-frictional law for one contact: forces and torques on both
 // particles, the updated tangential spring, and the contact record.
-template <bool kEnergy>
+template <bool kEnergy, bool kRecord>
 [[gnu::always_inline]] inline void apply_contact(CollideContext& ctx, const NeighborPair& pair, const Touch& t, double dx, double dy,
                           double ox, double oy, double& spring) {
   const ContactLaw& law = ctx.law;
@@ -230,12 +241,16 @@ template <bool kEnergy>
     ctx.sum_fl_x += fx * dx;  // for the cell's work, -sum F . (D l) dt
     ctx.sum_fl_y += fy * dy;
   }
-  ctx.fx[j] += fx;
-  ctx.fy[j] += fy;
-  ctx.tz[j] += rjx * fy - rjy * fx;
-  ctx.fx[i] -= fx;
-  ctx.fy[i] -= fy;
-  ctx.tz[i] -= rix * fy - riy * fx;
+  if constexpr (kRecord) {
+    ctx.records->push_back(ForceRecord{i, j, fx, fy, rix * fy - riy * fx, rjx * fy - rjy * fx});
+  } else {
+    ctx.fx[j] += fx;
+    ctx.fy[j] += fy;
+    ctx.tz[j] += rjx * fy - rjy * fx;
+    ctx.fx[i] -= fx;
+    ctx.fy[i] -= fy;
+    ctx.tz[i] -= rix * fy - riy * fx;
+  }
   if (ctx.count == ctx.out.size()) ctx.out.resize(std::max<std::size_t>(64, 2 * ctx.out.size()));
   Contact& c = ctx.out[ctx.count++];
   c.i = i;
@@ -257,42 +272,21 @@ template <bool kEnergy>
 // every outline circle is a full circle (disks and nobbies), so that no arc
 // test can fail (for finite states). Both only skip tests whose outcome they
 // know: the contacts and forces are bit for bit those of the general path.
-template <bool kEnergy, bool kAllDisks, bool kAllFull>
-void collide_impl(World& world) {
+// kRecord: forces go to ctx.records instead of the particles (a thread's share).
+// The pairs [first, last) of the pair list; energy sums into ctx.
+template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kRecord>
+void collide_pairs(World& world, CollideContext& ctx, std::size_t first, std::size_t last) {
   Particles& p = world.particles;
   const Circles& c = world.circles;
   const Arcs& arcs = world.arcs;
   const Cell& cell = world.cell;
   const double overlap_limit = world.params.overlap_limit;
-  const ContactLaw& law = world.params.law;
-  std::fill(p.fx.begin(), p.fx.end(), 0.0);
-  std::fill(p.fy.begin(), p.fy.end(), 0.0);
-  std::fill(p.tz.begin(), p.tz.end(), 0.0);
-  // The buffer keeps its size between steps; only `count` entries are valid.
-  world.contacts.resize(world.contacts.capacity());
-  CollideContext ctx{p.x.data(),
-                     p.y.data(),
-                     p.vx.data(),
-                     p.vy.data(),
-                     p.w.data(),
-                     p.mass.data(),
-                     p.fx.data(),
-                     p.fy.data(),
-                     p.tz.data(),
-                     world.contacts,
-                     0,
-                     law,
-                     world.dt,
-                     cell.periodic ? cell.strain_rate_x() : 0.0,
-                     cell.periodic ? cell.strain_rate_y() : 0.0,
-                     law.normal_damping_ratio > 0.0 || law.tangential_damping_ratio > 0.0};
-  ctx.half_inv_kt = law.kt > 0.0 ? 0.5 / law.kt : 0.0;
-
   const double* __restrict px = p.x.data();
   const double* __restrict py = p.y.data();
   const double* __restrict bound = p.bound_radius.data();
   const double lx = cell.lx, ly = cell.ly;
-  for (NeighborPair& pair : world.pair_list.pairs) {
+  for (std::size_t q = first; q < last; ++q) {
+    NeighborPair& pair = world.pair_list.pairs[q];
     const std::uint32_t i = pair.i, j = pair.j;
     const double ox = pair.shift_x * lx, oy = pair.shift_y * ly;
     const double dx = px[j] + ox - px[i], dy = py[j] + oy - py[i];
@@ -314,7 +308,7 @@ void collide_impl(World& world) {
       const double reach_i = bound[i] - 0.5 * overlap;
       const Touch t{0, 0, nx, ny, overlap, px[i] + nx * reach_i, py[i] + ny * reach_i};
       double spring = pair.slot_count ? pair.slots[0].tangential_spring : 0.0;
-      apply_contact<kEnergy>(ctx, pair, t, dx, dy, ox, oy, spring);
+      apply_contact<kEnergy, kRecord>(ctx, pair, t, dx, dy, ox, oy, spring);
       pair.slot_count = 1;
       pair.slots[0] = ContactSlot{0, 0, spring};
       continue;
@@ -397,7 +391,7 @@ void collide_impl(World& world) {
           spring = old[s].tangential_spring;
           carried |= 1u << s;
         }
-      apply_contact<kEnergy>(ctx, pair, t, dx, dy, ox, oy, spring);
+      apply_contact<kEnergy, kRecord>(ctx, pair, t, dx, dy, ox, oy, spring);
       pair.slots[k] = ContactSlot{t.gi, t.gj, spring};
     }
     if constexpr (kEnergy)
@@ -406,15 +400,165 @@ void collide_impl(World& world) {
           ctx.opened += ctx.half_inv_kt * old[s].tangential_spring * old[s].tangential_spring;
     pair.slot_count = static_cast<std::uint8_t>(touches);
   }
-  world.contacts.resize(ctx.count);  // no reallocation: shrinking keeps the capacity
-  if constexpr (kEnergy) {
-    EnergyAccumulators& e = world.energy;
-    e.friction += ctx.friction;
-    e.contact_damping += ctx.dashpot;
-    e.opened += ctx.opened;
-    e.sum_fl_x = ctx.sum_fl_x;
-    e.sum_fl_y = ctx.sum_fl_y;
+}
+
+// The energy sums of one block of pairs (kPairBlock): blocks are summed in their order, so that
+// the totals do not depend on how many threads computed them.
+struct EnergyPartial {
+  double friction = 0.0, dashpot = 0.0, opened = 0.0, sum_fl_x = 0.0, sum_fl_y = 0.0;
+};
+constexpr std::size_t kPairBlock = 512;
+
+CollideContext make_context(World& world, std::vector<Contact>& out, std::vector<ForceRecord>* records) {
+  Particles& p = world.particles;
+  const ContactLaw& law = world.params.law;
+  const Cell& cell = world.cell;
+  CollideContext ctx{p.x.data(),
+                     p.y.data(),
+                     p.vx.data(),
+                     p.vy.data(),
+                     p.w.data(),
+                     p.mass.data(),
+                     p.fx.data(),
+                     p.fy.data(),
+                     p.tz.data(),
+                     out,
+                     0,
+                     records,
+                     law,
+                     world.dt,
+                     cell.periodic ? cell.strain_rate_x() : 0.0,
+                     cell.periodic ? cell.strain_rate_y() : 0.0,
+                     law.normal_damping_ratio > 0.0 || law.tangential_damping_ratio > 0.0};
+  ctx.half_inv_kt = law.kt > 0.0 ? 0.5 / law.kt : 0.0;
+  return ctx;
+}
+
+// Runs pair blocks [b0, b1) into ctx, one energy partial per block.
+template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kRecord>
+void collide_blocks(World& world, CollideContext& ctx, std::size_t b0, std::size_t b1, EnergyPartial* partial) {
+  const std::size_t pairs = world.pair_list.pairs.size();
+  for (std::size_t b = b0; b < b1; ++b) {
+    ctx.friction = ctx.dashpot = ctx.opened = ctx.sum_fl_x = ctx.sum_fl_y = 0.0;
+    collide_pairs<kEnergy, kAllDisks, kAllFull, kRecord>(world, ctx, b * kPairBlock, std::min(pairs, (b + 1) * kPairBlock));
+    partial[b] = {ctx.friction, ctx.dashpot, ctx.opened, ctx.sum_fl_x, ctx.sum_fl_y};
   }
+}
+
+void store_energy(World& world, const std::vector<EnergyPartial>& partial) {
+  EnergyPartial total;
+  for (const EnergyPartial& e : partial) {
+    total.friction += e.friction;
+    total.dashpot += e.dashpot;
+    total.opened += e.opened;
+    total.sum_fl_x += e.sum_fl_x;
+    total.sum_fl_y += e.sum_fl_y;
+  }
+  EnergyAccumulators& e = world.energy;
+  e.friction += total.friction;
+  e.contact_damping += total.dashpot;
+  e.opened += total.opened;
+  e.sum_fl_x = total.sum_fl_x;
+  e.sum_fl_y = total.sum_fl_y;
+}
+
+// What a thread keeps between its share of the pairs and the gather. Each on cache lines of its
+// own: the vectors' end pointers change with every contact, and two threads' in one line cost a
+// 2-thread step 2.5 times a serial one (seen: 4096 disks, 1.13 s against 0.45 s).
+struct alignas(128) ThreadShare {
+  std::vector<Contact> contacts;
+  std::vector<ForceRecord> records;
+  std::size_t count = 0;
+  std::exception_ptr error;
+  std::size_t error_block = SIZE_MAX;
+};
+
+template <bool kEnergy, bool kAllDisks, bool kAllFull>
+void collide_impl(World& world) {
+  Particles& p = world.particles;
+  std::fill(p.fx.begin(), p.fx.end(), 0.0);
+  std::fill(p.fy.begin(), p.fy.end(), 0.0);
+  std::fill(p.tz.begin(), p.tz.end(), 0.0);
+  const std::size_t blocks = (world.pair_list.pairs.size() + kPairBlock - 1) / kPairBlock;
+  static thread_local std::vector<EnergyPartial> partial;
+  partial.assign(blocks, EnergyPartial{});
+  const int threads = std::min<int>(world.params.threads, static_cast<int>(blocks));
+  if (threads <= 1) {
+    // The buffer keeps its size between steps; only `count` entries are valid.
+    world.contacts.resize(world.contacts.capacity());
+    CollideContext ctx = make_context(world, world.contacts, nullptr);
+    collide_blocks<kEnergy, kAllDisks, kAllFull, false>(world, ctx, 0, blocks, partial.data());
+    world.contacts.resize(ctx.count);  // no reallocation: shrinking keeps the capacity
+    if constexpr (kEnergy) store_energy(world, partial);
+    return;
+  }
+  // Threads: each computes a contiguous run of blocks into its own contacts and force records;
+  // then each adds the records of every thread, in their order, to the particles it owns, so that
+  // every particle's forces are summed in the serial order (bit for bit the serial result).
+  // (thread_local: the calling thread's own scratch; the team reaches it through these references.)
+  static thread_local std::vector<ThreadShare> scratch;
+  if (scratch.size() < static_cast<std::size_t>(threads)) scratch.resize(static_cast<std::size_t>(threads));
+  std::vector<ThreadShare>& shares = scratch;
+  EnergyPartial* const partials = partial.data();
+  const std::size_t n = p.count();
+  std::vector<std::size_t> offset(static_cast<std::size_t>(threads) + 1, 0);
+#pragma omp parallel num_threads(threads)
+  {
+    const int team = omp_get_num_threads();
+    const int t = omp_get_thread_num();
+    ThreadShare& mine = shares[static_cast<std::size_t>(t)];
+    mine.records.clear();
+    mine.error = nullptr;
+    mine.error_block = SIZE_MAX;
+    mine.contacts.resize(std::max(mine.contacts.capacity(), world.contacts.capacity() / static_cast<std::size_t>(team) + 64));
+    CollideContext ctx = make_context(world, mine.contacts, &mine.records);
+    const std::size_t b0 = blocks * static_cast<std::size_t>(t) / static_cast<std::size_t>(team);
+    const std::size_t b1 = blocks * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(team);
+    for (std::size_t b = b0; b < b1 && !mine.error; ++b) {
+      try {
+        collide_blocks<kEnergy, kAllDisks, kAllFull, true>(world, ctx, b, b + 1, partials);
+      } catch (...) {
+        mine.error = std::current_exception();
+        mine.error_block = b;
+      }
+    }
+    mine.count = ctx.count;
+#pragma omp barrier
+    const std::size_t k0 = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(team);
+    const std::size_t k1 = n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(team);
+    double* __restrict fx = p.fx.data();
+    double* __restrict fy = p.fy.data();
+    double* __restrict tz = p.tz.data();
+    for (int u = 0; u < team; ++u)
+      for (const ForceRecord& r : shares[static_cast<std::size_t>(u)].records) {
+        if (r.j >= k0 && r.j < k1) {
+          fx[r.j] += r.fx;
+          fy[r.j] += r.fy;
+          tz[r.j] += r.tzj;
+        }
+        if (r.i >= k0 && r.i < k1) {
+          fx[r.i] -= r.fx;
+          fy[r.i] -= r.fy;
+          tz[r.i] -= r.tzi;
+        }
+      }
+#pragma omp single
+    {
+      for (int u = 0; u < team; ++u) offset[static_cast<std::size_t>(u) + 1] = offset[static_cast<std::size_t>(u)] + shares[static_cast<std::size_t>(u)].count;
+      for (int u = team; u < threads; ++u) offset[static_cast<std::size_t>(u) + 1] = offset[static_cast<std::size_t>(u)];
+      if (world.contacts.capacity() < offset[static_cast<std::size_t>(team)]) world.contacts.reserve(2 * offset[static_cast<std::size_t>(team)]);
+      world.contacts.resize(offset[static_cast<std::size_t>(team)]);
+    }
+    std::copy(mine.contacts.begin(), mine.contacts.begin() + static_cast<std::ptrdiff_t>(mine.count),
+              world.contacts.begin() + static_cast<std::ptrdiff_t>(offset[static_cast<std::size_t>(t)]));
+  }
+  // The first error in the serial order is the one the serial run would have thrown.
+  const ThreadShare* failed = nullptr;
+  for (int u = 0; u < threads; ++u)
+    if (shares[static_cast<std::size_t>(u)].error && (!failed || shares[static_cast<std::size_t>(u)].error_block < failed->error_block))
+      failed = &shares[static_cast<std::size_t>(u)];
+  if (failed) std::rethrow_exception(failed->error);
+  if constexpr (kEnergy) store_energy(world, partial);
 }
 
 }  // namespace

@@ -267,10 +267,16 @@ void run(World& world, std::uint64_t steps) {
   for (std::uint64_t s = 0; s < steps; ++s) step(world);
 }
 
+// Particles per block of a threaded loop over particles; the energy sums of integrate are summed
+// block by block in order, so that the totals do not depend on how many threads computed them.
+constexpr std::size_t kParticleBlock = 512;
+
 void update_geometry(World& world) {
   Particles& p = world.particles;
   Circles& c = world.circles;
   const std::size_t n = p.count();
+  const int threads = n >= 2 * kParticleBlock ? world.params.threads : 1;
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
   for (std::size_t i = 0; i < n; ++i) {
     // Circles have one circle at their centre: no rotation-dependent geometry.
     if (p.circle_count[i] == 1 && c.bx[p.circle_begin[i]] == 0.0 && c.by[p.circle_begin[i]] == 0.0) {
@@ -290,24 +296,23 @@ void update_geometry(World& world) {
 }
 
 namespace {
-// The leapfrog update, with (kEnergy) or without the energy bookkeeping.
+struct IntegratePartial {
+  double kin = 0.0, bnd_old = 0.0, bnd_new = 0.0, dmp_old = 0.0, dmp_new = 0.0;
+};
+
+// The leapfrog update of particles [first, last), with (kEnergy) or without the energy bookkeeping.
 template <bool kEnergy>
-void integrate_impl(World& world) {
+IntegratePartial integrate_range(World& world, double sx, double sy, std::size_t first, std::size_t last) {
   Particles& p = world.particles;
-  Cell& cell = world.cell;
   const double dt = world.dt;
-  const std::size_t n = p.count();
   const DampingStyle style = world.params.damping;
   const double alpha = world.params.damping_coefficient;
   const DampingReference& ref = world.damping_reference;
   const double free_drag = world.params.free_drag;
-  // The cell maps centres affinely: x <- x * L(t+dt)/L(t).
-  const double sx = cell.periodic ? (cell.lx + cell.lx_rate * dt) / cell.lx : 1.0;
-  const double sy = cell.periodic ? (cell.ly + cell.ly_rate * dt) / cell.ly : 1.0;
   // Energy: K~ = 1/2 m v_old v_new; boundary and damping power against v_old
   // (backward half of a trapezoid) and v_new (forward half), see energy_budget.hpp.
   double kin = 0.0, bnd_old = 0.0, bnd_new = 0.0, dmp_old = 0.0, dmp_new = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = first; i < last; ++i) {
     const double fcx = p.fx[i], fcy = p.fy[i], tcz = p.tz[i];
     const double fex = p.fx_ext[i], fey = p.fy_ext[i], tez = p.tz_ext[i];
     const double fx = fcx + fex, fy = fcy + fey, tz = tcz + tez;
@@ -358,6 +363,34 @@ void integrate_impl(World& world) {
         dmp_new += (px ? 0.0 : dx * p.vx[i]) + (py ? 0.0 : dy * p.vy[i]) + (pr ? 0.0 : dz * p.w[i]);
       }
     }
+  }
+  return {kin, bnd_old, bnd_new, dmp_old, dmp_new};
+}
+
+template <bool kEnergy>
+void integrate_impl(World& world) {
+  Particles& p = world.particles;
+  Cell& cell = world.cell;
+  const double dt = world.dt;
+  const std::size_t n = p.count();
+  // The cell maps centres affinely: x <- x * L(t+dt)/L(t).
+  const double sx = cell.periodic ? (cell.lx + cell.lx_rate * dt) / cell.lx : 1.0;
+  const double sy = cell.periodic ? (cell.ly + cell.ly_rate * dt) / cell.ly : 1.0;
+  const std::size_t blocks = (n + kParticleBlock - 1) / kParticleBlock;
+  static thread_local std::vector<IntegratePartial> scratch;
+  scratch.resize(blocks);
+  IntegratePartial* const partial = scratch.data();
+  const int threads = std::min<int>(world.params.threads, static_cast<int>(blocks));
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
+  for (std::size_t b = 0; b < blocks; ++b)
+    partial[b] = integrate_range<kEnergy>(world, sx, sy, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock));
+  double kin = 0.0, bnd_old = 0.0, bnd_new = 0.0, dmp_old = 0.0, dmp_new = 0.0;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    kin += partial[b].kin;
+    bnd_old += partial[b].bnd_old;
+    bnd_new += partial[b].bnd_new;
+    dmp_old += partial[b].dmp_old;
+    dmp_new += partial[b].dmp_new;
   }
   if constexpr (kEnergy) {
     EnergyAccumulators& e = world.energy;

@@ -46,6 +46,9 @@ struct WorldParams {
   // A contact overlap beyond this fraction of the smaller circle radius is a
   // numerical blow-up (the time step or the loading is too large).
   double overlap_limit = 0.25;
+  // Threads that step this world (OpenMP, docs/benchmarks.md): 1 is serial. The results do not
+  // depend on it, bit for bit: forces are added in the serial order, sums over fixed blocks.
+  int threads = 1;
 };
 
 // Thrown when the state stops being physical; names the step and particle.

@@ -1,0 +1,81 @@
+// Threads within one assembly (WorldParams::threads): the step is bit for bit the same on any
+// number of threads, for every shape, with the energy bookkeeping on and the cell deforming
+// (collide.cpp adds each thread's force records in the serial order; the energy sums go over
+// fixed blocks). Speed is measured in bench/ (docs/benchmarks.md), not here.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "engine/packing.hpp"
+#include "engine/world.hpp"
+
+using namespace granbend;
+
+namespace {
+
+// Equal bits, not merely equal values (0.0 and -0.0, or two NaNs, would compare wrongly).
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+::testing::AssertionResult same_columns(const std::vector<double>& a, const std::vector<double>& b, const char* what) {
+  if (a.size() != b.size()) return ::testing::AssertionFailure() << what << ": sizes differ";
+  for (std::size_t k = 0; k < a.size(); ++k)
+    if (!same_bits(a[k], b[k])) return ::testing::AssertionFailure() << what << "[" << k << "]: " << a[k] << " vs " << b[k];
+  return ::testing::AssertionSuccess();
+}
+
+// A loaded, unrelaxed packing (quick to make: a fast compression and a few thousand servo steps).
+World packed(ShapeKind kind) {
+  PackingParams pp;
+  pp.count = 1200;  // over 1024 pairs: three or more blocks of collide's 512, three of integrate's particles
+  pp.shape.kind = kind;
+  pp.seed = 7;
+  pp.compression_rate = 2e-2;
+  pp.relax.max_steps = 3000;
+  return make_isotropic_packing(pp, WorldParams{});
+}
+
+// 400 steps of a biaxial compression (contacts form, slide and open), energy on.
+World run_on(World w, int threads) {
+  w.params.threads = threads;
+  w.energy.enabled = true;
+  w.cell.lx_rate = -1e-4 * w.cell.lx;
+  w.cell.ly_rate = 5e-5 * w.cell.ly;
+  run(w, 400);
+  return w;
+}
+
+}  // namespace
+
+TEST(Threads, StepsAreBitIdenticalOnAnyNumberOfThreads) {
+  for (ShapeKind kind : {ShapeKind::Circle, ShapeKind::Oval, ShapeKind::Nobby}) {
+    const World start = packed(kind);
+    ASSERT_GT(start.pair_list.pairs.size(), 2u * 512u) << "too few pairs for collide's threads to share";
+    const World one = run_on(start, 1);
+    for (int threads : {2, 3}) {
+      const World many = run_on(start, threads);
+      const Particles &a = one.particles, &b = many.particles;
+      EXPECT_TRUE(same_columns(a.x, b.x, "x"));
+      EXPECT_TRUE(same_columns(a.y, b.y, "y"));
+      EXPECT_TRUE(same_columns(a.theta, b.theta, "theta"));
+      EXPECT_TRUE(same_columns(a.vx, b.vx, "vx"));
+      EXPECT_TRUE(same_columns(a.vy, b.vy, "vy"));
+      EXPECT_TRUE(same_columns(a.w, b.w, "w"));
+      EXPECT_TRUE(same_columns(a.fx, b.fx, "fx"));
+      EXPECT_TRUE(same_columns(a.fy, b.fy, "fy"));
+      EXPECT_TRUE(same_columns(a.tz, b.tz, "tz"));
+      ASSERT_EQ(one.contacts.size(), many.contacts.size());
+      for (std::size_t c = 0; c < one.contacts.size(); ++c) {
+        const Contact &p = one.contacts[c], &q = many.contacts[c];
+        ASSERT_TRUE(p.i == q.i && p.j == q.j && same_bits(p.fn, q.fn) && same_bits(p.ft, q.ft) &&
+                    same_bits(p.point.x(), q.point.x()) && p.sliding == q.sliding)
+            << "contact " << c << " on " << threads << " threads";
+      }
+      const EnergyAccumulators &e = one.energy, &f = many.energy;
+      for (auto [u, v] : {std::pair{e.friction, f.friction}, {e.contact_damping, f.contact_damping}, {e.opened, f.opened},
+                          {e.kinetic, f.kinetic}, {e.boundary_work, f.boundary_work}, {e.body_damping, f.body_damping}})
+        EXPECT_TRUE(same_bits(u, v)) << u << " vs " << v << " on " << threads << " threads";
+      EXPECT_GT(e.friction, 0.0);  // contacts slid: the sums are not trivially zero
+      EXPECT_EQ(one.step_count, many.step_count);
+    }
+  }
+}
