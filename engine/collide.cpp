@@ -15,13 +15,6 @@ namespace granbend {
 
 namespace {
 
-// One contact's force on j (fx, fy) and torques on i and j, kept by a thread for the gather that
-// adds them to the particles in the serial order (collide_threaded).
-struct ForceRecord {
-  std::uint32_t i, j;
-  double fx, fy, tzi, tzj;
-};
-
 struct Touch {
   std::int16_t gi, gj;
   double nx, ny;     // unit normal from i's circle to j's circle
@@ -42,9 +35,8 @@ struct CollideContext {
   double* __restrict fx;
   double* __restrict fy;
   double* __restrict tz;
-  std::vector<Contact>& out;
+  ContactList& out;
   std::size_t count;
-  std::vector<ForceRecord>* records;  // threaded: each contact's forces, added later in contact order
   const ContactLaw& law;
   double dt, erx, ery;
   bool damped;
@@ -241,9 +233,7 @@ template <bool kEnergy, bool kRecord>
     ctx.sum_fl_x += fx * dx;  // for the cell's work, -sum F . (D l) dt
     ctx.sum_fl_y += fy * dy;
   }
-  if constexpr (kRecord) {
-    ctx.records->push_back(ForceRecord{i, j, fx, fy, rix * fy - riy * fx, rjx * fy - rjy * fx});
-  } else {
+  if constexpr (!kRecord) {  // (threaded: the gather adds them from the contact record)
     ctx.fx[j] += fx;
     ctx.fy[j] += fy;
     ctx.tz[j] += rjx * fy - rjy * fx;
@@ -272,7 +262,7 @@ template <bool kEnergy, bool kRecord>
 // every outline circle is a full circle (disks and nobbies), so that no arc
 // test can fail (for finite states). Both only skip tests whose outcome they
 // know: the contacts and forces are bit for bit those of the general path.
-// kRecord: forces go to ctx.records instead of the particles (a thread's share).
+// kRecord: forces are not added to the particles (a thread's share: the gather adds them).
 // The pairs [first, last) of the pair list; energy sums into ctx.
 template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kRecord>
 void collide_pairs(World& world, CollideContext& ctx, std::size_t first, std::size_t last) {
@@ -409,7 +399,7 @@ struct EnergyPartial {
 };
 constexpr std::size_t kPairBlock = 512;
 
-CollideContext make_context(World& world, std::vector<Contact>& out, std::vector<ForceRecord>* records) {
+CollideContext make_context(World& world, ContactList& out, std::nullptr_t) {
   Particles& p = world.particles;
   const ContactLaw& law = world.params.law;
   const Cell& cell = world.cell;
@@ -424,7 +414,6 @@ CollideContext make_context(World& world, std::vector<Contact>& out, std::vector
                      p.tz.data(),
                      out,
                      0,
-                     records,
                      law,
                      world.dt,
                      cell.periodic ? cell.strain_rate_x() : 0.0,
@@ -466,8 +455,7 @@ void store_energy(World& world, const std::vector<EnergyPartial>& partial) {
 // own: the vectors' end pointers change with every contact, and two threads' in one line cost a
 // 2-thread step 2.5 times a serial one (seen: 4096 disks, 1.13 s against 0.45 s).
 struct alignas(128) ThreadShare {
-  std::vector<Contact> contacts;
-  std::vector<ForceRecord> records;
+  ContactList contacts;
   std::size_t count = 0;
   std::exception_ptr error;
   std::size_t error_block = SIZE_MAX;
@@ -492,26 +480,30 @@ void collide_impl(World& world) {
     if constexpr (kEnergy) store_energy(world, partial);
     return;
   }
-  // Threads: each computes a contiguous run of blocks into its own contacts and force records;
-  // then each adds the records of every thread, in their order, to the particles it owns, so that
-  // every particle's forces are summed in the serial order (bit for bit the serial result).
-  // (thread_local: the calling thread's own scratch; the team reaches it through these references.)
+  // Threads: each computes a contiguous run of blocks, the first into world.contacts, the others
+  // into contacts of their own, copied after it; then each adds the forces of every contact, in
+  // the list's order and recomputed from its record exactly as apply_contact formed them, to the
+  // particles it owns, so that every particle's forces are summed in the serial order (bit for
+  // bit the serial result). (Keeping each contact's forces as a separate record instead cost more
+  // than it saved: its stores were the threaded step's hottest instructions.)
+  // (thread_local: the calling thread's own scratch; the team reaches it through this reference.)
   static thread_local std::vector<ThreadShare> scratch;
   if (scratch.size() < static_cast<std::size_t>(threads)) scratch.resize(static_cast<std::size_t>(threads));
   std::vector<ThreadShare>& shares = scratch;
   EnergyPartial* const partials = partial.data();
   const std::size_t n = p.count();
   std::vector<std::size_t> offset(static_cast<std::size_t>(threads) + 1, 0);
+  int team_size = 1;
 #pragma omp parallel num_threads(threads)
   {
     const int team = omp_get_num_threads();
     const int t = omp_get_thread_num();
     ThreadShare& mine = shares[static_cast<std::size_t>(t)];
-    mine.records.clear();
     mine.error = nullptr;
     mine.error_block = SIZE_MAX;
-    mine.contacts.resize(std::max(mine.contacts.capacity(), world.contacts.capacity() / static_cast<std::size_t>(team) + 64));
-    CollideContext ctx = make_context(world, mine.contacts, &mine.records);
+    ContactList& out = mine.contacts;
+    if (mine.contacts.size() < world.contacts.capacity() / static_cast<std::size_t>(team) + 64) mine.contacts.resize(std::max(mine.contacts.size(), world.contacts.capacity() / static_cast<std::size_t>(team) + 64));
+    CollideContext ctx = make_context(world, out, nullptr);
     const std::size_t b0 = blocks * static_cast<std::size_t>(t) / static_cast<std::size_t>(team);
     const std::size_t b1 = blocks * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(team);
     for (std::size_t b = b0; b < b1 && !mine.error; ++b) {
@@ -524,37 +516,49 @@ void collide_impl(World& world) {
     }
     mine.count = ctx.count;
 #pragma omp barrier
+#pragma omp single
+    {
+      team_size = team;
+      for (int u = 0; u < team; ++u) offset[static_cast<std::size_t>(u) + 1] = offset[static_cast<std::size_t>(u)] + shares[static_cast<std::size_t>(u)].count;
+      if (world.contacts.capacity() < offset[static_cast<std::size_t>(team)]) world.contacts.reserve(2 * offset[static_cast<std::size_t>(team)]);
+      world.contacts.resize(offset[static_cast<std::size_t>(team)]);
+    }  // (implicit barrier)
+    std::copy(mine.contacts.begin(), mine.contacts.begin() + static_cast<std::ptrdiff_t>(mine.count),
+                world.contacts.begin() + static_cast<std::ptrdiff_t>(offset[static_cast<std::size_t>(t)]));
+#pragma omp barrier
     const std::size_t k0 = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(team);
     const std::size_t k1 = n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(team);
+    const double* __restrict px = p.x.data();
+    const double* __restrict py = p.y.data();
     double* __restrict fx = p.fx.data();
     double* __restrict fy = p.fy.data();
     double* __restrict tz = p.tz.data();
-    for (int u = 0; u < team; ++u)
-      for (const ForceRecord& r : shares[static_cast<std::size_t>(u)].records) {
-        if (r.j >= k0 && r.j < k1) {
-          fx[r.j] += r.fx;
-          fy[r.j] += r.fy;
-          tz[r.j] += r.tzj;
-        }
-        if (r.i >= k0 && r.i < k1) {
-          fx[r.i] -= r.fx;
-          fy[r.i] -= r.fy;
-          tz[r.i] -= r.tzi;
-        }
+    const double lx = world.cell.lx, ly = world.cell.ly;
+    for (const Contact& c : world.contacts) {
+      const bool own_i = c.i >= k0 && c.i < k1, own_j = c.j >= k0 && c.j < k1;
+      if (!own_i && !own_j) continue;
+      // As apply_contact: the force on j by i and the lever arms from the contact point.
+      const double nx = c.normal.x(), ny = c.normal.y();
+      const double tx = -ny, ty = nx;
+      const double f_x = c.fn * nx + c.ft * tx, f_y = c.fn * ny + c.ft * ty;
+      const double ox = c.shift_x * lx, oy = c.shift_y * ly;
+      if (own_j) {
+        const double rjx = c.point.x() - (px[c.j] + ox), rjy = c.point.y() - (py[c.j] + oy);
+        fx[c.j] += f_x;
+        fy[c.j] += f_y;
+        tz[c.j] += rjx * f_y - rjy * f_x;
       }
-#pragma omp single
-    {
-      for (int u = 0; u < team; ++u) offset[static_cast<std::size_t>(u) + 1] = offset[static_cast<std::size_t>(u)] + shares[static_cast<std::size_t>(u)].count;
-      for (int u = team; u < threads; ++u) offset[static_cast<std::size_t>(u) + 1] = offset[static_cast<std::size_t>(u)];
-      if (world.contacts.capacity() < offset[static_cast<std::size_t>(team)]) world.contacts.reserve(2 * offset[static_cast<std::size_t>(team)]);
-      world.contacts.resize(offset[static_cast<std::size_t>(team)]);
+      if (own_i) {
+        const double rix = c.point.x() - px[c.i], riy = c.point.y() - py[c.i];
+        fx[c.i] -= f_x;
+        fy[c.i] -= f_y;
+        tz[c.i] -= rix * f_y - riy * f_x;
+      }
     }
-    std::copy(mine.contacts.begin(), mine.contacts.begin() + static_cast<std::ptrdiff_t>(mine.count),
-              world.contacts.begin() + static_cast<std::ptrdiff_t>(offset[static_cast<std::size_t>(t)]));
   }
   // The first error in the serial order is the one the serial run would have thrown.
   const ThreadShare* failed = nullptr;
-  for (int u = 0; u < threads; ++u)
+  for (int u = 0; u < team_size; ++u)
     if (shares[static_cast<std::size_t>(u)].error && (!failed || shares[static_cast<std::size_t>(u)].error_block < failed->error_block))
       failed = &shares[static_cast<std::size_t>(u)];
   if (failed) std::rethrow_exception(failed->error);

@@ -96,7 +96,7 @@ struct World {
   Circles circles;
   Arcs arcs;
   PairList pair_list;
-  std::vector<Contact> contacts;  // contacts of the last force evaluation
+  ContactList contacts;  // contacts of the last force evaluation
   double dt = 0.0;                // set by update_time_step (or by hand)
   double time = 0.0;
   std::uint64_t step_count = 0;

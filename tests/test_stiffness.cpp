@@ -165,7 +165,7 @@ namespace {
 // tangent: none of the stiffness code is used.
 struct EngineForces {
   std::vector<double> g;
-  std::vector<Contact> contacts;
+  ContactList contacts;
 };
 EngineForces engine_forces(World w, const FlexibleBoundary& b, const StiffnessSolution& s, double h) {
   Particles& p = w.particles;
