@@ -464,7 +464,7 @@ ProbeResult run_stiffness_probe(StiffnessSystem& system, const World& world, con
   r.kinematics.rotation /= kLinear;
   r.kinematics.theta_31 /= kLinear;
   r.kinematics.theta_32 /= kLinear;
-  r.steps = static_cast<std::uint64_t>(s.iterations);  // solves of the active set
+  r.steps = static_cast<std::uint64_t>(s.iterations);  // active sets tried
   r.active_set_converged = s.converged;
   // A null probe imposes nothing: its change is zero by construction (no drift without dynamics).
   double d_eps = r.d_eps, d_psi = r.d_psi;
