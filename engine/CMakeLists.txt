@@ -6,7 +6,3 @@ target_include_directories(granbend_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..
 target_link_libraries(granbend_engine PUBLIC Eigen3::Eigen PRIVATE SuiteSparse::KLU OpenMP::OpenMP_CXX)
 target_compile_options(granbend_engine PRIVATE ${GRANBEND_WARNINGS})
 set_target_properties(granbend_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)
-# Threads within one assembly recompute each contact's force from its record in the gather
-# (collide.cpp): the same expression must round the same in both places, so no fused multiply-adds
-# that the compiler might form in one and not the other (without -march flags x86-64 has none).
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/collide.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -265,7 +265,24 @@ template <bool kEnergy, bool kRecord>
 // kRecord: forces are not added to the particles (a thread's share: the gather adds them).
 // The pairs [first, last) of the pair list; energy sums into ctx.
 template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kRecord>
-void collide_pairs(World& world, CollideContext& ctx, std::size_t first, std::size_t last) {
+void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, std::size_t last) {
+  // A local copy: a context reached through a reference must be reloaded after every store of a
+  // double (a contact's fields may alias its sums, as far as the compiler knows), which made the
+  // serial step 5-12 % slower (4096 disks, ovals); a local one whose address only inlined code
+  // sees stays in registers.
+  CollideContext ctx = shared_ctx;
+  struct WriteBack {
+    CollideContext& to;
+    const CollideContext& from;
+    ~WriteBack() {  // also when a blow-up is thrown: the contacts so far stay counted
+      to.count = from.count;
+      to.friction = from.friction;
+      to.dashpot = from.dashpot;
+      to.opened = from.opened;
+      to.sum_fl_x = from.sum_fl_x;
+      to.sum_fl_y = from.sum_fl_y;
+    }
+  } write_back{shared_ctx, ctx};
   Particles& p = world.particles;
   const Circles& c = world.circles;
   const Arcs& arcs = world.arcs;
@@ -275,8 +292,9 @@ void collide_pairs(World& world, CollideContext& ctx, std::size_t first, std::si
   const double* __restrict py = p.y.data();
   const double* __restrict bound = p.bound_radius.data();
   const double lx = cell.lx, ly = cell.ly;
+  NeighborPair* const pairs = world.pair_list.pairs.data();  // (hoisted: a slot count's byte store may alias the vector)
   for (std::size_t q = first; q < last; ++q) {
-    NeighborPair& pair = world.pair_list.pairs[q];
+    NeighborPair& pair = pairs[q];
     const std::uint32_t i = pair.i, j = pair.j;
     const double ox = pair.shift_x * lx, oy = pair.shift_y * ly;
     const double dx = px[j] + ox - px[i], dy = py[j] + oy - py[i];

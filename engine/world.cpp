@@ -275,14 +275,12 @@ void update_geometry(World& world) {
   Particles& p = world.particles;
   Circles& c = world.circles;
   const std::size_t n = p.count();
-  const int threads = n >= 2 * kParticleBlock ? world.params.threads : 1;
-#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
-  for (std::size_t i = 0; i < n; ++i) {
+  auto place = [&p, &c](std::size_t i) {
     // Circles have one circle at their centre: no rotation-dependent geometry.
     if (p.circle_count[i] == 1 && c.bx[p.circle_begin[i]] == 0.0 && c.by[p.circle_begin[i]] == 0.0) {
       c.wx[p.circle_begin[i]] = p.x[i];
       c.wy[p.circle_begin[i]] = p.y[i];
-      continue;
+      return;
     }
     const double cs = std::cos(p.theta[i]), sn = std::sin(p.theta[i]);
     p.cos_theta[i] = cs;
@@ -292,6 +290,13 @@ void update_geometry(World& world) {
       c.wx[k] = p.x[i] + cs * c.bx[k] - sn * c.by[k];
       c.wy[k] = p.y[i] + sn * c.bx[k] + cs * c.by[k];
     }
+  };
+  const int threads = n >= 2 * kParticleBlock ? world.params.threads : 1;
+  if (threads > 1) {  // (a serial world never enters an OpenMP region: no team set-up per step)
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::size_t i = 0; i < n; ++i) place(i);
+  } else {
+    for (std::size_t i = 0; i < n; ++i) place(i);
   }
 }
 
@@ -381,9 +386,14 @@ void integrate_impl(World& world) {
   scratch.resize(blocks);
   IntegratePartial* const partial = scratch.data();
   const int threads = std::min<int>(world.params.threads, static_cast<int>(blocks));
-#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
-  for (std::size_t b = 0; b < blocks; ++b)
-    partial[b] = integrate_range<kEnergy>(world, sx, sy, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock));
+  if (threads > 1) {
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::size_t b = 0; b < blocks; ++b)
+      partial[b] = integrate_range<kEnergy>(world, sx, sy, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock));
+  } else {
+    for (std::size_t b = 0; b < blocks; ++b)
+      partial[b] = integrate_range<kEnergy>(world, sx, sy, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock));
+  }
   double kin = 0.0, bnd_old = 0.0, bnd_new = 0.0, dmp_old = 0.0, dmp_new = 0.0;
   for (std::size_t b = 0; b < blocks; ++b) {
     kin += partial[b].kin;
