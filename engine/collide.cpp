@@ -22,6 +22,12 @@ struct Touch {
   double px, py;     // contact point (midway between the two surfaces)
 };
 
+// The energy sums of one block of pairs (kPairBlock): blocks are summed in their order, so that
+// the totals do not depend on how many threads computed them.
+struct EnergyPartial {
+  double friction = 0.0, dashpot = 0.0, opened = 0.0, sum_fl_x = 0.0, sum_fl_y = 0.0;
+};
+
 // What every contact of one force evaluation shares: raw column pointers
 // (no aliasing between columns, so the compiler keeps them in registers) and
 // the contact output buffer, grown by hand.
@@ -40,8 +46,7 @@ struct CollideContext {
   const ContactLaw& law;
   double dt, erx, ery;
   bool damped;
-  // Energy bookkeeping (energy_budget.hpp), summed here and stored at the end.
-  double friction = 0.0, dashpot = 0.0, opened = 0.0, sum_fl_x = 0.0, sum_fl_y = 0.0;
+  EnergyPartial energy;  // energy bookkeeping (energy_budget.hpp) of the current block
   double half_inv_kt = 0.0;  // 1/(2 kt), 0 when kt = 0 (no spring, no spring energy)
 };
 
@@ -52,7 +57,7 @@ template <bool kEnergy>
 inline void forget_slots(CollideContext& ctx, NeighborPair& pair) {
   if constexpr (kEnergy)
     for (int s = 0; s < pair.slot_count; ++s)
-      ctx.opened += ctx.half_inv_kt * pair.slots[s].tangential_spring * pair.slots[s].tangential_spring;
+      ctx.energy.opened += ctx.half_inv_kt * pair.slots[s].tangential_spring * pair.slots[s].tangential_spring;
   pair.slot_count = 0;
 }
 
@@ -221,17 +226,17 @@ template <bool kEnergy, bool kRecord>
     // Coulomb sliding work |Ft| * slip: slip (s_trial - s) / kt at the step's
     // mean force (s_old + s) / 2, the trapezoid that closes the budget with
     // the spring's energy change (energy_budget.hpp).
-    if constexpr (kEnergy) ctx.friction += ctx.half_inv_kt * (spring - ft) * (spring_old + ft);
+    if constexpr (kEnergy) ctx.energy.friction += ctx.half_inv_kt * (spring - ft) * (spring_old + ft);
     spring = ft;
     sliding = true;
   } else if (kEnergy && ctx.damped) {
-    ctx.dashpot -= ft_damp * vt * ctx.dt;  // tangential dashpot power -F_d v_t
+    ctx.energy.dashpot -= ft_damp * vt * ctx.dt;  // tangential dashpot power -F_d v_t
   }
-  if (kEnergy && ctx.damped) ctx.dashpot -= (fn - fn_spring) * vn * ctx.dt;  // normal dashpot (and no-tension clamp)
+  if (kEnergy && ctx.damped) ctx.energy.dashpot -= (fn - fn_spring) * vn * ctx.dt;  // normal dashpot (and no-tension clamp)
   const double fx = fn * t.nx + ft * tx, fy = fn * t.ny + ft * ty;  // on j by i
   if constexpr (kEnergy) {
-    ctx.sum_fl_x += fx * dx;  // for the cell's work, -sum F . (D l) dt
-    ctx.sum_fl_y += fy * dy;
+    ctx.energy.sum_fl_x += fx * dx;  // for the cell's work, -sum F . (D l) dt
+    ctx.energy.sum_fl_y += fy * dy;
   }
   if constexpr (!kRecord) {  // (threaded: the gather adds them from the contact record)
     ctx.fx[j] += fx;
@@ -271,18 +276,6 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
   // serial step 5-12 % slower (4096 disks, ovals); a local one whose address only inlined code
   // sees stays in registers.
   CollideContext ctx = shared_ctx;
-  struct WriteBack {
-    CollideContext& to;
-    const CollideContext& from;
-    ~WriteBack() {  // also when a blow-up is thrown: the contacts so far stay counted
-      to.count = from.count;
-      to.friction = from.friction;
-      to.dashpot = from.dashpot;
-      to.opened = from.opened;
-      to.sum_fl_x = from.sum_fl_x;
-      to.sum_fl_y = from.sum_fl_y;
-    }
-  } write_back{shared_ctx, ctx};
   Particles& p = world.particles;
   const Circles& c = world.circles;
   const Arcs& arcs = world.arcs;
@@ -405,19 +398,16 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
     if constexpr (kEnergy)
       for (int s = 0; s < old_count; ++s)
         if (!(carried & (1u << s)))
-          ctx.opened += ctx.half_inv_kt * old[s].tangential_spring * old[s].tangential_spring;
+          ctx.energy.opened += ctx.half_inv_kt * old[s].tangential_spring * old[s].tangential_spring;
     pair.slot_count = static_cast<std::uint8_t>(touches);
   }
+  shared_ctx.count = ctx.count;  // (after a blow-up the state is abandoned: nothing to write back)
+  shared_ctx.energy = ctx.energy;
 }
 
-// The energy sums of one block of pairs (kPairBlock): blocks are summed in their order, so that
-// the totals do not depend on how many threads computed them.
-struct EnergyPartial {
-  double friction = 0.0, dashpot = 0.0, opened = 0.0, sum_fl_x = 0.0, sum_fl_y = 0.0;
-};
 constexpr std::size_t kPairBlock = 512;
 
-CollideContext make_context(World& world, ContactList& out, std::nullptr_t) {
+CollideContext make_context(World& world, ContactList& out) {
   Particles& p = world.particles;
   const ContactLaw& law = world.params.law;
   const Cell& cell = world.cell;
@@ -446,9 +436,9 @@ template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kRecord>
 void collide_blocks(World& world, CollideContext& ctx, std::size_t b0, std::size_t b1, EnergyPartial* partial) {
   const std::size_t pairs = world.pair_list.pairs.size();
   for (std::size_t b = b0; b < b1; ++b) {
-    ctx.friction = ctx.dashpot = ctx.opened = ctx.sum_fl_x = ctx.sum_fl_y = 0.0;
+    ctx.energy = EnergyPartial{};
     collide_pairs<kEnergy, kAllDisks, kAllFull, kRecord>(world, ctx, b * kPairBlock, std::min(pairs, (b + 1) * kPairBlock));
-    partial[b] = {ctx.friction, ctx.dashpot, ctx.opened, ctx.sum_fl_x, ctx.sum_fl_y};
+    partial[b] = ctx.energy;
   }
 }
 
@@ -492,8 +482,15 @@ void collide_impl(World& world) {
   if (threads <= 1) {
     // The buffer keeps its size between steps; only `count` entries are valid.
     world.contacts.resize(world.contacts.capacity());
-    CollideContext ctx = make_context(world, world.contacts, nullptr);
-    collide_blocks<kEnergy, kAllDisks, kAllFull, false>(world, ctx, 0, blocks, partial.data());
+    CollideContext ctx = make_context(world, world.contacts);
+    try {
+      collide_blocks<kEnergy, kAllDisks, kAllFull, false>(world, ctx, 0, blocks, partial.data());
+    } catch (...) {
+      // A blow-up: keep the contacts of the blocks that finished (the entries past them are
+      // uninitialised, ContactList) for whoever shows the state it stopped at.
+      world.contacts.resize(ctx.count);
+      throw;
+    }
     world.contacts.resize(ctx.count);  // no reallocation: shrinking keeps the capacity
     if constexpr (kEnergy) store_energy(world, partial);
     return;
@@ -521,7 +518,7 @@ void collide_impl(World& world) {
     mine.error_block = SIZE_MAX;
     ContactList& out = mine.contacts;
     if (mine.contacts.size() < world.contacts.capacity() / static_cast<std::size_t>(team) + 64) mine.contacts.resize(std::max(mine.contacts.size(), world.contacts.capacity() / static_cast<std::size_t>(team) + 64));
-    CollideContext ctx = make_context(world, out, nullptr);
+    CollideContext ctx = make_context(world, out);
     const std::size_t b0 = blocks * static_cast<std::size_t>(t) / static_cast<std::size_t>(team);
     const std::size_t b1 = blocks * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(team);
     for (std::size_t b = b0; b < b1 && !mine.error; ++b) {

@@ -215,7 +215,7 @@ namespace {
 
 // Takes the mean of the free vertical degrees of freedom out of v (a uniform vertical force or
 // displacement: the free vertical translation's component).
-void remove_vertical_mean(const DofMap& m, Eigen::VectorXd& v) {
+void remove_vertical_mean(const DofMap& m, Eigen::Ref<Eigen::VectorXd> v) {
   double sum = 0.0;
   int vertical = 0;
   for (std::size_t d = 1; d < m.free_index.size(); d += 3)
@@ -414,9 +414,7 @@ struct StiffnessSystem::Impl {
       block_in.setZero();
       for (Eigen::Index k = 0; k < width; ++k) {
         add_unit_ft(static_cast<std::size_t>(fresh[start + static_cast<std::size_t>(k)]), 1.0, block_in.col(k));
-        Eigen::VectorXd col = block_in.col(k);
-        remove_vertical_mean(numbering, col);  // as the right-hand side (a uniform vertical force is taken out)
-        block_in.col(k) = col;
+        remove_vertical_mean(numbering, block_in.col(k));  // as the right-hand side (a uniform vertical force is taken out)
       }
       block_out = b.lu.solve(block_in);
       sol.column_solves += static_cast<std::size_t>(width);

@@ -86,7 +86,7 @@ struct StiffnessSolution {
   std::vector<std::uint8_t> sliding;      // per contact, in the final active set
   std::size_t free_dofs = 0, contacts = 0, limit_contacts = 0, sliding_contacts = 0;
   int iterations = 0;                     // active sets tried until one was consistent
-  int factorisations = 0;                 // numeric LU factorisations this solve made (one symbolic analysis per state)
+  int factorisations = 0;                 // LU factorisations this solve made (shared ones by an earlier solve of the system are not counted)
   std::size_t column_solves = 0;          // solves with the shared factors for contacts changed (low-rank updates)
   bool refactorised = false;              // the low-rank updates missed update_residual_limit: solved directly
   bool converged = false;                 // the active set settled within max_active_set_iterations

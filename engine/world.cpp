@@ -386,13 +386,14 @@ void integrate_impl(World& world) {
   scratch.resize(blocks);
   IntegratePartial* const partial = scratch.data();
   const int threads = std::min<int>(world.params.threads, static_cast<int>(blocks));
-  if (threads > 1) {
+  auto block = [&](std::size_t b) {
+    partial[b] = integrate_range<kEnergy>(world, sx, sy, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock));
+  };
+  if (threads > 1) {  // (a serial world never enters an OpenMP region)
 #pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::size_t b = 0; b < blocks; ++b)
-      partial[b] = integrate_range<kEnergy>(world, sx, sy, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock));
+    for (std::size_t b = 0; b < blocks; ++b) block(b);
   } else {
-    for (std::size_t b = 0; b < blocks; ++b)
-      partial[b] = integrate_range<kEnergy>(world, sx, sy, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock));
+    for (std::size_t b = 0; b < blocks; ++b) block(b);
   }
   double kin = 0.0, bnd_old = 0.0, bnd_new = 0.0, dmp_old = 0.0, dmp_new = 0.0;
   for (std::size_t b = 0; b < blocks; ++b) {
