@@ -285,9 +285,9 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
   const double* __restrict py = p.y.data();
   const double* __restrict bound = p.bound_radius.data();
   const double lx = cell.lx, ly = cell.ly;
-  NeighborPair* const pairs = world.pair_list.pairs.data();  // (hoisted: a slot count's byte store may alias the vector)
-  for (std::size_t q = first; q < last; ++q) {
-    NeighborPair& pair = pairs[q];
+  NeighborPair* const end = world.pair_list.pairs.data() + last;  // (hoisted: a slot count's byte store may alias the vector)
+  for (NeighborPair* it = world.pair_list.pairs.data() + first; it != end; ++it) {
+    NeighborPair& pair = *it;
     const std::uint32_t i = pair.i, j = pair.j;
     const double ox = pair.shift_x * lx, oy = pair.shift_y * ly;
     const double dx = px[j] + ox - px[i], dy = py[j] + oy - py[i];
