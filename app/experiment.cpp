@@ -132,6 +132,9 @@ json probe_json(const ProbeResult& r) {
       m[ramp_key]["K_eps"] = modulus_json(r.k_eps_ramp[v]);
     }
     if (r.style == ProbeStyle::Continued) m["slope_stderr"] = r.slope_stderr[v];
+    // The same moduli from the contact sums (without the RVE's inertia, engine/probe.hpp).
+    if (axial) m["contact_sum"]["K_eps"] = modulus_json(r.k_eps_contact[v]);
+    if (bending) m["contact_sum"]["K_psi"] = modulus_json(r.k_psi_contact[v]);
     m["mismatch"] = {{"sigma", r.after[v].mismatch_sigma},
                      {"sigma_jki", r.after[v].mismatch_sigma3},
                      {"mu", r.after[v].mismatch_couple},
@@ -706,6 +709,22 @@ json aggregate_members(const json& members) {
             st["K_theta" + suffix + ms].add(num(probes["bending"]["variants"][variant]["K_theta"][measure]), ok);
             st["K_mu" + suffix + ms].add(num(probes["bending"]["variants"][variant]["K_mu"][measure]), ok);
           }
+          // The same moduli from the contact sums (records that have them; engine/probe.hpp).
+          auto contact = [&](const char* kind, const char* modulus) {
+            const json& v = probes[kind]["variants"][variant];
+            return v.contains("contact_sum") ? num(v["contact_sum"][modulus][measure]) : std::nan("");
+          };
+          const std::string cs = ms + "@contact";
+          if (probes.contains("compression") && probes["compression"]["variants"][variant].contains("contact_sum")) {
+            st["K_eps_load" + suffix + cs].add(contact("compression", "K_eps"), trusted(probes["compression"]));
+            if (probes.contains("extension"))
+              st["K_eps_mean" + suffix + cs].add(0.5 * (contact("compression", "K_eps") + contact("extension", "K_eps")),
+                                                  trusted(probes["compression"]) && trusted(probes["extension"]));
+          }
+          if (probes.contains("extension") && probes["extension"]["variants"][variant].contains("contact_sum"))
+            st["K_eps_unload" + suffix + cs].add(contact("extension", "K_eps"), trusted(probes["extension"]));
+          if (probes.contains("bending") && probes["bending"]["variants"][variant].contains("contact_sum"))
+            st["K_psi" + suffix + cs].add(contact("bending", "K_psi"), trusted(probes["bending"]));
           // The null probe's drift, as the moduli it would fake (a control, never flagged).
           if (probes.contains("null") && measure == "imposed") {
             st["K_eps_drift" + suffix].add(num(probes["null"]["variants"][variant]["K_eps"]["imposed"]));
@@ -742,7 +761,7 @@ json aggregate_members(const json& members) {
             {{"stress", "tension-positive"},
              {"primary_variant", "through_centers (paper Fig. 4d)"},
              {"primary_strain_measure", "imposed (d eps_11, d psi_112, d theta_3,1 = -d psi_112); '@measured' keys use "
-                                        "the RVE-measured gradients"},
+                                        "the RVE-measured gradients; '@contact' keys the moduli of the contact sums (without the RVE's inertia)"},
              {"units", "moduli normalised by the contact stiffness k"}}}};
   // moduli: the one state's figures, or keyed by strain when there are several.
   if (by_state.size() == 1) {

@@ -200,6 +200,16 @@ void set_moduli(ProbeResult& r, const Rve& rve, double k, const std::array<Macro
   }
 }
 
+MacroStress difference(const MacroStress& a, const MacroStress& b);
+
+// The probe's K_eps and K_psi again from the contact sums between r.before and r.after.
+void set_contact_moduli(ProbeResult& r, const Rve& rve, double k, double d_eps, double d_psi) {
+  std::array<MacroStress, 2> change;
+  for (int v = 0; v < 2; ++v) change[v] = difference(r.before[v].contact_sum, r.after[v].contact_sum);
+  std::array<ModulusPair, 2> unused;
+  set_moduli(r, rve, k, change, d_eps, d_psi, r.kinematics, r.k_eps_contact, r.k_psi_contact, unused, nullptr);
+}
+
 MacroStress difference(const MacroStress& a, const MacroStress& b) {
   MacroStress d;
   d.sigma = b.sigma - a.sigma;
@@ -279,6 +289,7 @@ ProbeResult run_relaxed(World& world, FlexibleBoundary& boundary, const Rve& rve
   std::array<MacroStress, 2> change;
   for (int v = 0; v < 2; ++v) change[v] = difference(r.before[v].boundary_sum, r.after[v].boundary_sum);
   set_moduli(r, rve, k, change, d_eps, d_psi, r.kinematics, r.k_eps, r.k_psi, r.k_theta, &r.k_mu);
+  set_contact_moduli(r, rve, k, d_eps, d_psi);
   set_moduli(r, rve, k, ramp_change, d_eps, d_psi, ramp_kin, r.k_eps_ramp, r.k_psi_ramp, r.k_theta_ramp, nullptr);
   set_ratios(r);
   return r;
@@ -319,7 +330,7 @@ ProbeResult run_continued(World& world, FlexibleBoundary& boundary, const Rve& r
   }
   const std::vector<std::uint32_t> members = rve_members(rve);
   std::vector<double> x_eps, x_psi, m_eps, m_psi, m_theta;
-  std::array<std::vector<double>, 2> s11, s121, t13, mu13;
+  std::array<std::vector<double>, 2> s11, s121, t13, mu13, c11, c121;  // c: contact sums
   bool first_in_window = true;
   for (std::uint64_t s = 0;; ++s) {
     if (s % every == 0 || s == total) {
@@ -340,6 +351,8 @@ ProbeResult run_continued(World& world, FlexibleBoundary& boundary, const Rve& r
           q.contact_stress[v] = full[v].contact_sum;
           s11[v].push_back(q.stress[v].sigma(0, 0));
           s121[v].push_back(q.stress[v].sigma3[0][1][0]);
+          c11[v].push_back(q.contact_stress[v].sigma(0, 0));
+          c121[v].push_back(q.contact_stress[v].sigma3[0][1][0]);
           t13[v].push_back(q.stress[v].torque[0]);
           mu13[v].push_back(q.stress[v].couple[0]);
         }
@@ -388,6 +401,7 @@ ProbeResult run_continued(World& world, FlexibleBoundary& boundary, const Rve& r
     if (axial) {
       const LineFit fi = fit_line(x_eps, s11[v]), fm = fit_line(m_eps, s11[v]);
       r.k_eps[v] = {fi.slope / k, fm.slope / k};  // Eq. (9)
+      r.k_eps_contact[v] = {fit_line(x_eps, c11[v]).slope / k, fit_line(m_eps, c11[v]).slope / k};
       r.slope_stderr[v] = fi.stderr_slope / k;
       const double ds = s11[v].back() - s11[v].front();
       r.k_eps_ramp[v] = {ds / (x_eps.back() - x_eps.front()) / k, ds / (m_eps.back() - m_eps.front()) / k};
@@ -395,6 +409,8 @@ ProbeResult run_continued(World& world, FlexibleBoundary& boundary, const Rve& r
     if (bending) {
       const LineFit fi = fit_line(x_psi, s121[v]), fm = fit_line(m_psi, s121[v]);
       r.k_psi[v] = {2.0 / k * fi.slope * a_over_i, 2.0 / k * fm.slope * a_over_i};  // Eq. (10)
+      r.k_psi_contact[v] = {2.0 / k * fit_line(x_psi, c121[v]).slope * a_over_i,
+                            2.0 / k * fit_line(m_psi, c121[v]).slope * a_over_i};
       if (!axial) r.slope_stderr[v] = 2.0 / k * fi.stderr_slope * a_over_i;
       std::vector<double> minus_psi(x_psi.size());
       for (std::size_t q = 0; q < x_psi.size(); ++q) minus_psi[q] = -x_psi[q];  // theta_3,1 = -psi (Eq. 2)
@@ -475,6 +491,7 @@ ProbeResult run_stiffness_probe(StiffnessSystem& system, const World& world, con
   std::array<MacroStress, 2> change;
   for (int v = 0; v < 2; ++v) change[v] = difference(r.before[v].boundary_sum, r.after[v].boundary_sum);
   set_moduli(r, rve, k, change, d_eps, d_psi, r.kinematics, r.k_eps, r.k_psi, r.k_theta, &r.k_mu);
+  set_contact_moduli(r, rve, k, d_eps, d_psi);
   set_ratios(r);
   if (solution) *solution = std::move(s);
   return r;

@@ -242,10 +242,15 @@ TEST(ContinuedProbe, ElasticLatticeGivesItsYoungsModulus) {
     World v = w;
     FlexibleBoundary b = s.boundary;
     const ProbeResult r = run_probe(v, b, s.rve, kind, prm);
-    k[static_cast<int>(kind)] = kind == ProbeKind::Bending ? r.k_psi[enc].measured : r.k_eps[enc].measured;
-    std::printf("lattice continued %s: K %.4f (imposed %.4f), strain ratio %.3f, mismatch %.2e\n", to_string(kind),
-                k[static_cast<int>(kind)], kind == ProbeKind::Bending ? r.k_psi[enc].imposed : r.k_eps[enc].imposed,
-                r.strain_ratio, r.max_mismatch());
+    const bool bend = kind == ProbeKind::Bending;
+    k[static_cast<int>(kind)] = bend ? r.k_psi[enc].measured : r.k_eps[enc].measured;
+    const double from_contacts = bend ? r.k_psi_contact[enc].measured : r.k_eps_contact[enc].measured;
+    std::printf("lattice continued %s: K %.4f (imposed %.4f, contact sums %.4f), strain ratio %.3f, mismatch %.2e\n",
+                to_string(kind), k[static_cast<int>(kind)], bend ? r.k_psi[enc].imposed : r.k_eps[enc].imposed,
+                from_contacts, r.strain_ratio, r.max_mismatch());
+    // An elastic lattice at this rate is near equilibrium: the contact sums' modulus is the same
+    // (measured 2.6e-3, 6e-4, 7e-4 apart: the RVE's inertia after the start).
+    EXPECT_NEAR(from_contacts, k[static_cast<int>(kind)], 5e-3 * k[static_cast<int>(kind)]) << to_string(kind);
   }
   // Measured 1.7159, 1.7238, 1.7246 (-0.9 %, -0.5 %, -0.4 %: the pre-stress's geometric softening).
   const double e = std::sqrt(3.0);

@@ -25,12 +25,15 @@ json probe(const std::string& kind, double k, bool flagged = false) {
   for (const char* v : {"through_centers", "encompassing"}) {
     const double off = std::string(v) == "encompassing" ? 10.0 : 0.0;
     json m;
+    // The contact sums' moduli 0.05 below the boundary sums'.
     if (kind == "bending") {
       m["K_psi"] = {{"imposed", k + off}, {"measured", k + off + 0.5}};
       m["K_theta"] = {{"imposed", 0.01 * k + off}, {"measured", 0.01 * k + off}};
       m["K_mu"] = {{"imposed", 0.02 * k + off}, {"measured", 0.02 * k + off}};
+      m["contact_sum"]["K_psi"] = {{"imposed", k + off - 0.05}, {"measured", k + off + 0.45}};
     } else {
       m["K_eps"] = {{"imposed", k + off}, {"measured", k + off + 0.5}};
+      m["contact_sum"]["K_eps"] = {{"imposed", k + off - 0.05}, {"measured", k + off + 0.45}};
     }
     variants[v] = m;
   }
@@ -89,6 +92,10 @@ TEST(Results, EnsembleStatisticsAreMeanAndStandardError) {
   expect_stat("K_theta", {0.007, 0.012, 0.005}, 1);
   expect_stat("K_mu", {0.014, 0.024, 0.010}, 1);
   expect_stat("theta_31_over_minus_psi", {0.9, 0.9, 0.9}, 1);  // -(-1.8e-4) / 2e-4
+  expect_stat("K_eps_load@contact", {0.35, 0.45, 0.55, 0.25}, 0);
+  expect_stat("K_eps_unload@encompassing@contact", {10.85, 10.95, 11.25, 10.75}, 0);
+  expect_stat("K_eps_mean@measured@contact", {1.1, 1.2, 1.4, 1.0}, 0);
+  expect_stat("K_psi@contact", {0.65, 1.15, 0.45}, 1);
   expect_stat("K_eps_drift", {0.001, 0.002, 0.003, 0.004}, 0);
   expect_stat("K_psi_drift", {-0.002, -0.004, -0.006, -0.008}, 0);
   EXPECT_EQ(r["members_finished"].get<int>(), 4);

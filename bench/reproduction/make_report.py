@@ -38,7 +38,10 @@ PAPER_T4 = {  # shape -> size -> (mean K_eps, K_psi) at 1 %
     "nobby": {256: (0.612, 0.832), 1024: (0.538, 0.720), 4096: (0.497, 0.673)},
 }
 SHAPES = ["circle", "oval", "nobby"]
-STYLES = [("", "continued"), ("@relaxed", "relaxed")]
+# (suffix of the ensemble keys, column name): the continued probes' boundary sums, the same
+# probes' contact sums (without the RVE's inertia, engine/probe.hpp; records from before they
+# were kept have none), the relaxed probes.
+STYLES = [("", "continued"), ("@contact", "contact sums"), ("@relaxed", "relaxed")]
 
 
 def load(root):
@@ -87,9 +90,10 @@ def cell(s, tally, table, label, paper):
     return f"{s['mean']:.3f}{err}{mark} ({s['n']}{f', {flagged} flagged' if flagged else ''})"
 
 
-def table(runs, paper, keys, names, by, tally, title):
-    out = [f"| shape | {by} | paper {names[0]} | continued | relaxed | paper {names[1]} | continued | relaxed |",
-           "|---|---|---|---|---|---|---|---|"]
+def table(runs, paper, keys, names, by, tally, title, contact_tally=None):
+    out = [f"| shape | {by} | paper {names[0]} | continued | contact sums | relaxed | paper {names[1]} | continued | "
+           "contact sums | relaxed |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
     for shape in SHAPES:
         for x, ref in paper[shape].items():
             r = runs.get((shape, 1024 if by == "strain" else x))
@@ -98,18 +102,20 @@ def table(runs, paper, keys, names, by, tally, title):
             for i, key in enumerate(keys):
                 for suffix, style in STYLES:
                     label = f"{shape} {x}{' %' if by == 'strain' else ''} {names[i]} ({style})"
-                    cols.append(cell(m.get(key + suffix), tally if suffix == "" else None, title, label, ref[i]))
+                    t = {"": tally, "@contact": contact_tally}.get(suffix)
+                    cols.append(cell(m.get(key + suffix), t, title, label, ref[i]))
             unit = " %" if by == "strain" else ""
-            out.append(f"| {shape} | {x}{unit} | {ref[0]:.3f} | {cols[0]} | {cols[1]} | {ref[1]:.3f} | {cols[2]} | {cols[3]} |")
+            out.append(f"| {shape} | {x}{unit} | {ref[0]:.3f} | {cols[0]} | {cols[1]} | {cols[2]} | {ref[1]:.3f} | "
+                       f"{cols[3]} | {cols[4]} | {cols[5]} |")
     return "\n".join(out)
 
 
-def ratios(runs, tally):
+def ratios(runs, tally, contact_tally):
     """The central finding: K_psi over the mean K_eps at 1 % and 2 %, by the paper's ratios."""
-    out = ["| run | strain | paper K_psi / mean K_eps | continued | relaxed | continued, encompassing | "
+    out = ["| run | strain | paper K_psi / mean K_eps | continued | contact sums | relaxed | continued, encompassing | "
            "simple material: paper | simple material: continued | "
            "K_theta (continued) | measured theta_3,1 / imposed | RVE particles | not reloaded / members |",
-           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for (shape, n), r in sorted(runs.items()):
         for s in r["by_state"]:
             m = s["moduli"]
@@ -127,11 +133,16 @@ def ratios(runs, tally):
 
             cont, rel, enc = ratio("K_psi", "K_eps_mean"), ratio("K_psi@relaxed", "K_eps_mean@relaxed"), \
                 ratio("K_psi@encompassing", "K_eps_mean@encompassing")
-            mark = ""
+            con = ratio("K_psi@contact", "K_eps_mean@contact")
+            mark = cmark = ""
             if ref and cont and strain in (1, 2):
                 ok = abs(cont - ref) <= 0.1 * ref
                 tally.rows.append(("ratios", f"{shape} {n} {strain} %", ok))
                 mark = " ✓" if ok else ""
+            if ref and con and strain in (1, 2):
+                ok = abs(con - ref) <= 0.1 * ref
+                contact_tally.rows.append(("ratios", f"{shape} {n} {strain} %", ok))
+                cmark = " ✓" if ok else ""
             fmt = lambda v: f"{v:.2f}" if v else "n/a"
             # What a simple (local) material with the loading modulus in the compressed half and the
             # unloading one in the extended half gives: a bimodular beam's reduced modulus
@@ -159,7 +170,7 @@ def ratios(runs, tally):
             kt_s = f"{kt['mean']:.4f} ± {kt['stderr']:.4f}" if kt and kt.get("mean") is not None else "n/a"
             th = m.get("theta_31_over_minus_psi")
             th_s = f"{th['mean']:.2f} ± {th['stderr']:.2f}" if th and th.get("mean") is not None else "n/a"
-            out.append(f"| {shape} {n} | {strain} % | {fmt(ref)} | {fmt(cont)}{mark} | {fmt(rel)} | {fmt(enc)} | "
+            out.append(f"| {shape} {n} | {strain} % | {fmt(ref)} | {fmt(cont)}{mark} | {fmt(con)}{cmark} | {fmt(rel)} | {fmt(enc)} | "
                        f"{fmt(paper_simple)} | {fmt(ours_simple)} | {kt_s} | {th_s} | {sum(rve) / max(1, len(rve)):.0f} of {sum(parts) / max(1, len(parts)):.0f} | "
                        f"{failed} / {len(reload)} |")
     return "\n".join(out)
@@ -213,17 +224,17 @@ def plot_curves(root, runs):
 def main():
     root = sys.argv[1]
     runs = load(root)
-    tally = Tally()
+    tally, contact_tally = Tally(), Tally()
     body = [
         "## Table 1: K_eps, 1024 particles", "",
-        table(runs, PAPER_T1, ["K_eps_load", "K_eps_unload"], ["K_load", "K_unload"], "strain", tally, "T1"), "",
+        table(runs, PAPER_T1, ["K_eps_load", "K_eps_unload"], ["K_load", "K_unload"], "strain", tally, "T1", contact_tally), "",
         "## Table 2: K_eps against size, 1 % strain", "",
-        table(runs, PAPER_T2, ["K_eps_load", "K_eps_unload"], ["K_load", "K_unload"], "size", tally, "T2"), "",
+        table(runs, PAPER_T2, ["K_eps_load", "K_eps_unload"], ["K_load", "K_unload"], "size", tally, "T2", contact_tally), "",
         "## Table 3: mean K_eps and K_psi, 1024 particles", "",
-        table(runs, PAPER_T3, ["K_eps_mean", "K_psi"], ["mean K_eps", "K_psi"], "strain", tally, "T3"), "",
+        table(runs, PAPER_T3, ["K_eps_mean", "K_psi"], ["mean K_eps", "K_psi"], "strain", tally, "T3", contact_tally), "",
         "## Table 4: mean K_eps and K_psi against size, 1 % strain", "",
-        table(runs, PAPER_T4, ["K_eps_mean", "K_psi"], ["mean K_eps", "K_psi"], "size", tally, "T4"), "",
-        "## The central finding, K_theta, kinematics", "", ratios(runs, tally), "",
+        table(runs, PAPER_T4, ["K_eps_mean", "K_psi"], ["mean K_eps", "K_psi"], "size", tally, "T4", contact_tally), "",
+        "## The central finding, K_theta, kinematics", "", ratios(runs, tally, contact_tally), "",
         "## Checks and cost", "", costs(runs)]
     matched = sum(1 for _, _, ok in tally.rows if ok)
     print(f"**{matched} of {len(tally.rows)} entries match the paper** (continued probes; within two standard errors or "
@@ -233,6 +244,9 @@ def main():
         a, b = by_table.get(t, (0, 0))
         by_table[t] = (a + ok, b + 1)
     print(", ".join(f"{t}: {a} of {b}" for t, (a, b) in by_table.items()) + "\n")
+    if contact_tally.rows:
+        cm = sum(1 for _, _, ok in contact_tally.rows if ok)
+        print(f"With the contact sums' moduli (the same continued probes): {cm} of {len(contact_tally.rows)} entries match.\n")
     print("\n".join(body))
     png = plot_curves(root, runs)
     if png:
