@@ -205,6 +205,15 @@ void check_probes(const ProbeCase& pc) {
     EXPECT_NEAR(bend.k_psi[iv].measured * bend.strain_ratio, bend.k_psi[iv].imposed, 7e-5 * bend.k_psi[iv].imposed);
     EXPECT_NEAR(bend.k_psi[iv].imposed, ref.k_psi, pc.tol * ref.k_psi);
     EXPECT_NEAR(bend.k_psi[iv].measured, ref.k_psi, pc.tol * ref.k_psi);
+    // From the contact sums (engine/probe.hpp) the lattice gives the same moduli.
+    for (const ProbeResult* r : {&load, &unload}) {
+      EXPECT_NEAR(r->k_eps_contact[iv].imposed, ref.k_eps, pc.tol * ref.k_eps) << to_string(r->kind) << ", contact sums";
+      EXPECT_NEAR(r->k_eps_contact[iv].measured, ref.k_eps, pc.tol * ref.k_eps) << to_string(r->kind) << ", contact sums";
+    }
+    EXPECT_NEAR(bend.k_psi_contact[iv].imposed, ref.k_psi, pc.tol * ref.k_psi) << "contact sums";
+    EXPECT_NEAR(bend.k_psi_contact[iv].measured, ref.k_psi, pc.tol * ref.k_psi) << "contact sums";
+    std::printf("  contact sums: K_eps %.5f %.5f K_psi %.5f\n", load.k_eps_contact[iv].imposed, unload.k_eps_contact[iv].imposed,
+                bend.k_psi_contact[iv].imposed);
     // K_mu is not K_theta in 2D (docs/reproduction.md): the force term of Eq. 7 gives about K_psi / 2.
     EXPECT_NEAR(bend.k_mu[iv].imposed, ref.k_mu, pc.tol * ref.k_mu);
     EXPECT_NEAR(bend.k_mu[iv].measured, ref.k_mu, pc.tol * ref.k_mu);
