@@ -96,7 +96,8 @@ struct ProbeResult {
   // K_eps and K_psi from the contact sums of Eqs. (5)-(6) instead of the boundary sums. Equal in
   // equilibrium; in a dynamic (continued) probe the boundary sums also carry the RVE's inertia and
   // body damping, sum over members of (m a - F_damping) x, which the contact sums (the mean
-  // Cauchy stress, Nemat-Nasser & Hori 1999, Sec. 2.3) leave out.
+  // stress: the average-stress theorem with body forces, Nemat-Nasser & Hori, Micromechanics,
+  // 1999) leave out.
   std::array<ModulusPair, 2> k_eps_contact, k_psi_contact;
   // Measured over imposed: eps_11 (compression, extension) or psi_112 (bending); NaN for the null probe.
   double strain_ratio = 0.0;
