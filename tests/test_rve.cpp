@@ -114,6 +114,53 @@ TEST(RveStress, SumsDisagreeAwayFromEquilibrium) {
   EXPECT_GT(rve_stress(p.world, p.rve, RveBoundary::ThroughCenters).mismatch_sigma, 1e-2);
 }
 
+TEST(RveStress, SumsDifferByTheRvesInertia) {
+  // Away from equilibrium the boundary sums minus the contact sums are the moments of the members'
+  // unbalanced contact forces, sum of x_p (x) R_p (and 1/2 R_p x_p x_p for sigma_jki), which
+  // without damping are their inertia, m_p dv_p / dt: the average-stress theorem with body forces
+  // (Nemat-Nasser & Hori, Micromechanics, 1999), the reason a dynamic probe's two sums differ.
+  Prepared p = packed(ShapeKind::Circle, 120, 3);
+  p.world.params.damping = DampingStyle::None;
+  p.boundary.eps_rate = -1e-3;
+  for (int s = 0; s < 200; ++s) step_flexible(p.world, p.boundary);
+  const Particles& q = p.world.particles;
+  const std::vector<double> vx0 = q.vx, vy0 = q.vy;
+  step_flexible(p.world, p.boundary);  // contacts of its start, velocities of its end
+  const double dt = p.world.dt;
+  for (RveBoundary v : {RveBoundary::ThroughCenters, RveBoundary::Encompassing}) {
+    SCOPED_TRACE(to_string(v));
+    const RveStress st = rve_stress(p.world, p.rve, v);
+    const double vol = p.rve.area[static_cast<int>(v)];
+    Mat2 inertia = Mat2::Zero();
+    double inertia3[2][2][2] = {};
+    for (std::uint32_t k = 0; k < q.count(); ++k) {
+      if (!p.rve.member[k]) continue;
+      const Vec2 x = Vec2(q.x[k], q.y[k]) - p.rve.origin;
+      const Vec2 ma = q.mass[k] * Vec2(q.vx[k] - vx0[k], q.vy[k] - vy0[k]) / dt;  // leapfrog: dv = a dt
+      for (int j = 0; j < 2; ++j)
+        for (int i = 0; i < 2; ++i) {
+          inertia(j, i) += ma[i] * x[j];
+          for (int l = 0; l < 2; ++l) inertia3[j][l][i] += 0.5 * ma[i] * x[j] * x[l];
+        }
+    }
+    const Mat2 diff = vol * (st.boundary_sum.sigma - st.contact_sum.sigma);
+    EXPECT_GT(diff.norm(), 1e-2 * vol * st.boundary_sum.sigma.norm());  // a dynamic state
+    // Measured: 1.7e-15 to 3.7e-15 of the difference, both variants (round-off).
+    EXPECT_LT((diff - inertia).norm(), 1e-10 * diff.norm());
+    double d3 = 0.0, n3 = 0.0;
+    for (int j = 0; j < 2; ++j)
+      for (int l = 0; l < 2; ++l)
+        for (int i = 0; i < 2; ++i) {
+          const double d = vol * (st.boundary_sum.sigma3[j][l][i] - st.contact_sum.sigma3[j][l][i]);
+          d3 += (d - inertia3[j][l][i]) * (d - inertia3[j][l][i]);
+          n3 += d * d;
+        }
+    EXPECT_LT(std::sqrt(d3), 1e-10 * std::sqrt(n3));
+    std::printf("%s: |boundary - contact| %.3e, off the inertia by %.1e (sigma), %.1e (sigma_jki) relative\n", to_string(v),
+                diff.norm() / vol, (diff - inertia).norm() / diff.norm(), std::sqrt(d3 / n3));
+  }
+}
+
 TEST(SimpleMaterial, HexLatticeHasKpsiEqualKepsAndNoKtheta) {
   WorldParams params;
   params.law.mu = 100.0;  // nothing slides (physics.md: 60-degree contacts need mu > 0.577)
