@@ -710,20 +710,21 @@ json aggregate_members(const json& members) {
             st["K_mu" + suffix + ms].add(num(probes["bending"]["variants"][variant]["K_mu"][measure]), ok);
           }
           // The same moduli from the contact sums (records that have them; engine/probe.hpp).
+          auto has_contact = [&](const char* kind) {
+            return probes.contains(kind) && probes[kind]["variants"][variant].contains("contact_sum");
+          };
           auto contact = [&](const char* kind, const char* modulus) {
-            const json& v = probes[kind]["variants"][variant];
-            return v.contains("contact_sum") ? num(v["contact_sum"][modulus][measure]) : std::nan("");
+            return num(probes[kind]["variants"][variant]["contact_sum"][modulus][measure]);
           };
           const std::string cs = ms + "@contact";
-          if (probes.contains("compression") && probes["compression"]["variants"][variant].contains("contact_sum")) {
+          if (has_contact("compression"))
             st["K_eps_load" + suffix + cs].add(contact("compression", "K_eps"), trusted(probes["compression"]));
-            if (probes.contains("extension"))
-              st["K_eps_mean" + suffix + cs].add(0.5 * (contact("compression", "K_eps") + contact("extension", "K_eps")),
-                                                  trusted(probes["compression"]) && trusted(probes["extension"]));
-          }
-          if (probes.contains("extension") && probes["extension"]["variants"][variant].contains("contact_sum"))
+          if (has_contact("extension"))
             st["K_eps_unload" + suffix + cs].add(contact("extension", "K_eps"), trusted(probes["extension"]));
-          if (probes.contains("bending") && probes["bending"]["variants"][variant].contains("contact_sum"))
+          if (has_contact("compression") && has_contact("extension"))
+            st["K_eps_mean" + suffix + cs].add(0.5 * (contact("compression", "K_eps") + contact("extension", "K_eps")),
+                                                trusted(probes["compression"]) && trusted(probes["extension"]));
+          if (has_contact("bending"))
             st["K_psi" + suffix + cs].add(contact("bending", "K_psi"), trusted(probes["bending"]));
           // The null probe's drift, as the moduli it would fake (a control, never flagged).
           if (probes.contains("null") && measure == "imposed") {

@@ -516,9 +516,9 @@ void collide_impl(World& world) {
     ThreadShare& mine = shares[static_cast<std::size_t>(t)];
     mine.error = nullptr;
     mine.error_block = SIZE_MAX;
-    ContactList& out = mine.contacts;
-    if (mine.contacts.size() < world.contacts.capacity() / static_cast<std::size_t>(team) + 64) mine.contacts.resize(std::max(mine.contacts.size(), world.contacts.capacity() / static_cast<std::size_t>(team) + 64));
-    CollideContext ctx = make_context(world, out);
+    const std::size_t room = world.contacts.capacity() / static_cast<std::size_t>(team) + 64;
+    if (mine.contacts.size() < room) mine.contacts.resize(room);
+    CollideContext ctx = make_context(world, mine.contacts);
     const std::size_t b0 = blocks * static_cast<std::size_t>(t) / static_cast<std::size_t>(team);
     const std::size_t b1 = blocks * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(team);
     for (std::size_t b = b0; b < b1 && !mine.error; ++b) {

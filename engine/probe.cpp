@@ -200,16 +200,6 @@ void set_moduli(ProbeResult& r, const Rve& rve, double k, const std::array<Macro
   }
 }
 
-MacroStress difference(const MacroStress& a, const MacroStress& b);
-
-// The probe's K_eps and K_psi again from the contact sums between r.before and r.after.
-void set_contact_moduli(ProbeResult& r, const Rve& rve, double k, double d_eps, double d_psi) {
-  std::array<MacroStress, 2> change;
-  for (int v = 0; v < 2; ++v) change[v] = difference(r.before[v].contact_sum, r.after[v].contact_sum);
-  std::array<ModulusPair, 2> unused;
-  set_moduli(r, rve, k, change, d_eps, d_psi, r.kinematics, r.k_eps_contact, r.k_psi_contact, unused, nullptr);
-}
-
 MacroStress difference(const MacroStress& a, const MacroStress& b) {
   MacroStress d;
   d.sigma = b.sigma - a.sigma;
@@ -220,6 +210,14 @@ MacroStress difference(const MacroStress& a, const MacroStress& b) {
   d.torque = b.torque - a.torque;
   d.volume = b.volume;
   return d;
+}
+
+// The probe's K_eps and K_psi again from the contact sums between r.before and r.after.
+void set_contact_moduli(ProbeResult& r, const Rve& rve, double k, double d_eps, double d_psi) {
+  std::array<MacroStress, 2> change;
+  for (int v = 0; v < 2; ++v) change[v] = difference(r.before[v].contact_sum, r.after[v].contact_sum);
+  std::array<ModulusPair, 2> unused;
+  set_moduli(r, rve, k, change, d_eps, d_psi, r.kinematics, r.k_eps_contact, r.k_psi_contact, unused, nullptr);
 }
 
 void set_ratios(ProbeResult& r) {
