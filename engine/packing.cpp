@@ -88,9 +88,11 @@ World make_isotropic_packing(const PackingParams& packing, const WorldParams& pa
     throw std::invalid_argument("packing initial_fraction must be in (0, 0.6)");
   if (!(packing.sizes.min > 0.0 && packing.sizes.min < 1.0 && packing.sizes.max > 1.0))
     throw std::invalid_argument("size distribution must have 0 < min < 1 < max");
+  if (!(packing.compaction_friction >= 0.0 && std::isfinite(packing.compaction_friction)))
+    throw std::invalid_argument("packing compaction_friction must be finite and >= 0");
   World world;
   world.params = params;
-  world.params.law.mu = 0.0;  // frictionless compression gives a dense packing
+  world.params.law.mu = packing.compaction_friction;  // 0 (frictionless) gives a dense packing
   Random rng(packing.seed);
   place_randomly(world, packing, rng);
   update_time_step(world);
@@ -105,7 +107,7 @@ World make_isotropic_packing(const PackingParams& packing, const WorldParams& pa
     if (solid_fraction(world) > 0.95) throw std::runtime_error("packing compression did not jam");
     if (observer && steps % 500 == 0 && !observer(world)) break;
   }
-  // 2) Servo both axes to the pressure, frictionless, then 3) with friction on.
+  // 2) Servo both axes to the pressure at the compaction's friction, then 3) with the contacts' own.
   CellControl servo{stress_axis(target, packing.servo_max_rate), stress_axis(target, packing.servo_max_rate)};
   RelaxResult r = relax(world, packing.relax, &servo, observer);
   steps += r.steps;

@@ -30,6 +30,10 @@ struct PackingParams {
   double initial_fraction = 0.3;   // solid area fraction of the random placement
   double compression_rate = 2e-3;  // engineering rate of the initial free compression [1/time]
   double servo_max_rate = 1e-3;    // largest strain rate of the pressure servo [1/time]
+  // Friction during the compaction (steps 1-2). 0, frictionless, gives the densest random packing
+  // this protocol makes; higher values jam looser (the usual way to set a packing's density in
+  // DEM, e.g. Agnolin & Roux, Phys. Rev. E 76, 061302, 2007). The final state has params.law.mu.
+  double compaction_friction = 0.0;
   RelaxCriterion relax;            // for the frictionless and frictional relaxations
 };
 

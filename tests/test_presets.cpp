@@ -50,6 +50,9 @@ TEST(Preset, ErrorsNameTheJsonPath) {
   EXPECT_NE(preset_error(R"({"assembly": {"cout": 3}})").find("p.json: /assembly/cout: unknown key"),
             std::string::npos);
   EXPECT_NE(preset_error(R"({"contact": {"mu": -1}})").find("/contact/mu: expected a number >= 0"), std::string::npos);
+  EXPECT_NE(preset_error(R"({"assembly": {"compaction_friction": -0.5}})")
+                .find("p.json: /assembly/compaction_friction: expected a number >= 0"),
+            std::string::npos);
   EXPECT_NE(preset_error(R"({"assembly": {"shape": "square"}})").find("/assembly/shape: expected one of \"circle\""),
             std::string::npos);
   EXPECT_NE(preset_error(R"({"biaxial": {"save_strains": [0.02, 0.01]}})").find("strictly ascending"),

@@ -8,11 +8,17 @@ moduli (continued and relaxed probes), so that the template can be chosen by the
 strain and 0 % modulus (docs/reproduction.md, "Nobby template"). It never looks at the other
 moduli.
 
+The same for one preset key of the protocol instead of the template (`--vary`), e.g. the
+packing's density (`assembly.compaction_friction`) or the loading rate (`biaxial.strain_rate`):
+what sets the peak besides the outline (docs/reproduction.md, "Circles' and ovals' peaks").
+
 Usage:
   shape_templates.py run ROOT [--shape nobby] [--count 1024] [--members 4] [--grid rho:d,...]
+  shape_templates.py run ROOT --shape oval --count 256 --vary assembly.compaction_friction=0,0.1,0.3
   shape_templates.py report ROOT
-`run` writes one preset per template under ROOT/presets and runs it with granbend-gui
-(resumable); `report` prints one Markdown row per template.
+`run` writes one preset per template (or value) under ROOT/presets and runs it with granbend-gui
+(resumable); `report` prints one Markdown row per template, with the packings' mean solid
+fraction and coordination.
 """
 import argparse
 import csv
@@ -50,12 +56,30 @@ def preset(shape, template, count, members, base, states=None):
     return p
 
 
+def set_key(p, dotted, value):
+    *parents, leaf = dotted.split(".")
+    for k in parents:
+        p = p.setdefault(k, {})
+    p[leaf] = value
+
+
+def variants(args):
+    """(template, key, value) per preset to run: the grid's templates, or one template and --vary's values."""
+    if not args.vary:
+        return [(t, None, None) for t in (args.grid.split(",") if args.grid else DEFAULT_GRID[args.shape])]
+    key, values = args.vary.split("=", 1)
+    template = args.grid.split(",")[0] if args.grid else DEFAULT_GRID[args.shape][0]
+    return [(template, key, float(v)) for v in values.split(",")]
+
+
 def run(args):
     os.makedirs(os.path.join(args.root, "presets"), exist_ok=True)
-    grid = args.grid.split(",") if args.grid else DEFAULT_GRID[args.shape]
-    for t in grid:
+    for t, key, value in variants(args):
         states = [float(x) for x in args.states.split(",")] if args.states else None
         p = preset(args.shape, t, args.count, args.members, args.strain, states)
+        if key:
+            set_key(p, key, value)
+            p["name"] += f"_{key.split('.')[-1]}_{value:g}"
         path = os.path.join(args.root, "presets", p["name"] + ".json")
         with open(path, "w") as f:
             json.dump(p, f, indent=2)
@@ -94,8 +118,8 @@ def mean_curve(d, step=0.0005, smooth=5):
 
 
 def report(args):
-    print(f"| template | members | peak strain | peak stress ratio | K_eps {100 * args.at:g} % load (continued) | unload | load (relaxed) | unload |")
-    print("|---|---|---|---|---|---|---|---|")
+    print(f"| template | members | solid fraction | coordination | peak strain | peak stress ratio | K_eps {100 * args.at:g} % load (continued) | unload | load (relaxed) | unload |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for d in sorted(glob.glob(os.path.join(args.root, "template_*"))):
         if not os.path.isfile(os.path.join(d, "results.json")):
             continue
@@ -109,8 +133,15 @@ def report(args):
             s = m0.get(key, {})
             return f"{s['mean']:.3f} ± {s['stderr']:.3f}" if s.get("mean") is not None else "n/a"
 
+        packed = [m["assembly"] for m in r.get("members", []) if "assembly" in m]
+
+        def mean_of(key):
+            vals = [a[key] for a in packed if key in a]
+            return f"{sum(vals) / len(vals):.4f}" if vals else "n/a"
+
         name = os.path.basename(d).replace("template_", "")
-        print(f"| {name} | {r['members_finished']} | {100 * peak[0]:.2f} % | {peak[1]:.3f} | {cell('K_eps_load')} | "
+        print(f"| {name} | {r['members_finished']} | {mean_of('solid_fraction')} | {mean_of('coordination')} | "
+              f"{100 * peak[0]:.2f} % | {peak[1]:.3f} | {cell('K_eps_load')} | "
               f"{cell('K_eps_unload')} | {cell('K_eps_load@relaxed')} | {cell('K_eps_unload@relaxed')} |")
 
 
@@ -126,6 +157,7 @@ def main():
     r.add_argument("--strain", type=float, default=0.03, help="loading up to this strain (the last saved state)")
     r.add_argument("--states", default="", help="probe these strains instead of 0 and --strain (comma separated)")
     r.add_argument("--grid", default="", help="templates rho:d (nobby) or aspect:end_radius_factor (oval), comma separated")
+    r.add_argument("--vary", default="", help="KEY=v1,v2,...: one preset per value of this dotted preset key (the first template)")
     p = sub.add_parser("report")
     p.add_argument("root")
     p.add_argument("--at", type=float, default=0.0, help="the moduli of this state (strain)")
