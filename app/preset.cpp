@@ -74,6 +74,8 @@ Preset parse_preset(const std::string& text, const std::string& source) {
   p.packing.compression_rate = a.number("compression_rate", 2e-3, 0.0, 1.0, false);
   p.packing.servo_max_rate = a.number("servo_max_rate", 1e-3, 0.0, 1.0, false);
   p.packing.compaction_friction = a.number("compaction_friction", 0.0, 0.0, 1e6);
+  p.packing.relaxation = a.choice("relaxation", "damped", {"damped", "fire"}) == "fire" ? PackingRelaxation::Fire
+                                                                                     : PackingRelaxation::Damped;
   p.import_csv = a.string("import_csv", "");
   if (!p.import_csv.empty() && std::filesystem::path(p.import_csv).is_relative())
     p.import_csv = (std::filesystem::path(source).parent_path() / p.import_csv).string();

@@ -46,6 +46,7 @@ struct EnergyAccumulators {
   // Handed from collide to integrate: sum over contacts of F_x l_x and F_y l_y.
   double sum_fl_x = 0.0, sum_fl_y = 0.0;
   double last_rate_x = 0.0, last_rate_y = 0.0;  // cell strain rates of the last integrate
+  double last_dt = 0.0;            // dt of the last integrate (a minimiser varies it: fire.hpp)
   // Blow-up detection (check_energy_growth).
   double last_created = 0.0;      // excess when it first exceeded 5 % (0: not yet)
 };

@@ -1,5 +1,7 @@
 #include "packing.hpp"
 
+#include "fire.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -109,10 +111,14 @@ World make_isotropic_packing(const PackingParams& packing, const WorldParams& pa
   }
   // 2) Servo both axes to the pressure at the compaction's friction, then 3) with the contacts' own.
   CellControl servo{stress_axis(target, packing.servo_max_rate), stress_axis(target, packing.servo_max_rate)};
-  RelaxResult r = relax(world, packing.relax, &servo, observer);
+  auto relax_stage = [&] {
+    return packing.relaxation == PackingRelaxation::Fire ? relax_fire(world, packing.relax, &servo, packing.fire, observer)
+                                                         : relax(world, packing.relax, &servo, observer);
+  };
+  RelaxResult r = relax_stage();
   steps += r.steps;
   world.params.law.mu = params.law.mu;
-  RelaxResult r2 = relax(world, packing.relax, &servo, observer);
+  RelaxResult r2 = relax_stage();
   steps += r2.steps;
   for (std::size_t i = 0; i < world.particles.count(); ++i) world.particles.vx[i] = world.particles.vy[i] = world.particles.w[i] = 0.0;
   if (report) {

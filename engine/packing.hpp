@@ -5,6 +5,7 @@
 // verification.
 #include <cstdint>
 
+#include "fire_state.hpp"
 #include "relax.hpp"
 #include "shape_spec.hpp"
 
@@ -21,6 +22,12 @@ struct SizeDistribution {
   double sample(double u) const;
 };
 
+// How the packing's servo relaxations (steps 2-3 below) reach equilibrium.
+enum class PackingRelaxation {
+  Damped,  // the world's damping (WorldParams::damping: Cundall's local damping by default)
+  Fire,    // FIRE (fire.hpp): the same criterion in a fraction of the steps
+};
+
 struct PackingParams {
   ShapeSpec shape;
   std::size_t count = 256;
@@ -34,6 +41,8 @@ struct PackingParams {
   // this protocol makes; higher values jam looser (the usual way to set a packing's density in
   // DEM, e.g. Agnolin & Roux, Phys. Rev. E 76, 061302, 2007). The final state has params.law.mu.
   double compaction_friction = 0.0;
+  PackingRelaxation relaxation = PackingRelaxation::Damped;
+  FireParams fire;                 // for PackingRelaxation::Fire
   RelaxCriterion relax;            // for the frictionless and frictional relaxations
 };
 

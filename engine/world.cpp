@@ -1,5 +1,7 @@
 #include "world.hpp"
 
+#include "fire.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -252,7 +254,11 @@ void step(World& world) {
   { StageTimer t(on, prof.update_pairs); update_pairs(world); }
   { StageTimer t(on, prof.update_geometry); update_geometry(world); }
   { StageTimer t(on, prof.collide); collide(world); }
-  { StageTimer t(on, prof.integrate); integrate(world); }
+  {
+    StageTimer t(on, prof.integrate);
+    if (world.fire.active) fire_stage(world);  // a minimiser's velocity update (fire.hpp), then the step
+    integrate(world);
+  }
   ++world.step_count;
   world.time += world.dt;
   {
@@ -408,7 +414,10 @@ void integrate_impl(World& world) {
     // Cell: W = -sum_c F . (D l) dt (energy_budget.hpp), the affine
     // displacement of the last step (backward half) and of this one (forward).
     const double rx = cell.periodic ? cell.strain_rate_x() : 0.0, ry = cell.periodic ? cell.strain_rate_y() : 0.0;
-    const double cell_old = -0.5 * (e.sum_fl_x * e.last_rate_x + e.sum_fl_y * e.last_rate_y) * dt;
+    // The backward halves close the last step's trapezoids, over the last step's dt (the same as
+    // this one's unless a minimiser changed it).
+    const double dt_old = e.last_dt > 0.0 ? e.last_dt : dt;
+    const double cell_old = -0.5 * (e.sum_fl_x * e.last_rate_x + e.sum_fl_y * e.last_rate_y) * dt_old;
     const double cell_new = -0.5 * (e.sum_fl_x * rx + e.sum_fl_y * ry) * dt;
     e.kinetic = 0.5 * kin;
     if (!e.started) {
@@ -419,13 +428,14 @@ void integrate_impl(World& world) {
       e.initial = e.kinetic + en + et;
       e.boundary_work = e.body_damping = e.friction = e.contact_damping = e.opened = 0.0;
     } else {
-      e.boundary_work += e.pending_boundary + 0.5 * dt * bnd_old + cell_old;
-      e.body_damping -= e.pending_damping + 0.5 * dt * dmp_old;
+      e.boundary_work += e.pending_boundary + 0.5 * dt_old * bnd_old + cell_old;
+      e.body_damping -= e.pending_damping + 0.5 * dt_old * dmp_old;
     }
     e.pending_boundary = 0.5 * dt * bnd_new + cell_new;
     e.pending_damping = 0.5 * dt * dmp_new;
     e.last_rate_x = rx;
     e.last_rate_y = ry;
+    e.last_dt = dt;
   }
   if (cell.periodic) {
     cell.lx *= sx;

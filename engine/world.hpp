@@ -12,6 +12,7 @@
 #include "contact.hpp"
 #include "contact_law.hpp"
 #include "energy_budget.hpp"
+#include "fire_state.hpp"
 #include "pair_list.hpp"
 #include "particles.hpp"
 #include "shape.hpp"
@@ -104,6 +105,7 @@ struct World {
   Profile profile;
   EnergyAccumulators energy;      // energy_budget.hpp (energy.enabled switches it)
   DampingReference damping_reference;  // open space only
+  FireState fire;                 // a FIRE minimisation in progress (fire.hpp), else inactive
 };
 
 // Validates parameters; throws std::invalid_argument naming the bad one.

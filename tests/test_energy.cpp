@@ -203,3 +203,29 @@ TEST(EnergyBudget, SwitchedOffLeavesTheTrajectoryUnchanged) {
   EXPECT_FALSE(energy_budget(b).valid);
   EXPECT_TRUE(energy_budget(a).valid);
 }
+
+// A minimiser (fire.hpp) changes dt between steps: the backward halves of the work trapezoids
+// must then be taken over the last step's dt. The compressed assembly above with dt growing 3x
+// geometrically over the run, as FIRE's does, still closes its budget.
+TEST(EnergyBudget, ClosesWhenTheTimeStepGrowsBetweenSteps) {
+  World w = small_packing(3, 0.1);
+  reset_energy_budget(w);
+  CellControl control;
+  control.x = strain_rate_axis(2e-4);
+  control.y = strain_rate_axis(-4e-4);
+  const double dt0 = w.dt;
+  const int steps = 500;  // about 50 time units, as above
+  const double growth = std::pow(3.0, 1.0 / steps);
+  for (int s = 0; s < steps; ++s) {
+    advance(w, 1, &control);
+    w.dt *= growth;
+  }
+  EXPECT_NEAR(w.dt, 3.0 * dt0, 1e-9 * dt0);
+  const EnergyBudget b = energy_budget(w);
+  ASSERT_GT(b.boundary_work, 0.0);
+  const double err = std::abs(b.residual()) / b.boundary_work;
+  RecordProperty("error", std::to_string(err));
+  // Measured 3.3e-4 (the rest is the kick's half in K~ at a changed dt, which fire_stage counts
+  // and this hand-made change does not); 7.3e-4 with the backward halves over the current dt.
+  EXPECT_LT(err, 4.5e-4);
+}

@@ -50,6 +50,9 @@ TEST(Preset, ErrorsNameTheJsonPath) {
   EXPECT_NE(preset_error(R"({"assembly": {"cout": 3}})").find("p.json: /assembly/cout: unknown key"),
             std::string::npos);
   EXPECT_NE(preset_error(R"({"contact": {"mu": -1}})").find("/contact/mu: expected a number >= 0"), std::string::npos);
+  EXPECT_NE(preset_error(R"({"assembly": {"relaxation": "cg"}})").find("p.json: /assembly/relaxation: expected one of"),
+            std::string::npos);
+  EXPECT_EQ(parse_preset(R"({"assembly": {"relaxation": "fire"}})", "p.json").packing.relaxation, PackingRelaxation::Fire);
   EXPECT_NE(preset_error(R"({"assembly": {"compaction_friction": -0.5}})")
                 .find("p.json: /assembly/compaction_friction: expected a number >= 0"),
             std::string::npos);

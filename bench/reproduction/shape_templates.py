@@ -30,7 +30,7 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 TOP = os.path.dirname(os.path.dirname(HERE))
-GUI = os.path.join(TOP, "build", "release", "app", "granbend-gui")
+GUI = os.environ.get("GRANBEND_GUI") or os.path.join(TOP, "build", "release", "app", "granbend-gui")
 DEFAULT_GRID = {
     "nobby": ["0.3:0.8", "0.3:1.0", "0.4:0.8", "0.4:1.0", "0.4:1.15", "0.5:0.9", "0.5:1.0", "0.5:1.15"],
     "oval": ["1.3:1.0"],  # aspect : end_radius_factor
@@ -69,7 +69,12 @@ def variants(args):
         return [(t, None, None) for t in (args.grid.split(",") if args.grid else DEFAULT_GRID[args.shape])]
     key, values = args.vary.split("=", 1)
     template = args.grid.split(",")[0] if args.grid else DEFAULT_GRID[args.shape][0]
-    return [(template, key, float(v)) for v in values.split(",")]
+    def value(v):
+        try:
+            return float(v)
+        except ValueError:
+            return v  # a choice, e.g. assembly.relaxation=damped,fire
+    return [(template, key, value(v)) for v in values.split(",")]
 
 
 def run(args):
@@ -79,7 +84,7 @@ def run(args):
         p = preset(args.shape, t, args.count, args.members, args.strain, states)
         if key:
             set_key(p, key, value)
-            p["name"] += f"_{key.split('.')[-1]}_{value:g}"
+            p["name"] += f"_{key.split('.')[-1]}_{value:g}" if isinstance(value, float) else f"_{key.split('.')[-1]}_{value}"
         path = os.path.join(args.root, "presets", p["name"] + ".json")
         with open(path, "w") as f:
             json.dump(p, f, indent=2)
