@@ -82,8 +82,10 @@ class Tally:
 
 
 def cell(s, tally, table, label, paper):
-    if not s or s.get("mean") is None:
+    if not s:
         return "not run"
+    if s.get("mean") is None:  # run, but every member's probe was flagged
+        return f"all flagged ({s['flagged']})" if s.get("flagged") else "not run"
     flagged = s.get("flagged", 0)
     mark = tally.add(table, label, paper, s) if tally else ""
     err = f" ± {s['stderr']:.3f}" if s.get("n", 0) > 1 else " (one member)"

@@ -123,8 +123,8 @@ def mean_curve(d, step=0.0005, smooth=5):
 
 
 def report(args):
-    print(f"| template | members | solid fraction | coordination | peak strain | peak stress ratio | K_eps {100 * args.at:g} % load (continued) | unload | load (relaxed) | unload |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print(f"| template | members | packing steps | solid fraction | coordination | peak strain | peak stress ratio | K_eps {100 * args.at:g} % load (continued) | unload | load (relaxed) | unload |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for d in sorted(glob.glob(os.path.join(args.root, "template_*"))):
         if not os.path.isfile(os.path.join(d, "results.json")):
             continue
@@ -145,7 +145,9 @@ def report(args):
             return f"{sum(vals) / len(vals):.4f}" if vals else "n/a"
 
         name = os.path.basename(d).replace("template_", "")
-        print(f"| {name} | {r['members_finished']} | {mean_of('solid_fraction')} | {mean_of('coordination')} | "
+        steps = [a["steps"] for a in packed if "steps" in a]
+        steps_s = f"{sum(steps) / len(steps):.0f}" if steps else "n/a"
+        print(f"| {name} | {r['members_finished']} | {steps_s} | {mean_of('solid_fraction')} | {mean_of('coordination')} | "
               f"{100 * peak[0]:.2f} % | {peak[1]:.3f} | {cell('K_eps_load')} | "
               f"{cell('K_eps_unload')} | {cell('K_eps_load@relaxed')} | {cell('K_eps_unload@relaxed')} |")
 
