@@ -7,20 +7,6 @@
 
 namespace granbend {
 
-namespace {
-// F . v over the free degrees of freedom (contact and external forces, torques and spins).
-double fire_power(const Particles& p) {
-  double power = 0.0;
-  for (std::size_t i = 0; i < p.count(); ++i) {
-    const std::uint8_t dof = p.dof[i];
-    if (!(dof & kPrescribedX)) power += (p.fx[i] + p.fx_ext[i]) * p.vx[i];
-    if (!(dof & kPrescribedY)) power += (p.fy[i] + p.fy_ext[i]) * p.vy[i];
-    if (!(dof & kPrescribedRotation)) power += (p.tz[i] + p.tz_ext[i]) * p.w[i];
-  }
-  return power;
-}
-}  // namespace
-
 void fire_stage(World& world) {
   FireState& s = world.fire;
   const FireParams& fp = s.params;
@@ -52,7 +38,7 @@ void fire_stage(World& world) {
   }
   const double kinetic_before = 0.5 * (vv + ww);
   const double dt_before = world.dt;
-  double kinetic_after = 0.0;
+  double kinetic_after = 0.0, power_after = 0.0;  // (both 0 after an uphill step)
   if (power > 0.0) {
     // v <- (1 - alpha) v + alpha |v|_M a / |a|_M, and the same for the spins.
     const double a = s.alpha;
@@ -62,9 +48,18 @@ void fire_stage(World& world) {
       if (!(dof & kPrescribedX)) p.vx[i] = (1.0 - a) * p.vx[i] + cv * (p.fx[i] + p.fx_ext[i]) * p.inv_mass[i];
       if (!(dof & kPrescribedY)) p.vy[i] = (1.0 - a) * p.vy[i] + cv * (p.fy[i] + p.fy_ext[i]) * p.inv_mass[i];
       if (!(dof & kPrescribedRotation)) p.w[i] = (1.0 - a) * p.w[i] + cw * (p.tz[i] + p.tz_ext[i]) * p.inv_inertia[i];
-      kinetic_after += 0.5 * ((dof & kPrescribedX ? 0.0 : p.mass[i] * p.vx[i] * p.vx[i]) +
-                              (dof & kPrescribedY ? 0.0 : p.mass[i] * p.vy[i] * p.vy[i]) +
-                              (dof & kPrescribedRotation ? 0.0 : p.inertia[i] * p.w[i] * p.w[i]));
+      if (!(dof & kPrescribedX)) {
+        kinetic_after += 0.5 * p.mass[i] * p.vx[i] * p.vx[i];
+        power_after += (p.fx[i] + p.fx_ext[i]) * p.vx[i];
+      }
+      if (!(dof & kPrescribedY)) {
+        kinetic_after += 0.5 * p.mass[i] * p.vy[i] * p.vy[i];
+        power_after += (p.fy[i] + p.fy_ext[i]) * p.vy[i];
+      }
+      if (!(dof & kPrescribedRotation)) {
+        kinetic_after += 0.5 * p.inertia[i] * p.w[i] * p.w[i];
+        power_after += (p.tz[i] + p.tz_ext[i]) * p.w[i];
+      }
     }
     if (++s.downhill > fp.n_min) {
       world.dt = std::min(world.dt * fp.f_inc, fp.dt_max_factor * s.dt_base);
@@ -87,11 +82,17 @@ void fire_stage(World& world) {
   // budget's staggered kinetic energy K~_n = 1/2 m v(n-1/2) . v(n+1/2), replacing v(n-1/2) by v'
   // changes K~_n by 1/2 m (v'^2 - v^2) + 1/2 dt F . (v' - v), and a new dt by 1/2 F . v' (dt' - dt)
   // (the kick's half that K~_n holds); both are the stage's, not the dynamics'.
-  if (world.energy.enabled && world.energy.started) {
-    const double power_after = fire_power(p);
+  if (world.energy.enabled && world.energy.started)
     world.energy.body_damping += kinetic_before - kinetic_after - 0.5 * dt_before * (power_after - power) -
                                  0.5 * power_after * (world.dt - dt_before);
-  }
+}
+
+void begin_fire(World& world, const FireParams& params) {
+  world.fire = FireState{};
+  world.fire.active = true;
+  world.fire.params = params;
+  world.fire.dt_base = world.dt;
+  world.fire.alpha = params.alpha_start;
 }
 
 RelaxResult relax_fire(World& world, const RelaxCriterion& criterion, CellControl* control, const FireParams& params,
@@ -103,11 +104,7 @@ RelaxResult relax_fire(World& world, const RelaxCriterion& criterion, CellContro
   const DampingStyle damping = world.params.damping;
   const double dt = world.dt;
   world.params.damping = DampingStyle::None;  // FIRE is the dissipation
-  world.fire = FireState{};
-  world.fire.active = true;
-  world.fire.params = params;
-  world.fire.dt_base = dt;
-  world.fire.alpha = params.alpha_start;
+  begin_fire(world, params);
   auto restore = [&] {
     world.fire.active = false;
     world.params.damping = damping;

@@ -17,6 +17,10 @@ namespace granbend {
 // energy it removes is counted as body damping in the energy budget.
 void fire_stage(World& world);
 
+// Starts a minimisation from the world's dt (what relax_fire does before relaxing); step() then
+// runs fire_stage until world.fire.active is cleared.
+void begin_fire(World& world, const FireParams& params = {});
+
 // relax() with FIRE in place of the world's damping: the same criterion, cell control and
 // observer; the world's damping style and dt are restored at the end.
 RelaxResult relax_fire(World& world, const RelaxCriterion& criterion, CellControl* control,

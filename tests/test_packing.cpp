@@ -50,11 +50,9 @@ World squeezed_disks() {
   return w;
 }
 
-double kinetic(const World& w) {
+double kinetic(const World& w) {  // (no mean flow here: the plain kinetic energy)
   double k = 0.0;
-  for (std::size_t i = 0; i < w.particles.count(); ++i)
-    k += 0.5 * (w.particles.mass[i] * (w.particles.vx[i] * w.particles.vx[i] + w.particles.vy[i] * w.particles.vy[i]) +
-                w.particles.inertia[i] * w.particles.w[i] * w.particles.w[i]);
+  for (std::size_t i = 0; i < w.particles.count(); ++i) k += relative_kinetic_energy(w, i);
   return k;
 }
 }  // namespace
@@ -112,11 +110,8 @@ TEST(Fire, TurnsDownhillVelocitiesTowardsTheForcesAndStopsUphill) {
     return fv / std::sqrt(vv * ff);
   };
   const FireParams fp;
-  w.fire.active = true;
-  w.fire.params = fp;
-  w.fire.dt_base = w.dt;
-  w.fire.alpha = fp.alpha_start;
   const double dt0 = w.dt;
+  begin_fire(w, fp);
 
   set_velocities(+0.5);
   const double k0 = kinetic(w), c0 = cosine_to_forces();
