@@ -187,12 +187,17 @@ void rebuild_pairs(World& world) {
   list.ly_built = cell.ly;
   list.skin = skin;
   list.range = range;
-  list.all_disks = list.all_full = true;
+  list.all_disks = list.all_full = list.all_single_arc = true;
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t k0 = p.circle_begin[i];
     if (!(p.circle_count[i] == 1 && world.circles.bx[k0] == 0.0 && world.circles.by[k0] == 0.0)) list.all_disks = false;
-    for (std::uint32_t k = k0; k < k0 + p.circle_count[i]; ++k)
-      if (!(world.arcs.cos_half[world.circles.arc_begin[k]] < -1.0)) list.all_full = false;
+    if (p.circle_count[i] % 2 != 0) list.all_single_arc = false;  // (collide takes their circles two at a time)
+    for (std::uint32_t k = k0; k < k0 + p.circle_count[i]; ++k) {
+      const std::uint32_t a = world.circles.arc_begin[k];
+      if (!(world.arcs.cos_half[a] < -1.0)) list.all_full = false;
+      // (collide's cone prefilter needs cos_half well above its 1e-9 slack)
+      if (!(world.circles.arc_count[k] == 1 && world.arcs.cos_half[a] >= 1e-6)) list.all_single_arc = false;
+    }
   }
   ++list.builds;
   list.valid = true;

@@ -3,11 +3,16 @@
 // contact; the linear-frictional law (contact_law.hpp) gives its force.
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <exception>
 #include <sstream>
 
 #include <omp.h>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "world.hpp"
 
@@ -148,6 +153,112 @@ inline bool circle_faces(const Circles& c, const Arcs& arcs, std::uint32_t k, do
   return false;
 }
 
+// circle_can_reach_exact for one circle: the distance tests, then circle_faces.
+inline bool circle_is_near(const Circles& c, const Arcs& arcs, std::uint32_t k, double cs, double sn, double bx,
+                           double by, double rb) {
+  const double vx = bx - c.wx[k], vy = by - c.wy[k];
+  const double d2 = vx * vx + vy * vy;
+  const double r = c.radius[k];
+  if (d2 >= (r + rb) * (r + rb)) return false;
+  if (r > rb && d2 <= (r - rb) * (r - rb)) return false;
+  return circle_faces(c, arcs, k, cs, sn, bx, by, rb);
+}
+
+// on_arc for a circle with one arc: the same arithmetic without the loop.
+inline bool on_single_arc(const Arcs& arcs, std::uint32_t a, double cs, double sn, double nx, double ny) {
+  const double bx = cs * nx + sn * ny, by = -sn * nx + cs * ny;
+  constexpr double kSlack = 1e-9;
+  return bx * arcs.mid_x[a] + by * arcs.mid_y[a] >= arcs.cos_half[a] - kSlack;
+}
+
+// near_circles for bodies whose every circle carries one arc with cos_half > 0 (ovals):
+// circle_is_near's tests with its expressions in its order (so the same answers), without the
+// loops over arcs and the branches for full circles and for arcs past a right angle.
+inline int near_single_arc_circles(const Circles& c, const Arcs& arcs, std::uint32_t k0, std::uint32_t count, double cs,
+                                   double sn, double bx, double by, double rb, std::uint32_t* near) {
+  constexpr double kEps = 1e-10;
+  const double rb2 = rb * rb;
+  int n = 0;
+  std::uint32_t k = k0;
+  const std::uint32_t end = k0 + count;
+#if defined(__SSE2__)
+  // Two circles at a time (pair_list.all_single_arc promises an even count), each lane the
+  // scalar loop's operations in its order (see near_circles); a lane that the squared tests
+  // leave undecided goes to the exact form.
+  const __m128d vbx = _mm_set1_pd(bx), vby = _mm_set1_pd(by), vrb = _mm_set1_pd(rb), vrb2 = _mm_set1_pd(rb2);
+  const __m128d vcs = _mm_set1_pd(cs), vsn = _mm_set1_pd(sn), veps = _mm_set1_pd(kEps);
+  const __m128d zero = _mm_setzero_pd(), abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffLL));
+  for (; k + 2 <= end; k += 2) {
+    const std::uint32_t a0 = c.arc_begin[k], a1 = c.arc_begin[k + 1];
+    const __m128d vx = _mm_sub_pd(vbx, _mm_loadu_pd(c.wx.data() + k));
+    const __m128d vy = _mm_sub_pd(vby, _mm_loadu_pd(c.wy.data() + k));
+    const __m128d d2 = _mm_add_pd(_mm_mul_pd(vx, vx), _mm_mul_pd(vy, vy));
+    const __m128d r = _mm_loadu_pd(c.radius.data() + k);
+    const __m128d sum = _mm_add_pd(r, vrb), diff = _mm_sub_pd(r, vrb);
+    const __m128d far = _mm_or_pd(_mm_cmpge_pd(d2, _mm_mul_pd(sum, sum)),
+                                  _mm_and_pd(_mm_cmpgt_pd(r, vrb), _mm_cmple_pd(d2, _mm_mul_pd(diff, diff))));
+    const __m128d s2 = _mm_sub_pd(d2, vrb2);
+    const __m128d thin = _mm_cmpngt_pd(s2, _mm_mul_pd(_mm_set1_pd(1e-4), d2));  // !(s2 > 1e-4 d2)
+    const __m128d wxv = _mm_add_pd(_mm_mul_pd(vcs, vx), _mm_mul_pd(vsn, vy));
+    const __m128d wyv = _mm_add_pd(_mm_mul_pd(_mm_xor_pd(vsn, _mm_set1_pd(-0.0)), vx), _mm_mul_pd(vcs, vy));
+    const __m128d dmax = _mm_add_pd(_mm_and_pd(vx, abs_mask), _mm_and_pd(vy, abs_mask));
+    const __m128d mx = _mm_set_pd(arcs.mid_x[a1], arcs.mid_x[a0]), my = _mm_set_pd(arcs.mid_y[a1], arcs.mid_y[a0]);
+    const __m128d sh = _mm_set_pd(arcs.sin_half[a1], arcs.sin_half[a0]);
+    const __m128d ch = _mm_set_pd(arcs.cos_half[a1], arcs.cos_half[a0]);
+    const __m128d L = _mm_add_pd(_mm_add_pd(_mm_mul_pd(wxv, mx), _mm_mul_pd(wyv, my)), _mm_mul_pd(sh, vrb));
+    const __m128d away = _mm_cmplt_pd(L, _mm_mul_pd(_mm_xor_pd(veps, _mm_set1_pd(-0.0)), dmax));  // L < -eps dmax
+    const __m128d g = _mm_sub_pd(_mm_mul_pd(L, L), _mm_mul_pd(_mm_mul_pd(ch, ch), s2));
+    const __m128d margin = _mm_mul_pd(_mm_mul_pd(veps, dmax),
+                                      _mm_add_pd(_mm_and_pd(L, abs_mask), _mm_mul_pd(_mm_and_pd(ch, abs_mask), dmax)));
+    const __m128d nonneg = _mm_cmpge_pd(L, zero);
+    const __m128d yes = _mm_and_pd(nonneg, _mm_cmpgt_pd(g, margin));
+    const __m128d no = _mm_and_pd(nonneg, _mm_cmplt_pd(g, _mm_xor_pd(margin, _mm_set1_pd(-0.0))));
+    const int m_far = _mm_movemask_pd(far), m_thin = _mm_movemask_pd(thin), m_away = _mm_movemask_pd(away);
+    const int m_yes = _mm_movemask_pd(yes), m_no = _mm_movemask_pd(no);
+    for (int lane = 0; lane < 2; ++lane) {
+      const int bit = 1 << lane;
+      if (m_far & bit) continue;
+      bool faces;
+      if (m_thin & bit) faces = circle_can_reach_exact(c, arcs, k + lane, cs, sn, bx, by, rb);
+      else if (m_away & bit) continue;
+      else if (m_yes & bit) faces = true;
+      else if (m_no & bit) continue;
+      else faces = circle_can_reach_exact(c, arcs, k + lane, cs, sn, bx, by, rb);
+      near[n] = k + lane;
+      n += faces;
+    }
+  }
+#else
+  for (; k < end; ++k) {
+    const double vx = bx - c.wx[k], vy = by - c.wy[k];
+    const double d2 = vx * vx + vy * vy;
+    const double r = c.radius[k];
+    if (d2 >= (r + rb) * (r + rb)) continue;
+    if (r > rb && d2 <= (r - rb) * (r - rb)) continue;
+    const double s2 = d2 - rb2;
+    bool faces;
+    if (!(s2 > 1e-4 * d2)) {
+      faces = circle_can_reach_exact(c, arcs, k, cs, sn, bx, by, rb);
+    } else {
+      const std::uint32_t a = c.arc_begin[k];
+      const double wx = cs * vx + sn * vy, wy = -sn * vx + cs * vy;
+      const double dmax = std::abs(vx) + std::abs(vy);
+      const double L = wx * arcs.mid_x[a] + wy * arcs.mid_y[a] + arcs.sin_half[a] * rb;
+      if (L < -kEps * dmax) continue;  // faces away
+      const double ch = arcs.cos_half[a];
+      const double g = L * L - ch * ch * s2;
+      const double margin = kEps * dmax * (std::abs(L) + std::abs(ch) * dmax);
+      if (L >= 0.0 && g > margin) faces = true;
+      else if (L >= 0.0 && g < -margin) continue;
+      else faces = circle_can_reach_exact(c, arcs, k, cs, sn, bx, by, rb);
+    }
+    near[n] = k;
+    n += faces;
+  }
+#endif
+  return n;
+}
+
 // The outline circles of one body (circles k0 .. k0 + count) that pass
 // circle_can_reach_exact, in order, into `near`; returns how many. When every circle
 // of the world is a full circle (disks, nobbies) only the distance tests
@@ -160,7 +271,29 @@ inline int near_circles(const Circles& c, const Arcs& arcs, std::uint32_t k0, st
   const double* __restrict radius = c.radius.data();
   int n = 0;
   if constexpr (kAllFull) {
-    for (std::uint32_t k = k0; k < k0 + count; ++k) {
+    std::uint32_t k = k0;
+    const std::uint32_t end = k0 + count;
+#if defined(__SSE2__)
+    // Two circles at a time: the same IEEE operations in the same order as the scalar loop below
+    // (x86-64's scalar doubles are SSE2 too), and ordered compares that are false for NaN as
+    // the scalar ones are; so the same answers. (Measured: this loop was 40 % of a nobby
+    // step's collide, scalar; GCC does not vectorise it for the compacting store.)
+    const __m128d vbx = _mm_set1_pd(bx), vby = _mm_set1_pd(by), vrb = _mm_set1_pd(rb);
+    for (; k + 2 <= end; k += 2) {
+      const __m128d vx = _mm_sub_pd(vbx, _mm_loadu_pd(wx + k)), vy = _mm_sub_pd(vby, _mm_loadu_pd(wy + k));
+      const __m128d d2 = _mm_add_pd(_mm_mul_pd(vx, vx), _mm_mul_pd(vy, vy));
+      const __m128d r = _mm_loadu_pd(radius + k);
+      const __m128d sum = _mm_add_pd(r, vrb), diff = _mm_sub_pd(r, vrb);
+      const __m128d beyond = _mm_cmpge_pd(d2, _mm_mul_pd(sum, sum));
+      const __m128d enclosed = _mm_and_pd(_mm_cmpgt_pd(r, vrb), _mm_cmple_pd(d2, _mm_mul_pd(diff, diff)));
+      const int out = _mm_movemask_pd(_mm_or_pd(beyond, enclosed));
+      near[n] = k;
+      n += !(out & 1);
+      near[n] = k + 1;
+      n += !(out & 2);
+    }
+#endif
+    for (; k < end; ++k) {
       const double vx = bx - wx[k], vy = by - wy[k];
       const double d2 = vx * vx + vy * vy;
       const double r = radius[k];
@@ -171,14 +304,8 @@ inline int near_circles(const Circles& c, const Arcs& arcs, std::uint32_t k0, st
     }
   } else {
     // Most circles pass the distance tests here (ovals: 70 %), and the arc test decides.
-    for (std::uint32_t k = k0; k < k0 + count; ++k) {
-      const double vx = bx - wx[k], vy = by - wy[k];
-      const double d2 = vx * vx + vy * vy;
-      const double r = radius[k];
-      if (d2 >= (r + rb) * (r + rb)) continue;
-      if (r > rb && d2 <= (r - rb) * (r - rb)) continue;
-      if (circle_faces(c, arcs, k, cs, sn, bx, by, rb)) near[n++] = k;
-    }
+    for (std::uint32_t k = k0; k < k0 + count; ++k)
+      if (circle_is_near(c, arcs, k, cs, sn, bx, by, rb)) near[n++] = k;
   }
   return n;
 }
@@ -267,9 +394,11 @@ template <bool kEnergy, bool kRecord>
 // every outline circle is a full circle (disks and nobbies), so that no arc
 // test can fail (for finite states). Both only skip tests whose outcome they
 // know: the contacts and forces are bit for bit those of the general path.
+// kSingleArcs: every outline circle has one arc of half-angle below 90 degrees, an even number
+// per body (ovals): near_single_arc_circles and on_single_arc stand for near_circles and on_arc.
 // kRecord: forces are not added to the particles (a thread's share: the gather adds them).
 // The pairs [first, last) of the pair list; energy sums into ctx.
-template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kRecord>
+template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs, bool kRecord>
 void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, std::size_t last) {
   // A local copy: a context reached through a reference must be reloaded after every store of a
   // double (a contact's fields may alias its sums, as far as the compiler knows), which made the
@@ -318,65 +447,73 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
     const std::uint32_t ci0 = p.circle_begin[i], cj0 = p.circle_begin[j];
     Touch touch[kMaxContactsPerPair];
     int touches = 0;
-    // Only the circles that can reach the other body's bounding circle.
-    std::uint32_t near_i[kMaxCirclesPerShape], near_j[kMaxCirclesPerShape];
-    const int ni = near_circles<kAllFull>(c, arcs, ci0, p.circle_count[i], p.cos_theta[i], p.sin_theta[i], px[j] + ox,
-                                          py[j] + oy, bound[j], near_i);
-    if (ni == 0) {
-      if (pair.slot_count) forget_slots<kEnergy>(ctx, pair);
-      continue;
-    }
-    const int nj = near_circles<kAllFull>(c, arcs, cj0, p.circle_count[j], p.cos_theta[j], p.sin_theta[j], px[i] - ox,
-                                          py[i] - oy, bound[i], near_j);
-    for (int a = 0; a < ni; ++a) {
-      const std::uint32_t ci = near_i[a];
-      for (int b = 0; b < nj; ++b) {
-        const std::uint32_t cj = near_j[b];
-        const double ex = c.wx[cj] + ox - c.wx[ci], ey = c.wy[cj] + oy - c.wy[ci];
-        const double rsum = c.radius[ci] + c.radius[cj];
-        const double e2 = ex * ex + ey * ey;
-        // A genuine touch of two convex arcs has each circle's centre outside
-        // the other circle (its overlap is below the smaller radius). Without
-        // this, the big side circles of an elongated oval (r2 > 2b) can "touch"
-        // through the far sides of two neighbours with an overlap of 4b.
-        const double rmax = std::max(c.radius[ci], c.radius[cj]);
-        if (e2 >= rsum * rsum || e2 <= rmax * rmax) continue;
-        const double dist = std::sqrt(e2);
-        const double nx = ex / dist, ny = ey / dist;
-        // Convex pieces touch with each one's interior on its own side of the
-        // tangent line: the normal must point from i's piece towards j's. An
-        // arc stands for its convex body (an oval: its centroid), a full
-        // circle for itself. This rejects "touches" of two arcs on the far
-        // sides of elongated neighbours, which the spans alone let through.
-        if constexpr (!kAllFull) {
-          const bool full_i = arcs.cos_half[c.arc_begin[ci]] < -1.0, full_j = arcs.cos_half[c.arc_begin[cj]] < -1.0;
-          if (!(full_i && full_j)) {
-            const double rx = (full_j ? c.wx[cj] + ox : px[j] + ox) - (full_i ? c.wx[ci] : px[i]);
-            const double ry = (full_j ? c.wy[cj] + oy : py[j] + oy) - (full_i ? c.wy[ci] : py[i]);
-            if (rx * nx + ry * ny <= 0.0) continue;
-          }
+    // The contact test of outline circles ci (of i) and cj (of j); a touch goes into `touch`.
+    auto consider = [&](std::uint32_t ci, std::uint32_t cj) {
+      const double ex = c.wx[cj] + ox - c.wx[ci], ey = c.wy[cj] + oy - c.wy[ci];
+      const double rsum = c.radius[ci] + c.radius[cj];
+      const double e2 = ex * ex + ey * ey;
+      // A genuine touch of two convex arcs has each circle's centre outside
+      // the other circle (its overlap is below the smaller radius). Without
+      // this, the big side circles of an elongated oval (r2 > 2b) can "touch"
+      // through the far sides of two neighbours with an overlap of 4b.
+      const double rmax = std::max(c.radius[ci], c.radius[cj]);
+      if (e2 >= rsum * rsum || e2 <= rmax * rmax) return;
+      const double dist = std::sqrt(e2);
+      const double nx = ex / dist, ny = ey / dist;
+      // Convex pieces touch with each one's interior on its own side of the
+      // tangent line: the normal must point from i's piece towards j's. An
+      // arc stands for its convex body (an oval: its centroid), a full
+      // circle for itself. This rejects "touches" of two arcs on the far
+      // sides of elongated neighbours, which the spans alone let through.
+      if constexpr (kSingleArcs) {
+        // (no full circles: both pieces stand for their bodies, and X_j - X_i is (dx, dy))
+        if (dx * nx + dy * ny <= 0.0) return;
+        if (!on_single_arc(arcs, c.arc_begin[ci], p.cos_theta[i], p.sin_theta[i], nx, ny)) return;
+        if (!on_single_arc(arcs, c.arc_begin[cj], p.cos_theta[j], p.sin_theta[j], -nx, -ny)) return;
+      } else if constexpr (!kAllFull) {
+        const bool full_i = arcs.cos_half[c.arc_begin[ci]] < -1.0, full_j = arcs.cos_half[c.arc_begin[cj]] < -1.0;
+        if (!(full_i && full_j)) {
+          const double rx = (full_j ? c.wx[cj] + ox : px[j] + ox) - (full_i ? c.wx[ci] : px[i]);
+          const double ry = (full_j ? c.wy[cj] + oy : py[j] + oy) - (full_i ? c.wy[ci] : py[i]);
+          if (rx * nx + ry * ny <= 0.0) return;
         }
-        if constexpr (!kAllFull) {
-          if (!on_arc(arcs, c.arc_begin[ci], c.arc_count[ci], p.cos_theta[i], p.sin_theta[i], nx, ny)) continue;
-          if (!on_arc(arcs, c.arc_begin[cj], c.arc_count[cj], p.cos_theta[j], p.sin_theta[j], -nx, -ny)) continue;
-        }
-        const double overlap = rsum - dist;
-        if (overlap > overlap_limit * std::min(c.radius[ci], c.radius[cj]))
-          overlap_blowup(world, i, j, overlap, std::min(c.radius[ci], c.radius[cj]));
-        const auto gi = static_cast<std::int16_t>(c.group[ci]), gj = static_cast<std::int16_t>(c.group[cj]);
-        const double reach_i = c.radius[ci] - 0.5 * overlap;
-        const Touch t{gi, gj, nx, ny, overlap, c.wx[ci] + nx * reach_i, c.wy[ci] + ny * reach_i};
-        // One contact per pair of history groups: keep the deepest (a convex
-        // oval's arcs share a group, and only one of them truly touches).
-        int same = -1;
-        for (int k = 0; k < touches; ++k)
-          if (touch[k].gi == gi && touch[k].gj == gj) same = k;
-        if (same >= 0) {
-          if (overlap > touch[same].overlap) touch[same] = t;
-        } else if (touches < kMaxContactsPerPair) {
-          touch[touches++] = t;
-        }
+        if (!on_arc(arcs, c.arc_begin[ci], c.arc_count[ci], p.cos_theta[i], p.sin_theta[i], nx, ny)) return;
+        if (!on_arc(arcs, c.arc_begin[cj], c.arc_count[cj], p.cos_theta[j], p.sin_theta[j], -nx, -ny)) return;
       }
+      const double overlap = rsum - dist;
+      if (overlap > overlap_limit * std::min(c.radius[ci], c.radius[cj]))
+        overlap_blowup(world, i, j, overlap, std::min(c.radius[ci], c.radius[cj]));
+      const auto gi = static_cast<std::int16_t>(c.group[ci]), gj = static_cast<std::int16_t>(c.group[cj]);
+      const double reach_i = c.radius[ci] - 0.5 * overlap;
+      const Touch t{gi, gj, nx, ny, overlap, c.wx[ci] + nx * reach_i, c.wy[ci] + ny * reach_i};
+      // One contact per pair of history groups: keep the deepest (a convex
+      // oval's arcs share a group, and only one of them truly touches).
+      int same = -1;
+      for (int k = 0; k < touches; ++k)
+        if (touch[k].gi == gi && touch[k].gj == gj) same = k;
+      if (same >= 0) {
+        if (overlap > touch[same].overlap) touch[same] = t;
+      } else if (touches < kMaxContactsPerPair) {
+        touch[touches++] = t;
+      }
+    };
+    {
+      // Only the circles that can reach the other body's bounding circle.
+      std::uint32_t near_i[kMaxCirclesPerShape], near_j[kMaxCirclesPerShape];
+      const int ni = kSingleArcs ? near_single_arc_circles(c, arcs, ci0, p.circle_count[i], p.cos_theta[i], p.sin_theta[i],
+                                                           px[j] + ox, py[j] + oy, bound[j], near_i)
+                                 : near_circles<kAllFull>(c, arcs, ci0, p.circle_count[i], p.cos_theta[i], p.sin_theta[i],
+                                                          px[j] + ox, py[j] + oy, bound[j], near_i);
+      if (ni == 0) {
+        if (pair.slot_count) forget_slots<kEnergy>(ctx, pair);
+        continue;
+      }
+      const int nj = kSingleArcs ? near_single_arc_circles(c, arcs, cj0, p.circle_count[j], p.cos_theta[j], p.sin_theta[j],
+                                                           px[i] - ox, py[i] - oy, bound[i], near_j)
+                                 : near_circles<kAllFull>(c, arcs, cj0, p.circle_count[j], p.cos_theta[j], p.sin_theta[j],
+                                                          px[i] - ox, py[i] - oy, bound[i], near_j);
+      for (int a = 0; a < ni; ++a)
+        for (int b = 0; b < nj; ++b) consider(near_i[a], near_j[b]);
     }
     // The new slots are written in place, matched against a copy of the old ones (one
     // fixed-size copy; a copy of `touches` slots became a call to memcpy per pair, and a
@@ -426,18 +563,19 @@ CollideContext make_context(World& world, ContactList& out) {
                      world.dt,
                      cell.periodic ? cell.strain_rate_x() : 0.0,
                      cell.periodic ? cell.strain_rate_y() : 0.0,
-                     law.normal_damping_ratio > 0.0 || law.tangential_damping_ratio > 0.0};
-  ctx.half_inv_kt = law.kt > 0.0 ? 0.5 / law.kt : 0.0;
+                     law.normal_damping_ratio > 0.0 || law.tangential_damping_ratio > 0.0,
+                     EnergyPartial{},
+                     law.kt > 0.0 ? 0.5 / law.kt : 0.0};
   return ctx;
 }
 
 // Runs pair blocks [b0, b1) into ctx, one energy partial per block.
-template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kRecord>
+template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs, bool kRecord>
 void collide_blocks(World& world, CollideContext& ctx, std::size_t b0, std::size_t b1, EnergyPartial* partial) {
   const std::size_t pairs = world.pair_list.pairs.size();
   for (std::size_t b = b0; b < b1; ++b) {
     ctx.energy = EnergyPartial{};
-    collide_pairs<kEnergy, kAllDisks, kAllFull, kRecord>(world, ctx, b * kPairBlock, std::min(pairs, (b + 1) * kPairBlock));
+    collide_pairs<kEnergy, kAllDisks, kAllFull, kSingleArcs, kRecord>(world, ctx, b * kPairBlock, std::min(pairs, (b + 1) * kPairBlock));
     partial[b] = ctx.energy;
   }
 }
@@ -469,7 +607,7 @@ struct alignas(128) ThreadShare {
   std::size_t error_block = SIZE_MAX;
 };
 
-template <bool kEnergy, bool kAllDisks, bool kAllFull>
+template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs>
 void collide_impl(World& world) {
   Particles& p = world.particles;
   std::fill(p.fx.begin(), p.fx.end(), 0.0);
@@ -484,7 +622,7 @@ void collide_impl(World& world) {
     world.contacts.resize(world.contacts.capacity());
     CollideContext ctx = make_context(world, world.contacts);
     try {
-      collide_blocks<kEnergy, kAllDisks, kAllFull, false>(world, ctx, 0, blocks, partial.data());
+      collide_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, false>(world, ctx, 0, blocks, partial.data());
     } catch (...) {
       // A blow-up: keep the contacts of the blocks that finished (the entries past them are
       // uninitialised, ContactList) for whoever shows the state it stopped at.
@@ -523,7 +661,7 @@ void collide_impl(World& world) {
     const std::size_t b1 = blocks * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(team);
     for (std::size_t b = b0; b < b1 && !mine.error; ++b) {
       try {
-        collide_blocks<kEnergy, kAllDisks, kAllFull, true>(world, ctx, b, b + 1, partials);
+        collide_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, true>(world, ctx, b, b + 1, partials);
       } catch (...) {
         mine.error = std::current_exception();
         mine.error_block = b;
@@ -588,13 +726,16 @@ void collide(World& world) {
   const PairList& list = world.pair_list;
   const bool known = list.valid && list.x_built.size() == world.particles.count();
   const bool all_disks = known && list.all_disks, all_full = known && list.all_full;
+  const bool single_arcs = known && list.all_single_arc;
   const bool e = world.energy.enabled;
   if (all_disks) {
-    if (e) collide_impl<true, true, true>(world); else collide_impl<false, true, true>(world);
+    if (e) collide_impl<true, true, true, false>(world); else collide_impl<false, true, true, false>(world);
   } else if (all_full) {
-    if (e) collide_impl<true, false, true>(world); else collide_impl<false, false, true>(world);
+    if (e) collide_impl<true, false, true, false>(world); else collide_impl<false, false, true, false>(world);
+  } else if (single_arcs) {
+    if (e) collide_impl<true, false, false, true>(world); else collide_impl<false, false, false, true>(world);
   } else {
-    if (e) collide_impl<true, false, false>(world); else collide_impl<false, false, false>(world);
+    if (e) collide_impl<true, false, false, false>(world); else collide_impl<false, false, false, false>(world);
   }
 }
 

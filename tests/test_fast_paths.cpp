@@ -1,9 +1,11 @@
-// collide's fast paths (a world of disks only, a world of full circles only:
-// pair_list.all_disks / all_full) skip tests whose outcome they know; they
-// must give bit for bit the state of the general path.
+// collide's fast paths (a world of disks only, a world of full circles only, a
+// world of circles with one arc each: pair_list.all_disks / all_full /
+// all_single_arc) skip tests whose outcome they know; they must give bit for
+// bit the state of the general path.
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <optional>
 #include <vector>
 
 #include "engine/random.hpp"
@@ -14,7 +16,8 @@ using namespace granbend;
 namespace {
 // A gas of one shape in a periodic cell that shrinks, so that contacts form,
 // slide, open and the pair list is rebuilt.
-World compressed_gas(ShapeKind kind, std::uint64_t seed) {
+// With `other`, every second particle is of that shape.
+World compressed_gas(ShapeKind kind, std::uint64_t seed, std::optional<ShapeKind> other = std::nullopt) {
   World w;
   w.params.law.mu = 0.5;
   w.params.damping = DampingStyle::CundallLocal;
@@ -24,11 +27,17 @@ World compressed_gas(ShapeKind kind, std::uint64_t seed) {
   ShapeSpec spec;
   spec.kind = kind;
   const int shape = add_shape(w, spec);
+  int second = shape;
+  if (other) {
+    ShapeSpec other_spec;
+    other_spec.kind = *other;
+    second = add_shape(w, other_spec);
+  }
   Random rng(seed);
   for (int r = 0; r < 10; ++r)
     for (int c = 0; c < 10; ++c) {
-      const std::uint32_t k =
-          add_particle(w, shape, rng.uniform(0.7, 1.3), {1.6 * c + 0.8, 1.6 * r + 0.8}, rng.uniform(0, 2 * kPi));
+      const std::uint32_t k = add_particle(w, (r + c) % 2 ? second : shape, rng.uniform(0.7, 1.3),
+                                           {1.6 * c + 0.8, 1.6 * r + 0.8}, rng.uniform(0, 2 * kPi));
       w.particles.vx[k] = rng.uniform(-1e-2, 1e-2);
       w.particles.vy[k] = rng.uniform(-1e-2, 1e-2);
       w.particles.w[k] = rng.uniform(-1e-2, 1e-2);
@@ -40,7 +49,7 @@ World compressed_gas(ShapeKind kind, std::uint64_t seed) {
 // step(), with the fast-path flags of the pair list cleared before collide.
 void general_step(World& w) {
   update_pairs(w);
-  w.pair_list.all_disks = w.pair_list.all_full = false;
+  w.pair_list.all_disks = w.pair_list.all_full = w.pair_list.all_single_arc = false;
   update_geometry(w);
   collide(w);
   integrate(w);
@@ -53,8 +62,9 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
-void expect_fast_equals_general(ShapeKind kind, bool expect_disks, bool expect_full) {
-  World fast = compressed_gas(kind, 5);
+void expect_fast_equals_general(ShapeKind kind, bool expect_disks, bool expect_full, bool expect_single_arc,
+                                std::optional<ShapeKind> other = std::nullopt) {
+  World fast = compressed_gas(kind, 5, other);
   World general = fast;
   std::size_t contacts = 0;
   for (int k = 0; k < 8000; ++k) {
@@ -68,6 +78,7 @@ void expect_fast_equals_general(ShapeKind kind, bool expect_disks, bool expect_f
   ASSERT_GT(fast.pair_list.builds, 2u);  // and the pair list rebuilt
   EXPECT_EQ(fast.pair_list.all_disks, expect_disks);
   EXPECT_EQ(fast.pair_list.all_full, expect_full);
+  EXPECT_EQ(fast.pair_list.all_single_arc, expect_single_arc);
   const Particles& a = fast.particles;
   const Particles& b = general.particles;
   EXPECT_TRUE(same_bits(a.x, b.x));
@@ -90,10 +101,20 @@ void expect_fast_equals_general(ShapeKind kind, bool expect_disks, bool expect_f
 }
 }  // namespace
 
-TEST(CollideFastPaths, DisksOnlyGiveTheGeneralPathsBits) { expect_fast_equals_general(ShapeKind::Circle, true, true); }
-
-TEST(CollideFastPaths, FullCirclesOnlyGiveTheGeneralPathsBits) {
-  expect_fast_equals_general(ShapeKind::Nobby, false, true);
+TEST(CollideFastPaths, DisksOnlyGiveTheGeneralPathsBits) {
+  expect_fast_equals_general(ShapeKind::Circle, true, true, false);
 }
 
-TEST(CollideFastPaths, OvalsTakeTheGeneralPath) { expect_fast_equals_general(ShapeKind::Oval, false, false); }
+TEST(CollideFastPaths, FullCirclesOnlyGiveTheGeneralPathsBits) {
+  expect_fast_equals_general(ShapeKind::Nobby, false, true, false);
+}
+
+// Disks among nobbies: bodies of one circle and of six, so that the full-circle prefilter runs
+// both its pairs of circles and its odd one.
+TEST(CollideFastPaths, FullCirclesOfMixedShapesGiveTheGeneralPathsBits) {
+  expect_fast_equals_general(ShapeKind::Nobby, false, true, false, ShapeKind::Circle);
+}
+
+TEST(CollideFastPaths, SingleArcsGiveTheGeneralPathsBits) {
+  expect_fast_equals_general(ShapeKind::Oval, false, false, true);
+}
