@@ -191,7 +191,6 @@ void rebuild_pairs(World& world) {
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t k0 = p.circle_begin[i];
     if (!(p.circle_count[i] == 1 && world.circles.bx[k0] == 0.0 && world.circles.by[k0] == 0.0)) list.all_disks = false;
-    if (p.circle_count[i] % 2 != 0) list.all_single_arc = false;  // (collide takes their circles two at a time)
     for (std::uint32_t k = k0; k < k0 + p.circle_count[i]; ++k) {
       const std::uint32_t a = world.circles.arc_begin[k];
       if (!(world.arcs.cos_half[a] < -1.0)) list.all_full = false;

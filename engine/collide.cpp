@@ -173,63 +173,15 @@ inline bool on_single_arc(const Arcs& arcs, std::uint32_t a, double cs, double s
 
 // near_circles for bodies whose every circle carries one arc with cos_half > 0 (ovals):
 // circle_is_near's tests with its expressions in its order (so the same answers), without the
-// loops over arcs and the branches for full circles and for arcs past a right angle.
+// loops over arcs and the branches for full circles and for arcs past a right angle. (Two
+// circles at a time in SSE2, as near_circles<true>, was measured 5 % slower: most circles here
+// leave at one of the early tests.)
 inline int near_single_arc_circles(const Circles& c, const Arcs& arcs, std::uint32_t k0, std::uint32_t count, double cs,
                                    double sn, double bx, double by, double rb, std::uint32_t* near) {
   constexpr double kEps = 1e-10;
   const double rb2 = rb * rb;
   int n = 0;
-  std::uint32_t k = k0;
-  const std::uint32_t end = k0 + count;
-#if defined(__SSE2__)
-  // Two circles at a time (pair_list.all_single_arc promises an even count), each lane the
-  // scalar loop's operations in its order (see near_circles); a lane that the squared tests
-  // leave undecided goes to the exact form.
-  const __m128d vbx = _mm_set1_pd(bx), vby = _mm_set1_pd(by), vrb = _mm_set1_pd(rb), vrb2 = _mm_set1_pd(rb2);
-  const __m128d vcs = _mm_set1_pd(cs), vsn = _mm_set1_pd(sn), veps = _mm_set1_pd(kEps);
-  const __m128d zero = _mm_setzero_pd(), abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffLL));
-  for (; k + 2 <= end; k += 2) {
-    const std::uint32_t a0 = c.arc_begin[k], a1 = c.arc_begin[k + 1];
-    const __m128d vx = _mm_sub_pd(vbx, _mm_loadu_pd(c.wx.data() + k));
-    const __m128d vy = _mm_sub_pd(vby, _mm_loadu_pd(c.wy.data() + k));
-    const __m128d d2 = _mm_add_pd(_mm_mul_pd(vx, vx), _mm_mul_pd(vy, vy));
-    const __m128d r = _mm_loadu_pd(c.radius.data() + k);
-    const __m128d sum = _mm_add_pd(r, vrb), diff = _mm_sub_pd(r, vrb);
-    const __m128d far = _mm_or_pd(_mm_cmpge_pd(d2, _mm_mul_pd(sum, sum)),
-                                  _mm_and_pd(_mm_cmpgt_pd(r, vrb), _mm_cmple_pd(d2, _mm_mul_pd(diff, diff))));
-    const __m128d s2 = _mm_sub_pd(d2, vrb2);
-    const __m128d thin = _mm_cmpngt_pd(s2, _mm_mul_pd(_mm_set1_pd(1e-4), d2));  // !(s2 > 1e-4 d2)
-    const __m128d wxv = _mm_add_pd(_mm_mul_pd(vcs, vx), _mm_mul_pd(vsn, vy));
-    const __m128d wyv = _mm_add_pd(_mm_mul_pd(_mm_xor_pd(vsn, _mm_set1_pd(-0.0)), vx), _mm_mul_pd(vcs, vy));
-    const __m128d dmax = _mm_add_pd(_mm_and_pd(vx, abs_mask), _mm_and_pd(vy, abs_mask));
-    const __m128d mx = _mm_set_pd(arcs.mid_x[a1], arcs.mid_x[a0]), my = _mm_set_pd(arcs.mid_y[a1], arcs.mid_y[a0]);
-    const __m128d sh = _mm_set_pd(arcs.sin_half[a1], arcs.sin_half[a0]);
-    const __m128d ch = _mm_set_pd(arcs.cos_half[a1], arcs.cos_half[a0]);
-    const __m128d L = _mm_add_pd(_mm_add_pd(_mm_mul_pd(wxv, mx), _mm_mul_pd(wyv, my)), _mm_mul_pd(sh, vrb));
-    const __m128d away = _mm_cmplt_pd(L, _mm_mul_pd(_mm_xor_pd(veps, _mm_set1_pd(-0.0)), dmax));  // L < -eps dmax
-    const __m128d g = _mm_sub_pd(_mm_mul_pd(L, L), _mm_mul_pd(_mm_mul_pd(ch, ch), s2));
-    const __m128d margin = _mm_mul_pd(_mm_mul_pd(veps, dmax),
-                                      _mm_add_pd(_mm_and_pd(L, abs_mask), _mm_mul_pd(_mm_and_pd(ch, abs_mask), dmax)));
-    const __m128d nonneg = _mm_cmpge_pd(L, zero);
-    const __m128d yes = _mm_and_pd(nonneg, _mm_cmpgt_pd(g, margin));
-    const __m128d no = _mm_and_pd(nonneg, _mm_cmplt_pd(g, _mm_xor_pd(margin, _mm_set1_pd(-0.0))));
-    const int m_far = _mm_movemask_pd(far), m_thin = _mm_movemask_pd(thin), m_away = _mm_movemask_pd(away);
-    const int m_yes = _mm_movemask_pd(yes), m_no = _mm_movemask_pd(no);
-    for (int lane = 0; lane < 2; ++lane) {
-      const int bit = 1 << lane;
-      if (m_far & bit) continue;
-      bool faces;
-      if (m_thin & bit) faces = circle_can_reach_exact(c, arcs, k + lane, cs, sn, bx, by, rb);
-      else if (m_away & bit) continue;
-      else if (m_yes & bit) faces = true;
-      else if (m_no & bit) continue;
-      else faces = circle_can_reach_exact(c, arcs, k + lane, cs, sn, bx, by, rb);
-      near[n] = k + lane;
-      n += faces;
-    }
-  }
-#else
-  for (; k < end; ++k) {
+  for (std::uint32_t k = k0; k < k0 + count; ++k) {
     const double vx = bx - c.wx[k], vy = by - c.wy[k];
     const double d2 = vx * vx + vy * vy;
     const double r = c.radius[k];
@@ -255,7 +207,6 @@ inline int near_single_arc_circles(const Circles& c, const Arcs& arcs, std::uint
     near[n] = k;
     n += faces;
   }
-#endif
   return n;
 }
 
@@ -394,8 +345,8 @@ template <bool kEnergy, bool kRecord>
 // every outline circle is a full circle (disks and nobbies), so that no arc
 // test can fail (for finite states). Both only skip tests whose outcome they
 // know: the contacts and forces are bit for bit those of the general path.
-// kSingleArcs: every outline circle has one arc of half-angle below 90 degrees, an even number
-// per body (ovals): near_single_arc_circles and on_single_arc stand for near_circles and on_arc.
+// kSingleArcs: every outline circle has one arc of half-angle below 90 degrees (ovals):
+// near_single_arc_circles and on_single_arc stand for near_circles and on_arc.
 // kRecord: forces are not added to the particles (a thread's share: the gather adds them).
 // The pairs [first, last) of the pair list; energy sums into ctx.
 template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs, bool kRecord>

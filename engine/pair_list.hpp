@@ -37,8 +37,7 @@ struct PairList {
   // Of the particles at the last build (collide's fast paths): every particle
   // is a disk (one outline circle, at its centre); every outline circle is a
   // full circle (disks and nobbies: no arc limits its contacts); every outline
-  // circle carries one arc of half-angle below 90 degrees, an even number of them
-  // per particle (ovals).
+  // circle carries one arc of half-angle below 90 degrees (ovals).
   bool all_disks = false, all_full = false, all_single_arc = false;
 };
 
