@@ -3,7 +3,6 @@
 // contact; the linear-frictional law (contact_law.hpp) gives its force.
 #include <algorithm>
 #include <array>
-#include <bit>
 #include <cmath>
 #include <exception>
 #include <sstream>
@@ -153,7 +152,7 @@ inline bool circle_faces(const Circles& c, const Arcs& arcs, std::uint32_t k, do
   return false;
 }
 
-// circle_can_reach_exact for one circle: the distance tests, then circle_faces.
+// near_circles' test of one circle (kAllFull false): the distance tests, then circle_faces.
 inline bool circle_is_near(const Circles& c, const Arcs& arcs, std::uint32_t k, double cs, double sn, double bx,
                            double by, double rb) {
   const double vx = bx - c.wx[k], vy = by - c.wy[k];
@@ -448,24 +447,22 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
         touch[touches++] = t;
       }
     };
-    {
-      // Only the circles that can reach the other body's bounding circle.
-      std::uint32_t near_i[kMaxCirclesPerShape], near_j[kMaxCirclesPerShape];
-      const int ni = kSingleArcs ? near_single_arc_circles(c, arcs, ci0, p.circle_count[i], p.cos_theta[i], p.sin_theta[i],
-                                                           px[j] + ox, py[j] + oy, bound[j], near_i)
-                                 : near_circles<kAllFull>(c, arcs, ci0, p.circle_count[i], p.cos_theta[i], p.sin_theta[i],
-                                                          px[j] + ox, py[j] + oy, bound[j], near_i);
-      if (ni == 0) {
-        if (pair.slot_count) forget_slots<kEnergy>(ctx, pair);
-        continue;
-      }
-      const int nj = kSingleArcs ? near_single_arc_circles(c, arcs, cj0, p.circle_count[j], p.cos_theta[j], p.sin_theta[j],
-                                                           px[i] - ox, py[i] - oy, bound[i], near_j)
-                                 : near_circles<kAllFull>(c, arcs, cj0, p.circle_count[j], p.cos_theta[j], p.sin_theta[j],
-                                                          px[i] - ox, py[i] - oy, bound[i], near_j);
-      for (int a = 0; a < ni; ++a)
-        for (int b = 0; b < nj; ++b) consider(near_i[a], near_j[b]);
+    // Only the circles that can reach the other body's bounding circle.
+    std::uint32_t near_i[kMaxCirclesPerShape], near_j[kMaxCirclesPerShape];
+    const int ni = kSingleArcs ? near_single_arc_circles(c, arcs, ci0, p.circle_count[i], p.cos_theta[i], p.sin_theta[i],
+                                                         px[j] + ox, py[j] + oy, bound[j], near_i)
+                               : near_circles<kAllFull>(c, arcs, ci0, p.circle_count[i], p.cos_theta[i], p.sin_theta[i],
+                                                        px[j] + ox, py[j] + oy, bound[j], near_i);
+    if (ni == 0) {
+      if (pair.slot_count) forget_slots<kEnergy>(ctx, pair);
+      continue;
     }
+    const int nj = kSingleArcs ? near_single_arc_circles(c, arcs, cj0, p.circle_count[j], p.cos_theta[j], p.sin_theta[j],
+                                                         px[i] - ox, py[i] - oy, bound[i], near_j)
+                               : near_circles<kAllFull>(c, arcs, cj0, p.circle_count[j], p.cos_theta[j], p.sin_theta[j],
+                                                        px[i] - ox, py[i] - oy, bound[i], near_j);
+    for (int a = 0; a < ni; ++a)
+      for (int b = 0; b < nj; ++b) consider(near_i[a], near_j[b]);
     // The new slots are written in place, matched against a copy of the old ones (one
     // fixed-size copy; a copy of `touches` slots became a call to memcpy per pair, and a
     // local array copied back stalled on store forwarding: 5 % of a nobby step each).
