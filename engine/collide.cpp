@@ -457,12 +457,37 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
       if (pair.slot_count) forget_slots<kEnergy>(ctx, pair);
       continue;
     }
-    const int nj = kSingleArcs ? near_single_arc_circles(c, arcs, cj0, p.circle_count[j], p.cos_theta[j], p.sin_theta[j],
-                                                         px[i] - ox, py[i] - oy, bound[i], near_j)
-                               : near_circles<kAllFull>(c, arcs, cj0, p.circle_count[j], p.cos_theta[j], p.sin_theta[j],
-                                                        px[i] - ox, py[i] - oy, bound[i], near_j);
-    for (int a = 0; a < ni; ++a)
-      for (int b = 0; b < nj; ++b) consider(near_i[a], near_j[b]);
+    if constexpr (kSingleArcs) {
+      // j's prefilter only for the circles that pass the circle-pair distance test with one of
+      // i's (the test `consider` begins with, in its expressions): the same calls of `consider`
+      // in the same order, at about half of j's prefilter tests.
+      unsigned known_j = 0, near_bits_j = 0;
+      const std::uint32_t count_j = p.circle_count[j];
+      for (int a = 0; a < ni; ++a) {
+        const std::uint32_t ci = near_i[a];
+        for (std::uint32_t b = 0; b < count_j; ++b) {
+          const std::uint32_t cj = cj0 + b;
+          const double ex = c.wx[cj] + ox - c.wx[ci], ey = c.wy[cj] + oy - c.wy[ci];
+          const double rsum = c.radius[ci] + c.radius[cj];
+          const double e2 = ex * ex + ey * ey;
+          const double rmax = std::max(c.radius[ci], c.radius[cj]);
+          if (e2 >= rsum * rsum || e2 <= rmax * rmax) continue;
+          if (!(known_j >> b & 1u)) {
+            known_j |= 1u << b;
+            std::uint32_t one;
+            near_bits_j |= static_cast<unsigned>(near_single_arc_circles(c, arcs, cj, 1, p.cos_theta[j], p.sin_theta[j],
+                                                                         px[i] - ox, py[i] - oy, bound[i], &one))
+                           << b;
+          }
+          if (near_bits_j >> b & 1u) consider(ci, cj);
+        }
+      }
+    } else {
+      const int nj = near_circles<kAllFull>(c, arcs, cj0, p.circle_count[j], p.cos_theta[j], p.sin_theta[j],
+                                            px[i] - ox, py[i] - oy, bound[i], near_j);
+      for (int a = 0; a < ni; ++a)
+        for (int b = 0; b < nj; ++b) consider(near_i[a], near_j[b]);
+    }
     // The new slots are written in place, matched against a copy of the old ones (one
     // fixed-size copy; a copy of `touches` slots became a call to memcpy per pair, and a
     // local array copied back stalled on store forwarding: 5 % of a nobby step each).
