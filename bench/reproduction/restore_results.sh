@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# The way back from save_results.sh: unpacks the kept member records into ROOT/<NAME>/ and merges
+# them into ROOT/<NAME>/results.json with the preset presets/paper/<NAME>.json:
+#   bench/reproduction/restore_results.sh ROOT [NAME...]
+# Then bench/reproduction/make_report.py ROOT gives the tables, and
+#   granbend-gui --headless --resume --preset presets/paper/<NAME>.json --out ROOT/<NAME>
+# runs only the members that are not there yet (raise the preset's "ensemble" to add some).
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+repo="$(cd "$here/../.." && pwd)"
+root="${1:?usage: restore_results.sh ROOT [NAME...]}"
+shift
+names=("$@")
+if [ ${#names[@]} -eq 0 ]; then
+  for d in "$here"/results/*_*; do [ -d "$d" ] && names+=("$(basename "$d")"); done
+fi
+gui="${GRANBEND_GUI:-$repo/build/release/app/granbend-gui}"
+for n in "${names[@]}"; do
+  src="$here/results/$n"
+  [ -d "$src" ] || { echo "restore_results: $src: no such directory" >&2; exit 2; }
+  preset="$repo/presets/paper/$n.json"
+  [ -f "$preset" ] || { echo "restore_results: $preset: no such preset" >&2; exit 2; }
+  staging="$root/.$n.restore"
+  rm -rf "$staging"
+  mkdir -p "$staging/members"
+  for m in "$src"/seed*.json.gz; do
+    [ -e "$m" ] || continue
+    s="$(basename "$m" .json.gz)"
+    gunzip -c "$m" > "$staging/members/$s.json"
+    c="$src/initial_loading_${s}.csv.gz"
+    [ -f "$c" ] && gunzip -c "$c" > "$staging/initial_loading_${s}.csv"
+  done
+  # --merge writes the member records and results.json; the curves go beside them.
+  "$gui" --merge "$staging" --preset "$preset" --out "$root/$n" > /dev/null
+  cp "$staging"/initial_loading_seed*.csv "$root/$n/" 2>/dev/null || true
+  rm -rf "$staging"
+  echo "restore_results: $n -> $root/$n"
+done
