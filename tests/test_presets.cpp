@@ -174,6 +174,27 @@ TEST(Headless, BendPresetGivesModuliWithErrorBars) {
   fs::remove(out / "members" / "seed12.json");
   ASSERT_EQ(run_gui("--preset " + preset + " --resume --threads 1 --out " + out.string()), 0);
   EXPECT_EQ(read_results(out)["moduli"], r["moduli"]);
+
+  // The member records kept by bench/reproduction/save_results.sh (docs/reproduction.md's tables
+  // are remade from them) come back through restore_results.sh as the same records and results.
+  const fs::path kept = out.string() + "_kept", restored = out.string() + "_restored";
+  const std::string scripts = std::string(GRANBEND_SOURCE_DIR) + "/bench/reproduction/";
+  const std::string env =
+      "GRANBEND_RESULTS_DIR='" + kept.string() + "' GRANBEND_GUI='" + std::string(GRANBEND_GUI_PATH) + "' ";
+  auto shell = [](const std::string& cmd) { return WEXITSTATUS(std::system((cmd + " > /dev/null 2>&1").c_str())); };
+  ASSERT_EQ(shell(env + "bash " + scripts + "save_results.sh '" + out.parent_path().string() + "' bend"), 0);
+  EXPECT_TRUE(fs::exists(kept / "bend" / "seed11.json.gz"));
+  EXPECT_TRUE(fs::exists(kept / "bend" / "initial_loading_seed11.csv.gz"));
+  ASSERT_EQ(shell(env + "bash " + scripts + "restore_results.sh --preset " + preset + " '" + restored.string() + "' bend"), 0);
+  EXPECT_EQ(read_results(restored / "bend")["moduli"], r["moduli"]);
+  auto text = [](const fs::path& f) {
+    std::ifstream in(f);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  EXPECT_EQ(text(restored / "bend" / "members" / "seed12.json"), text(out / "members" / "seed12.json"));
+  EXPECT_EQ(text(restored / "bend" / "initial_loading_seed12.csv"), text(out / "initial_loading_seed12.csv"));
+  // A missing folder is an error that names it, not an empty table.
+  EXPECT_EQ(shell(env + "bash " + scripts + "restore_results.sh --preset " + preset + " '" + restored.string() + "' nothing_kept"), 2);
 }
 
 // The schema (presets/schema.json) and the parser know the same keys: every

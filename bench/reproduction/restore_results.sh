@@ -2,23 +2,30 @@
 # The way back from save_results.sh: unpacks the kept member records into ROOT/<NAME>/ and merges
 # them into ROOT/<NAME>/results.json with the preset presets/paper/<NAME>.json:
 #   bench/reproduction/restore_results.sh ROOT [NAME...]
+#   bench/reproduction/restore_results.sh --preset P ROOT NAME      (a preset other than presets/paper/NAME.json)
 # Then bench/reproduction/make_report.py ROOT gives the tables, and
 #   granbend-gui --headless --resume --preset presets/paper/<NAME>.json --out ROOT/<NAME>
 # runs only the members that are not there yet (raise the preset's "ensemble" to add some).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 repo="$(cd "$here/../.." && pwd)"
+results="${GRANBEND_RESULTS_DIR:-$here/results}"  # as save_results.sh
+preset_override=""
+if [ "${1:-}" = "--preset" ]; then
+  preset_override="${2:?--preset needs a file}"
+  shift 2
+fi
 root="${1:?usage: restore_results.sh ROOT [NAME...]}"
 shift
 names=("$@")
 if [ ${#names[@]} -eq 0 ]; then
-  for d in "$here"/results/*_*; do [ -d "$d" ] && names+=("$(basename "$d")"); done
+  for d in "$results"/*_*; do [ -d "$d" ] && names+=("$(basename "$d")"); done
 fi
 gui="${GRANBEND_GUI:-$repo/build/release/app/granbend-gui}"
 for n in "${names[@]}"; do
-  src="$here/results/$n"
+  src="$results/$n"
   [ -d "$src" ] || { echo "restore_results: $src: no such directory" >&2; exit 2; }
-  preset="$repo/presets/paper/$n.json"
+  preset="${preset_override:-$repo/presets/paper/$n.json}"
   [ -f "$preset" ] || { echo "restore_results: $preset: no such preset" >&2; exit 2; }
   staging="$root/.$n.restore"
   rm -rf "$staging"

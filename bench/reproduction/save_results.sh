@@ -7,9 +7,11 @@
 # granbend-gui --merge); NAME like nobby_1024 (default: every such directory). Each member's
 # record (members/seed<S>.json) and loading curve (initial_loading_seed<S>.csv) go gzipped into
 # bench/reproduction/results/<NAME>/, replacing what was there for the same seed.
-# bench/reproduction/restore_results.sh is the way back.
+# bench/reproduction/restore_results.sh is the way back. GRANBEND_RESULTS_DIR replaces
+# bench/reproduction/results (the tests keep theirs in a scratch folder).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+results="${GRANBEND_RESULTS_DIR:-$here/results}"
 root="${1:?usage: save_results.sh ROOT [NAME...]}"
 shift
 names=("$@")
@@ -19,7 +21,7 @@ fi
 for n in "${names[@]}"; do
   src="$root/$n"
   [ -d "$src/members" ] || { echo "save_results: $src/members: no such directory" >&2; exit 2; }
-  dst="$here/results/$n"
+  dst="$results/$n"
   mkdir -p "$dst"
   count=0
   for m in "$src"/members/seed*.json; do
@@ -30,5 +32,5 @@ for n in "${names[@]}"; do
     [ -f "$c" ] && gzip -9 -n -c "$c" > "$dst/initial_loading_${s}.csv.gz"
     count=$((count + 1))
   done
-  echo "save_results: $n: $count member(s) -> ${dst#$here/../../}"
+  echo "save_results: $n: $count member(s) -> $dst"
 done
