@@ -4,9 +4,10 @@
 Usage: splice_tables.py NEW.md [DOC.md] [--write]
 
 NEW.md is `make_report.py ROOT` over the ensembles that were run again (ROOT need not hold all
-of them); DOC.md (default docs/reproduction.md) keeps its other rows. In each of the sections
+of them: a row of NEW.md whose every measured cell says "not run" is left out); DOC.md (default docs/reproduction.md) keeps its other rows. In each of the sections
 Tables 1-4, "The central finding" and "Checks and cost", a row of NEW.md replaces the DOC.md row
-with the same key (the first two cells; the first cell in "Checks and cost"); the count at the
+with the same key (the first two cells; the first cell in "Checks and cost"), and a row DOC.md
+lacks goes after the last row of its section's table; the count at the
 top of DOC.md is then made again from every row, as make_report.py makes it: an entry is a
 numeric cell of a "continued" column (of "contact sums" for the second count), matched when it
 carries make_report.py's mark; the ratios count at 1 % and 2 % only. Without --write it prints
@@ -101,10 +102,20 @@ def main():
     new = open(new_path).read().splitlines()
     doc = open(doc_path).read().splitlines()
     new_rows, doc_rows = table_rows(new), table_rows(doc)
-    replaced = 0
+    replaced = added = 0
     for k, i in new_rows.items():
+        head = header_of(new, k[0])
+        measured = [c for h, c in zip(head, cells(new[i])) if h in ("continued", "contact sums", "relaxed")]
+        if measured and all(c == "not run" for c in measured):
+            continue  # an ensemble NEW.md does not have: DOC.md keeps its row
         if k not in doc_rows:
-            print(f"splice_tables: no row {k[1]} in {k[0]} of {doc_path}: not placed", file=sys.stderr)
+            # A row DOC.md does not have yet (an ensemble run for the first time): after the last
+            # row of its section's table.
+            last = max(j for (sec, _), j in doc_rows.items() if sec == k[0])
+            doc.insert(last + 1, new[i])
+            print(f"+ {new[i]}")
+            added += 1
+            doc_rows = table_rows(doc)
             continue
         j = doc_rows[k]
         if doc[j] != new[i]:
@@ -117,7 +128,7 @@ def main():
     cm, ct = sum(a for a, _ in tc.values()), sum(b for _, b in tc.values())
     order = ["T1", "T2", "T3", "T4", "ratios"]
     summary = ", ".join(f"{n}: {t[n][0]} of {t[n][1]}" for n in order if n in t)
-    print(f"{replaced} rows replaced; {matched} of {total} match ({summary}); contact sums {cm} of {ct}")
+    print(f"{replaced} rows replaced, {added} added; {matched} of {total} match ({summary}); contact sums {cm} of {ct}")
     for k, line in enumerate(doc):
         if line.startswith("**") and "entries match the paper**" in line:
             doc[k] = re.sub(r"^\*\*\d+ of \d+ entries", f"**{matched} of {total} entries", line)
