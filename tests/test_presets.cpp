@@ -179,8 +179,8 @@ TEST(Headless, BendPresetGivesModuliWithErrorBars) {
   // are remade from them) come back through restore_results.sh as the same records and results.
   const fs::path kept = out.string() + "_kept", restored = out.string() + "_restored";
   const std::string scripts = std::string(GRANBEND_SOURCE_DIR) + "/bench/reproduction/";
-  const std::string env =
-      "GRANBEND_RESULTS_DIR='" + kept.string() + "' GRANBEND_GUI='" + std::string(GRANBEND_GUI_PATH) + "' ";
+  const std::string env = "GRANBEND_RESULTS_DIR='" + kept.string() + "' GRANBEND_GUI='" + std::string(GRANBEND_GUI_PATH) +
+                          "' GRANBEND_SAVE_CURVES=1 ";
   auto shell = [](const std::string& cmd) { return WEXITSTATUS(std::system((cmd + " > /dev/null 2>&1").c_str())); };
   ASSERT_EQ(shell(env + "bash " + scripts + "save_results.sh '" + out.parent_path().string() + "' bend"), 0);
   EXPECT_TRUE(fs::exists(kept / "bend" / "seed11.json.gz"));

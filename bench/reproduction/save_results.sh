@@ -5,8 +5,10 @@
 #   bench/reproduction/save_results.sh ROOT [NAME...]
 # ROOT holds output directories <shape>_<particles> (bench/reproduction/run_paper.sh, or
 # granbend-gui --merge); NAME like nobby_1024 (default: every such directory). Each member's
-# record (members/seed<S>.json) and loading curve (initial_loading_seed<S>.csv) go gzipped into
-# bench/reproduction/results/<NAME>/, replacing what was there for the same seed.
+# record (members/seed<S>.json) goes gzipped into bench/reproduction/results/<NAME>/, replacing what
+# was there for the same seed, and so does its loading curve (initial_loading_seed<S>.csv) for the
+# 1024-particle ensembles, the ones make_report.py draws and tabulates (GRANBEND_SAVE_CURVES=1: for
+# every ensemble; the curves are about half of the bytes).
 # bench/reproduction/restore_results.sh is the way back. GRANBEND_RESULTS_DIR replaces
 # bench/reproduction/results (the tests keep theirs in a scratch folder).
 set -euo pipefail
@@ -29,7 +31,9 @@ for n in "${names[@]}"; do
     s="$(basename "$m" .json)"           # seed<S>
     gzip -9 -n -c "$m" > "$dst/$s.json.gz"   # -n: no name or time stamp, so equal records give equal files
     c="$src/initial_loading_${s}.csv"
-    [ -f "$c" ] && gzip -9 -n -c "$c" > "$dst/initial_loading_${s}.csv.gz"
+    if [ -f "$c" ] && { [ "${n##*_}" = 1024 ] || [ "${GRANBEND_SAVE_CURVES:-0}" = 1 ]; }; then
+      gzip -9 -n -c "$c" > "$dst/initial_loading_${s}.csv.gz"
+    fi
     count=$((count + 1))
   done
   echo "save_results: $n: $count member(s) -> $dst"
