@@ -13,10 +13,13 @@
 
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <iostream>
+#include <numeric>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -43,7 +46,7 @@ int main(int argc, char** argv) {
   std::size_t n = 4096;
   std::uint64_t steps = 2000, warmup = 0;
   double dt = 0.0, skin = WorldParams{}.skin;
-  bool no_profile = false, sort_spatially = false;
+  bool no_profile = false, sort_spatially = false, shuffle = false;
   int threads = 1;
   app.add_option("--shape", shape, "circle, oval or nobby")->check(CLI::IsMember({"circle", "oval", "nobby"}));
   app.add_option("--n", n, "particle count, 1024 k^2 (1024, 4096, 16384, ...)");
@@ -59,6 +62,10 @@ int main(int argc, char** argv) {
   app.add_flag("--sort-spatially", sort_spatially,
                "diagnostic: renumber the particles in spatial bins before running (after any export; LAMMPS sorts "
                "its atoms so; the generated numbering is random in space)");
+  app.add_flag("--shuffle", shuffle,
+               "diagnostic: renumber the particles in a random order (seeded) before running, as a packing made at "
+               "that size is numbered (the tiled 4096 and 16384 packings keep each tile's particles together)")
+      ->excludes("--sort-spatially");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -81,6 +88,12 @@ int main(int argc, char** argv) {
       std::cerr << "granbend_dense_run: exported " << export_csv << " and running the re-imported packing\n";
     }
     if (sort_spatially) w = bench::reorder_particles(w, bench::spatial_order(w));
+    if (shuffle) {
+      std::vector<std::uint32_t> order(w.particles.count());
+      std::iota(order.begin(), order.end(), 0u);
+      std::shuffle(order.begin(), order.end(), std::mt19937_64(20261223));  // (libstdc++: the same order everywhere)
+      w = bench::reorder_particles(w, order);
+    }
     if (dt > 0.0) w.dt = dt;
     w.params.threads = threads;
     w.profile_enabled = !no_profile;
@@ -112,7 +125,7 @@ int main(int argc, char** argv) {
     std::printf("granbend_particles=%zu\n", p.count());
     std::printf("granbend_steps=%llu\n", static_cast<unsigned long long>(steps));
     std::printf("granbend_damping=%s\n", damping.c_str());
-    std::printf("granbend_numbering=%s\n", sort_spatially ? "spatial" : "generated");
+    std::printf("granbend_numbering=%s\n", sort_spatially ? "spatial" : shuffle ? "shuffled" : "generated");
     std::printf("granbend_threads=%d\n", threads);
     std::printf("granbend_dt=%.17g\n", w.dt);
     std::printf("granbend_skin=%.17g\n", w.params.skin);
