@@ -76,6 +76,9 @@ Preset parse_preset(const std::string& text, const std::string& source) {
   p.packing.compaction_friction = a.number("compaction_friction", 0.0, 0.0, 1e6);
   p.packing.relaxation = a.choice("relaxation", "damped", {"damped", "fire"}) == "fire" ? PackingRelaxation::Fire
                                                                                      : PackingRelaxation::Damped;
+  p.packing.numbering = a.choice("numbering", "placement", {"placement", "spatial"}) == "spatial"
+                            ? PackingNumbering::Spatial
+                            : PackingNumbering::Placement;
   p.import_csv = a.string("import_csv", "");
   if (!p.import_csv.empty() && std::filesystem::path(p.import_csv).is_relative())
     p.import_csv = (std::filesystem::path(source).parent_path() / p.import_csv).string();

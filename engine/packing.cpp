@@ -44,7 +44,7 @@ void place_randomly(World& world, const PackingParams& packing, Random& rng) {
   const int bins = std::max(1, static_cast<int>(side / reach));
   const double bin = side / bins;
   std::vector<std::vector<std::uint32_t>> grid(static_cast<std::size_t>(bins) * bins);
-  std::vector<double> px, py, pr;
+  std::vector<double> px, py, pr, angle, size;
   for (double s : order) {
     const double r = tmpl.bounding_radius * s;
     bool placed = false;
@@ -70,13 +70,28 @@ void place_randomly(World& world, const PackingParams& packing, Random& rng) {
       px.push_back(x);
       py.push_back(y);
       pr.push_back(r);
-      add_particle(world, shape, s, {x, y}, rng.uniform(0.0, 2.0 * kPi));
+      angle.push_back(rng.uniform(0.0, 2.0 * kPi));
+      size.push_back(s);
       placed = true;
     }
     if (!placed)
       throw std::runtime_error("random placement failed: lower packing.initial_fraction (now " +
                                std::to_string(packing.initial_fraction) + ")");
   }
+  // The same placements either way (the random numbers are drawn in placement order); only the
+  // particles' numbers differ.
+  std::vector<std::uint32_t> numbering(px.size());
+  for (std::uint32_t k = 0; k < numbering.size(); ++k) numbering[k] = k;
+  if (packing.numbering == PackingNumbering::Spatial) {
+    // Row-major bins of the placement grid (one interaction range of the largest particles wide),
+    // placement order within a bin.
+    auto key = [&](std::uint32_t k) {
+      const int bx = std::min(bins - 1, static_cast<int>(px[k] / bin)), by = std::min(bins - 1, static_cast<int>(py[k] / bin));
+      return by * bins + bx;
+    };
+    std::stable_sort(numbering.begin(), numbering.end(), [&](std::uint32_t a, std::uint32_t b) { return key(a) < key(b); });
+  }
+  for (std::uint32_t k : numbering) add_particle(world, shape, size[k], {px[k], py[k]}, angle[k]);
 }
 
 }  // namespace

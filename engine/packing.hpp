@@ -28,6 +28,16 @@ enum class PackingRelaxation {
   Fire,    // FIRE (fire.hpp): the same criterion in a fraction of the steps
 };
 
+// How the particles are numbered (their order in the SoA columns and the pair list).
+enum class PackingNumbering {
+  Placement,  // in the order they are placed: largest first, at random places (so random in space)
+  // In row-major bins about one interaction range wide (at placement; the compaction and the
+  // loading keep neighbours near). A particle's partners then lie near it in memory: at 4096 ovals
+  // a random numbering made the step about twice as long (docs/benchmarks.md). Another order of
+  // every sum, so other results bit for bit (the same in distribution).
+  Spatial,
+};
+
 struct PackingParams {
   ShapeSpec shape;
   std::size_t count = 256;
@@ -42,6 +52,7 @@ struct PackingParams {
   // DEM, e.g. Agnolin & Roux, Phys. Rev. E 76, 061302, 2007). The final state has params.law.mu.
   double compaction_friction = 0.0;
   PackingRelaxation relaxation = PackingRelaxation::Damped;
+  PackingNumbering numbering = PackingNumbering::Placement;
   FireParams fire;                 // for PackingRelaxation::Fire
   RelaxCriterion relax;            // for the frictionless and frictional relaxations
 };

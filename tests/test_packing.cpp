@@ -1,7 +1,10 @@
 // The isotropic packing: its density set by the compaction's friction.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <vector>
 
 #include "engine/energy_budget.hpp"
 #include "engine/equilibrium.hpp"
@@ -74,6 +77,48 @@ TEST(Packing, FrictionDuringTheCompactionJamsLooser) {
       EXPECT_GT(loose.coordination, 2.5);  // frictional jamming: z -> d + 1 = 3 (rattlers counted)
     }
   }
+}
+
+// assembly.numbering "spatial" numbers the same placements in row-major bins: the same particles at the
+// same places (compared early in the free compression, before contacts can make the two runs
+// differ by more than round-off), and consecutive particles near each other.
+TEST(Packing, SpatialNumberingRenumbersTheSamePlacements) {
+  struct Early {
+    std::vector<std::array<double, 4>> particles;  // x, y, size, angle; sorted
+    double mean_step = 0.0;                         // mean distance of particle k to k + 1
+  };
+  auto early = [](PackingNumbering numbering) {
+    PackingParams pp;
+    pp.count = 300;
+    pp.seed = 9;
+    pp.shape.kind = ShapeKind::Oval;
+    pp.numbering = numbering;
+    Early e;
+    make_isotropic_packing(pp, WorldParams{}, nullptr, [&](const World& w) {
+      if (!e.particles.empty()) return false;  // (the servo stages observe too)
+      const Particles& p = w.particles;
+      for (std::size_t k = 0; k < p.count(); ++k) {
+        e.particles.push_back({p.x[k], p.y[k], p.size[k], p.theta[k]});
+        if (k + 1 < p.count()) {
+          double dx = p.x[k + 1] - p.x[k], dy = p.y[k + 1] - p.y[k];
+          dx -= w.cell.lx * std::round(dx / w.cell.lx);
+          dy -= w.cell.ly * std::round(dy / w.cell.ly);
+          e.mean_step += std::hypot(dx, dy) / static_cast<double>(p.count() - 1);
+        }
+      }
+      std::sort(e.particles.begin(), e.particles.end());
+      return false;  // the first observation (step 500) is all this needs
+    });
+    return e;
+  };
+  const Early placed = early(PackingNumbering::Placement), binned = early(PackingNumbering::Spatial);
+  ASSERT_EQ(placed.particles.size(), 300u);
+  ASSERT_EQ(binned.particles.size(), 300u);
+  for (std::size_t k = 0; k < 300; ++k)
+    for (int c = 0; c < 4; ++c) EXPECT_NEAR(binned.particles[k][c], placed.particles[k][c], 1e-9) << k << ' ' << c;
+  // Random places: 0.38 of the side apart on average (uniform points on a torus; the side is about
+  // 28 here); row-major bins one interaction range wide: a few particle sizes. Measured: 10.7 and 2.0.
+  EXPECT_LT(binned.mean_step, 0.3 * placed.mean_step) << placed.mean_step << " " << binned.mean_step;
 }
 
 TEST(Packing, CompactionFrictionMustBeANumberAtLeastZero) {
