@@ -80,16 +80,14 @@ void place_randomly(World& world, const PackingParams& packing, Random& rng) {
   }
   // The same placements either way (the random numbers are drawn in placement order); only the
   // particles' numbers differ.
-  std::vector<std::uint32_t> numbering(px.size());
-  for (std::uint32_t k = 0; k < numbering.size(); ++k) numbering[k] = k;
+  std::vector<std::uint32_t> numbering;
+  numbering.reserve(px.size());
   if (packing.numbering == PackingNumbering::Spatial) {
-    // Row-major bins of the placement grid (one interaction range of the largest particles wide),
-    // placement order within a bin.
-    auto key = [&](std::uint32_t k) {
-      const int bx = std::min(bins - 1, static_cast<int>(px[k] / bin)), by = std::min(bins - 1, static_cast<int>(py[k] / bin));
-      return by * bins + bx;
-    };
-    std::stable_sort(numbering.begin(), numbering.end(), [&](std::uint32_t a, std::uint32_t b) { return key(a) < key(b); });
+    // The placement grid's bins (one interaction range of the largest particles wide) in row-major
+    // order, placement order within a bin.
+    for (const auto& cell : grid) numbering.insert(numbering.end(), cell.begin(), cell.end());
+  } else {
+    for (std::uint32_t k = 0; k < px.size(); ++k) numbering.push_back(k);
   }
   for (std::uint32_t k : numbering) add_particle(world, shape, size[k], {px[k], py[k]}, angle[k]);
 }
