@@ -37,3 +37,8 @@ add_subdirectory(stress)  # long stress runs, docs/stability.md
 add_executable(probe_study reproduction/probe_study.cpp)
 target_link_libraries(probe_study PRIVATE granbend_app_core CLI11::CLI11)
 target_compile_options(probe_study PRIVATE ${GRANBEND_WARNINGS})
+
+# The packing stage's per-stage cost in windows of steps (docs/benchmarks.md, issue 12).
+add_executable(packing_profile packing_profile.cpp)
+target_link_libraries(packing_profile PRIVATE granbend_bench_support CLI11::CLI11)
+target_compile_options(packing_profile PRIVATE ${GRANBEND_WARNINGS})
