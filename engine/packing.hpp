@@ -32,9 +32,9 @@ enum class PackingRelaxation {
 enum class PackingNumbering {
   Placement,  // in the order they are placed: largest first, at random places (so random in space)
   // In row-major bins about one interaction range wide (at placement; the compaction and the
-  // loading keep neighbours near). A particle's partners then lie near it in memory: a 4096-oval
-  // member's step 0.85 as long, the dense 4096-oval benchmark's 0.36-0.51 of a shuffled numbering's
-  // (docs/benchmarks.md). Another order of every sum, so other results bit for bit.
+  // loading keep neighbours near), so a particle's partners lie near it in memory. Measured on 4096
+  // ovals it gains little (the packing's steps 0.97 as long; docs/benchmarks.md, "Branch predictors
+  // learn a repeated step"). Another order of every sum, so other results bit for bit.
   Spatial,
 };
 
