@@ -33,7 +33,7 @@ enum class PackingNumbering {
   Placement,  // in the order they are placed: largest first, at random places (so random in space)
   // In row-major bins about one interaction range wide (at placement; the compaction and the
   // loading keep neighbours near), so a particle's partners lie near it in memory. Measured on 4096
-  // ovals it gains little (the packing's steps 0.97 as long; docs/benchmarks.md, "Branch predictors
+  // ovals it gains little (the packing's steps 0.96-0.97 as long; docs/benchmarks.md, "Branch predictors
   // learn a repeated step"). Another order of every sum, so other results bit for bit.
   Spatial,
 };
