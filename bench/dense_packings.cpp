@@ -39,6 +39,16 @@ ShapeKind parse_bench_shape(const std::string& name) {
   return kind;
 }
 
+PackingParams packing_params(ShapeKind kind, std::size_t count, std::uint64_t seed) {
+  PackingParams pp;
+  pp.shape = bench_shape_spec(kind);
+  pp.count = count;
+  pp.seed = seed;
+  pp.pressure = 1e-3;
+  pp.relax.force_ratio = 1e-3;
+  return pp;
+}
+
 std::string cache_dir() {
   const char* env = std::getenv("GRANBEND_BENCH_CACHE");
   return env && *env ? std::string(env) : std::string(GRANBEND_BENCH_CACHE_DEFAULT);
@@ -53,15 +63,6 @@ std::string base_cache_path(ShapeKind kind) {
 
 namespace {
 
-PackingParams base_packing_params(ShapeKind kind) {
-  PackingParams pp;
-  pp.shape = bench_shape_spec(kind);
-  pp.count = kBasePackingCount;
-  pp.seed = 1;
-  pp.pressure = 1e-3;
-  pp.relax.force_ratio = 1e-3;
-  return pp;
-}
 
 // Pairs with contact history, renumbered: (i, j) -> (I, J), sorted by (i, j).
 // Swapping the roles of i and j flips n and t = e3 x n; the force on the new j
@@ -105,7 +106,7 @@ World base_packing(ShapeKind kind, std::ostream* log) {
   if (!std::filesystem::exists(path)) {
     const auto t0 = std::chrono::steady_clock::now();
     PackingReport report;
-    World world = make_isotropic_packing(base_packing_params(kind), WorldParams{}, &report);
+    World world = make_isotropic_packing(packing_params(kind, kBasePackingCount, 1), WorldParams{}, &report);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     world.cell.lx_rate = world.cell.ly_rate = 0.0;  // the servo's last rate; the benchmarks use a static cell
     std::filesystem::create_directories(std::filesystem::path(path).parent_path());

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/packing.hpp"
 #include "engine/shape_spec.hpp"
 #include "engine/world.hpp"
 
@@ -26,6 +27,10 @@ inline constexpr std::size_t kBasePackingCount = 1024;
 ShapeSpec bench_shape_spec(ShapeKind kind);
 // Parses "circle", "oval", "nobby"; throws std::invalid_argument otherwise.
 ShapeKind parse_bench_shape(const std::string& name);
+
+// The packing protocol of the base packing and of the paper presets (pressure 1e-3, force ratio
+// 1e-3; app/experiment.cpp), for `count` particles of a shape and a seed.
+PackingParams packing_params(ShapeKind kind, std::size_t count, std::uint64_t seed);
 
 std::string cache_dir();
 std::string base_cache_path(ShapeKind kind);

@@ -1,13 +1,13 @@
 // Diagnostic: the per-stage cost of the packing stage (a compressed gas jamming), in windows of
 // steps, with what the step works on (Verlet pairs, contacts, solid fraction). The dense-packing
 // benchmark times only the jammed state; a member spends most of its steps here
-// (docs/benchmarks.md, "real 4096-oval members run at half their speed").
+// (docs/benchmarks.md, "Branch predictors learn a repeated step").
 #include <chrono>
 #include <ctime>
 #include <cstdio>
 #include <fstream>
+#include <string>
 #include <vector>
-#include <iostream>
 
 #include <CLI/CLI.hpp>
 
@@ -51,13 +51,7 @@ int main(int argc, char** argv) {
   app.add_option("--cache", cache, "folder for those packings' state files");
   CLI11_PARSE(app, argc, argv);
 
-  // The paper presets' packing (app/experiment.cpp: pressure 1e-3, force ratio 1e-3).
-  PackingParams pp;
-  pp.shape = bench::bench_shape_spec(bench::parse_bench_shape(shape));
-  pp.count = count;
-  pp.seed = seed;
-  pp.pressure = 1e-3;
-  pp.relax.force_ratio = 1e-3;
+  PackingParams pp = bench::packing_params(bench::parse_bench_shape(shape), count, seed);
   pp.numbering = numbering == "spatial" ? PackingNumbering::Spatial : PackingNumbering::Placement;
 
   // CPU time of this thread: the machine is shared, and a descheduled step is not the step's cost.
@@ -71,10 +65,15 @@ int main(int argc, char** argv) {
   std::uint64_t last_builds = 0;
   std::printf("%10s %9s %9s %9s %9s %9s %9s %9s %8s %8s %7s %9s\n", "step", "cpu ns/ps", "ns/ps", "collide", "geometry", "pairs",
               "integr", "pairs/p", "cont/p", "builds", "phi", "pressure");
+  auto start_window = [&](const World& w) {
+    last = w.profile;
+    last_cpu = cpu_seconds();
+    last_builds = w.pair_list.builds;
+  };
   auto report = [&](const World& w, bool force) {
     const Profile& p = w.profile;
     const std::uint64_t ds = p.steps - last.steps;
-    if (!force && ds < every) return;
+    if (ds == 0 || (!force && ds < every)) return;
     const double scale = 1e9 / (static_cast<double>(ds) * static_cast<double>(w.particles.count()));
     const double n = static_cast<double>(w.particles.count());
     std::printf("%10llu %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f %9.2f %8.2f %8llu %7.4f %9.2e\n",
@@ -85,15 +84,14 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(w.pair_list.builds - last_builds), solid_fraction(w),
                 pressure(cell_stress(w)));
     std::fflush(stdout);
-    last = p;
-    last_cpu = cpu_seconds();
-    last_builds = w.pair_list.builds;
+    start_window(w);
   };
   if (worlds > 0) {
     // Same memory footprint both ways; only whether the worlds' contents differ.
     std::vector<World> distinct, copies;
+    auto file_of = [&](int k) { return cache + "/rr_" + shape + "_" + std::to_string(count) + "_seed" + std::to_string(k + 1) + ".state"; };
     for (int k = 0; k < worlds; ++k) {
-      const std::string file = cache + "/rr_" + shape + "_" + std::to_string(count) + "_seed" + std::to_string(k + 1) + ".state";
+      const std::string file = file_of(k);
       if (!std::ifstream(file)) {
         PackingParams q = pp;
         q.seed = static_cast<std::uint64_t>(k + 1);
@@ -103,7 +101,7 @@ int main(int argc, char** argv) {
       distinct.push_back(load_state(file));
       distinct.back().cell.lx_rate = distinct.back().cell.ly_rate = 0.0;
     }
-    for (int k = 0; k < worlds; ++k) copies.push_back(load_state(cache + "/rr_" + shape + "_" + std::to_string(count) + "_seed1.state"));
+    for (int k = 0; k < worlds; ++k) copies.push_back(load_state(file_of(0)));
     for (World& w : copies) w.cell.lx_rate = w.cell.ly_rate = 0.0;
     auto run = [&](std::vector<World>& ws) {
       for (World& w : ws) step(w);  // warm-up (pair lists)
@@ -125,9 +123,7 @@ int main(int argc, char** argv) {
     World w = dense ? bench::dense_packing(bench::parse_bench_shape(shape), count) : load_state(load_path);
     if (sort_spatially) w = bench::reorder_particles(w, bench::spatial_order(w));
     for (int round = 0; round < 3; ++round) {
-      last = w.profile;
-      last_cpu = cpu_seconds();
-      last_builds = w.pair_list.builds;
+      start_window(w);
       w.cell.lx_rate = w.cell.ly_rate = 0.0;
       for (std::uint64_t k = 0; k < after_steps; ++k) step(w);
       report(w, true);
@@ -162,7 +158,7 @@ int main(int argc, char** argv) {
   if (after_steps > 0) {
     auto time_steps = [&](World& w, const char* what) {
       w.cell.lx_rate = w.cell.ly_rate = 0.0;  // as the dense-packing benchmark
-      report(w, true);  // closes the window so far
+      start_window(w);  // (the stages before were reported)
       for (std::uint64_t k = 0; k < after_steps; ++k) step(w);
       std::printf("%s:\n", what);
       report(w, true);
@@ -170,9 +166,7 @@ int main(int argc, char** argv) {
     time_steps(world, "static cell, the packing's own world");
     save_state(world, state_path);
     World loaded = load_state(state_path);
-    last = loaded.profile;
-    last_cpu = cpu_seconds();
-    last_builds = loaded.pair_list.builds;
+    start_window(loaded);
     time_steps(loaded, "static cell, after save/load");
   }
   return 0;
