@@ -37,10 +37,23 @@ bool pairs_need_rebuild(const World& world) {
   // plus the affine change of their separation (at most `range` long).
   double max_disp2 = 0.0;
   const std::size_t n = p.count();
-  for (std::size_t i = 0; i < n; ++i) {
-    const double dx = p.x[i] - list.x_built[i] * ax;
-    const double dy = p.y[i] - list.y_built[i] * ay;
-    max_disp2 = std::max(max_disp2, dx * dx + dy * dy);
+  auto range_max = [&](std::size_t first, std::size_t last) {
+    double m = 0.0;
+    for (std::size_t i = first; i < last; ++i) {
+      const double dx = p.x[i] - list.x_built[i] * ax;
+      const double dy = p.y[i] - list.y_built[i] * ay;
+      m = std::max(m, dx * dx + dy * dy);
+    }
+    return m;
+  };
+  const int threads = particle_threads(world);
+  if (threads > 1) {  // (each thread over its particles in integrate: world.hpp, kParticleBlock)
+    const std::size_t blocks = (n + kParticleBlock - 1) / kParticleBlock;
+#pragma omp parallel for schedule(static) num_threads(threads) reduction(max : max_disp2)
+    for (std::size_t b = 0; b < blocks; ++b)
+      max_disp2 = std::max(max_disp2, range_max(b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock)));
+  } else {
+    max_disp2 = range_max(0, n);
   }
   const double affine = std::max(std::abs(ax - 1.0), std::abs(ay - 1.0)) * list.range;
   return 2.0 * std::sqrt(max_disp2) + affine > list.skin;

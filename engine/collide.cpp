@@ -52,7 +52,16 @@ struct CollideContext {
   bool damped;
   EnergyPartial energy;  // energy bookkeeping (energy_budget.hpp) of the current block
   double half_inv_kt = 0.0;  // 1/(2 kt), 0 when kt = 0 (no spring, no spring energy)
+  // A thread's particles [own_begin, own_begin + own_count): the only ones whose forces it adds.
+  std::uint32_t own_begin = 0, own_count = 0;
 };
+
+// Who adds what (collide_impl): the serial step adds every force; a thread adds only its own
+// particles' forces, from its share of the pairs (Owned: it also writes their springs, records
+// and energy) or from the earlier pairs that touch its particles (Incoming: forces only).
+enum class Share { Serial, Owned, Incoming };
+
+inline bool owns(const CollideContext& ctx, std::uint32_t k) { return k - ctx.own_begin < ctx.own_count; }
 
 // A pair whose contacts all opened: their tangential springs go, and with
 // them their energy (1/2 s^2 / kt); usually ~0, as the Coulomb cap has
@@ -269,7 +278,7 @@ inline int near_circles(const Circles& c, const Arcs& arcs, std::uint32_t k0, st
 
 // The linear-frictional law for one contact: forces and torques on both
 // particles, the updated tangential spring, and the contact record.
-template <bool kEnergy, bool kRecord>
+template <bool kEnergy, Share kShare>
 [[gnu::always_inline]] inline void apply_contact(CollideContext& ctx, const NeighborPair& pair, const Touch& t, double dx, double dy,
                           double ox, double oy, double& spring) {
   const ContactLaw& law = ctx.law;
@@ -315,14 +324,17 @@ template <bool kEnergy, bool kRecord>
     ctx.energy.sum_fl_x += fx * dx;  // for the cell's work, -sum F . (D l) dt
     ctx.energy.sum_fl_y += fy * dy;
   }
-  if constexpr (!kRecord) {  // (threaded: the gather adds them from the contact record)
+  if (kShare == Share::Serial || owns(ctx, j)) {
     ctx.fx[j] += fx;
     ctx.fy[j] += fy;
     ctx.tz[j] += rjx * fy - rjy * fx;
+  }
+  if (kShare == Share::Serial || owns(ctx, i)) {
     ctx.fx[i] -= fx;
     ctx.fy[i] -= fy;
     ctx.tz[i] -= rix * fy - riy * fx;
   }
+  if constexpr (kShare == Share::Incoming) return;  // (its owner's thread records it)
   if (ctx.count == ctx.out.size()) ctx.out.resize(std::max<std::size_t>(64, 2 * ctx.out.size()));
   Contact& c = ctx.out[ctx.count++];
   c.i = i;
@@ -346,10 +358,14 @@ template <bool kEnergy, bool kRecord>
 // know: the contacts and forces are bit for bit those of the general path.
 // kSingleArcs: every outline circle has one arc of half-angle below 90 degrees (ovals):
 // near_single_arc_circles and on_single_arc stand for near_circles and on_arc.
-// kRecord: forces are not added to the particles (a thread's share: the gather adds them).
-// The pairs [first, last) of the pair list; energy sums into ctx.
-template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs, bool kRecord>
-void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, std::size_t last) {
+// kShare: see Share; Incoming leaves the pairs' springs as they were (their owner's thread updates them).
+// The pairs [first, last) of the pair list, or with Incoming the pairs index[first, last); energy
+// sums into ctx.
+template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs, Share kShare>
+void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, std::size_t last,
+                   const std::uint32_t* index = nullptr) {
+  constexpr bool kWrites = kShare != Share::Incoming;  // springs, records, energy
+  constexpr bool kE = kEnergy && kWrites;
   // A local copy: a context reached through a reference must be reloaded after every store of a
   // double (a contact's fields may alias its sums, as far as the compiler knows), which made the
   // serial step 5-12 % slower (4096 disks, ovals); a local one whose address only inlined code
@@ -364,16 +380,16 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
   const double* __restrict py = p.y.data();
   const double* __restrict bound = p.bound_radius.data();
   const double lx = cell.lx, ly = cell.ly;
-  NeighborPair* const end = world.pair_list.pairs.data() + last;  // (hoisted: a slot count's byte store may alias the vector)
-  for (NeighborPair* it = world.pair_list.pairs.data() + first; it != end; ++it) {
-    NeighborPair& pair = *it;
+  NeighborPair* const base = world.pair_list.pairs.data();  // (hoisted: a slot count's byte store may alias the vector)
+  for (std::size_t q = first; q != last; ++q) {
+    NeighborPair& pair = base[kShare == Share::Incoming ? index[q] : q];
     const std::uint32_t i = pair.i, j = pair.j;
     const double ox = pair.shift_x * lx, oy = pair.shift_y * ly;
     const double dx = px[j] + ox - px[i], dy = py[j] + oy - py[i];
     const double reach = bound[i] + bound[j];
     const double d2 = dx * dx + dy * dy;
     if (d2 >= reach * reach) {
-      if (pair.slot_count) forget_slots<kEnergy>(ctx, pair);
+      if (kWrites && pair.slot_count) forget_slots<kE>(ctx, pair);
       continue;
     }
     if (kAllDisks || (p.circle_count[i] == 1 && p.circle_count[j] == 1 && c.bx[p.circle_begin[i]] == 0.0 &&
@@ -383,14 +399,16 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
       const double dist = std::sqrt(d2);
       const double overlap = reach - dist;
       const double rmin = std::min(bound[i], bound[j]);
-      if (overlap > overlap_limit * rmin) overlap_blowup(world, i, j, overlap, rmin);
+      if (kWrites && overlap > overlap_limit * rmin) overlap_blowup(world, i, j, overlap, rmin);  // (Incoming: its owner's check)
       const double nx = dx / dist, ny = dy / dist;
       const double reach_i = bound[i] - 0.5 * overlap;
       const Touch t{0, 0, nx, ny, overlap, px[i] + nx * reach_i, py[i] + ny * reach_i};
       double spring = pair.slot_count ? pair.slots[0].tangential_spring : 0.0;
-      apply_contact<kEnergy, kRecord>(ctx, pair, t, dx, dy, ox, oy, spring);
-      pair.slot_count = 1;
-      pair.slots[0] = ContactSlot{0, 0, spring};
+      apply_contact<kE, kShare>(ctx, pair, t, dx, dy, ox, oy, spring);
+      if constexpr (kWrites) {
+        pair.slot_count = 1;
+        pair.slots[0] = ContactSlot{0, 0, spring};
+      }
       continue;
     }
     if constexpr (kAllDisks) continue;  // (not reached)
@@ -431,7 +449,7 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
         if (!on_arc(arcs, c.arc_begin[cj], c.arc_count[cj], p.cos_theta[j], p.sin_theta[j], -nx, -ny)) return;
       }
       const double overlap = rsum - dist;
-      if (overlap > overlap_limit * std::min(c.radius[ci], c.radius[cj]))
+      if (kWrites && overlap > overlap_limit * std::min(c.radius[ci], c.radius[cj]))
         overlap_blowup(world, i, j, overlap, std::min(c.radius[ci], c.radius[cj]));
       const auto gi = static_cast<std::int16_t>(c.group[ci]), gj = static_cast<std::int16_t>(c.group[cj]);
       const double reach_i = c.radius[ci] - 0.5 * overlap;
@@ -454,7 +472,7 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
                                : near_circles<kAllFull>(c, arcs, ci0, p.circle_count[i], p.cos_theta[i], p.sin_theta[i],
                                                         px[j] + ox, py[j] + oy, bound[j], near_i);
     if (ni == 0) {
-      if (pair.slot_count) forget_slots<kEnergy>(ctx, pair);
+      if (kWrites && pair.slot_count) forget_slots<kE>(ctx, pair);
       continue;
     }
     if constexpr (kSingleArcs) {
@@ -502,14 +520,14 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
           spring = old[s].tangential_spring;
           carried |= 1u << s;
         }
-      apply_contact<kEnergy, kRecord>(ctx, pair, t, dx, dy, ox, oy, spring);
-      pair.slots[k] = ContactSlot{t.gi, t.gj, spring};
+      apply_contact<kE, kShare>(ctx, pair, t, dx, dy, ox, oy, spring);
+      if constexpr (kWrites) pair.slots[k] = ContactSlot{t.gi, t.gj, spring};
     }
-    if constexpr (kEnergy)
+    if constexpr (kE)
       for (int s = 0; s < old_count; ++s)
         if (!(carried & (1u << s)))
           ctx.energy.opened += ctx.half_inv_kt * old[s].tangential_spring * old[s].tangential_spring;
-    pair.slot_count = static_cast<std::uint8_t>(touches);
+    if constexpr (kWrites) pair.slot_count = static_cast<std::uint8_t>(touches);
   }
   shared_ctx.count = ctx.count;  // (after a blow-up the state is abandoned: nothing to write back)
   shared_ctx.energy = ctx.energy;
@@ -543,12 +561,12 @@ CollideContext make_context(World& world, ContactList& out) {
 }
 
 // Runs pair blocks [b0, b1) into ctx, one energy partial per block.
-template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs, bool kRecord>
+template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs, Share kShare>
 void collide_blocks(World& world, CollideContext& ctx, std::size_t b0, std::size_t b1, EnergyPartial* partial) {
   const std::size_t pairs = world.pair_list.pairs.size();
   for (std::size_t b = b0; b < b1; ++b) {
     ctx.energy = EnergyPartial{};
-    collide_pairs<kEnergy, kAllDisks, kAllFull, kSingleArcs, kRecord>(world, ctx, b * kPairBlock, std::min(pairs, (b + 1) * kPairBlock));
+    collide_pairs<kEnergy, kAllDisks, kAllFull, kSingleArcs, kShare>(world, ctx, b * kPairBlock, std::min(pairs, (b + 1) * kPairBlock));
     partial[b] = ctx.energy;
   }
 }
@@ -570,9 +588,9 @@ void store_energy(World& world, const std::vector<EnergyPartial>& partial) {
   e.sum_fl_y = total.sum_fl_y;
 }
 
-// What a thread keeps between its share of the pairs and the gather. Each on cache lines of its
-// own: the vectors' end pointers change with every contact, and two threads' in one line cost a
-// 2-thread step 2.5 times a serial one (seen: 4096 disks, 1.13 s against 0.45 s).
+// What a thread keeps of its share of the pairs. Each on cache lines of its own: the vectors' end
+// pointers change with every contact, and two threads' in one line cost a 2-thread step 2.5 times
+// a serial one (seen: 4096 disks, 1.13 s against 0.45 s).
 struct alignas(128) ThreadShare {
   ContactList contacts;
   std::size_t count = 0;
@@ -580,22 +598,49 @@ struct alignas(128) ThreadShare {
   std::size_t error_block = SIZE_MAX;
 };
 
+// Thread u's pairs: the blocks [blocks u / T, blocks (u+1) / T) (the serial step's energy blocks, so
+// the energy sums keep their rounding); its particles: from the first pair's i up to the next
+// thread's, so that a particle's pairs that come before its owner's share are all in incoming[u].
+void make_split(PairList& list, std::size_t n, int threads, std::size_t blocks) {
+  PairList::ThreadSplit& split = list.split;
+  const std::size_t pairs = list.pairs.size();
+  const auto team = static_cast<std::size_t>(threads);
+  split.first_pair.assign(team + 1, pairs);
+  split.own_begin.assign(team + 1, static_cast<std::uint32_t>(n));
+  for (std::size_t u = 0; u < team; ++u) {
+    split.first_pair[u] = std::min(pairs, kPairBlock * (blocks * u / team));
+    split.own_begin[u] = u == 0 ? 0u : list.pairs[split.first_pair[u]].i;
+  }
+  split.incoming.resize(team);
+  for (std::vector<std::uint32_t>& in : split.incoming) in.clear();
+  split.builds = list.builds;
+  split.pair_count = pairs;
+  split.threads = threads;
+}
+
+// The earlier pairs (before first_pair[u]) with one of thread u's particles, in the list's order.
+void make_incoming(PairList& list, std::size_t u) {
+  PairList::ThreadSplit& split = list.split;
+  const std::uint32_t lo = split.own_begin[u], span = split.own_begin[u + 1] - lo;
+  std::vector<std::uint32_t>& in = split.incoming[u];
+  for (std::size_t k = 0; k < split.first_pair[u]; ++k) {
+    const NeighborPair& pr = list.pairs[k];
+    if (pr.i - lo < span || pr.j - lo < span) in.push_back(static_cast<std::uint32_t>(k));
+  }
+}
+
 template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs>
-void collide_impl(World& world) {
+void collide_serial(World& world, std::size_t blocks, std::vector<EnergyPartial>& partial) {
   Particles& p = world.particles;
-  std::fill(p.fx.begin(), p.fx.end(), 0.0);
-  std::fill(p.fy.begin(), p.fy.end(), 0.0);
-  std::fill(p.tz.begin(), p.tz.end(), 0.0);
-  const std::size_t blocks = (world.pair_list.pairs.size() + kPairBlock - 1) / kPairBlock;
-  static thread_local std::vector<EnergyPartial> partial;
-  partial.assign(blocks, EnergyPartial{});
-  const int threads = std::min<int>(world.params.threads, static_cast<int>(blocks));
-  if (threads <= 1) {
+  {
+    std::fill(p.fx.begin(), p.fx.end(), 0.0);
+    std::fill(p.fy.begin(), p.fy.end(), 0.0);
+    std::fill(p.tz.begin(), p.tz.end(), 0.0);
     // The buffer keeps its size between steps; only `count` entries are valid.
     world.contacts.resize(world.contacts.capacity());
     CollideContext ctx = make_context(world, world.contacts);
     try {
-      collide_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, false>(world, ctx, 0, blocks, partial.data());
+      collide_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Serial>(world, ctx, 0, blocks, partial.data());
     } catch (...) {
       // A blow-up: keep the contacts of the blocks that finished (the entries past them are
       // uninitialised, ContactList) for whoever shows the state it stopped at.
@@ -604,83 +649,92 @@ void collide_impl(World& world) {
     }
     world.contacts.resize(ctx.count);  // no reallocation: shrinking keeps the capacity
     if constexpr (kEnergy) store_energy(world, partial);
+  }
+}
+
+template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs>
+void collide_impl(World& world) {
+  Particles& p = world.particles;
+  const std::size_t blocks = (world.pair_list.pairs.size() + kPairBlock - 1) / kPairBlock;
+  static thread_local std::vector<EnergyPartial> partial;
+  partial.assign(blocks, EnergyPartial{});
+  // (a list being rebuilt by hand, PairList::valid false, has no split: serially, the same result)
+  const int threads = world.pair_list.valid ? std::min<int>(world.params.threads, static_cast<int>(blocks)) : 1;
+  if (threads <= 1) {
+    collide_serial<kEnergy, kAllDisks, kAllFull, kSingleArcs>(world, blocks, partial);
     return;
   }
-  // Threads: each computes a contiguous run of blocks, the first into world.contacts, the others
-  // into contacts of their own, copied after it; then each adds the forces of every contact, in
-  // the list's order and recomputed from its record exactly as apply_contact formed them, to the
-  // particles it owns, so that every particle's forces are summed in the serial order (bit for
-  // bit the serial result). (Keeping each contact's forces as a separate record instead cost more
-  // than it saved: its stores were the threaded step's hottest instructions.)
+  // Threads: thread u computes its run of pair blocks into contacts of its own (copied into
+  // world.contacts in order: the serial list), writing their springs and energy, and adds the forces
+  // of its own particles only. A particle's forces are summed in the list's order, as the serial step
+  // sums them: first those of the earlier pairs that touch it (incoming[u], recomputed from the same
+  // state: the same numbers), then those of its owner's share, after which no pair touches it. So any
+  // number of threads gives the serial result bit for bit. With particles numbered in space
+  // (packing `numbering: "spatial"`) few pairs are incoming; numbered at random, about a third.
+  // (Before, every thread read every contact's record to add its own particles' forces: 0.75x on
+  // 4096 disks.)
+  const std::size_t n = p.count();
+  PairList::ThreadSplit& split = world.pair_list.split;
+  const bool fresh = !(split.builds == world.pair_list.builds && split.pair_count == world.pair_list.pairs.size() &&
+                       split.threads == threads && split.own_begin.size() == static_cast<std::size_t>(threads) + 1 &&
+                       split.own_begin.back() == n);
+  if (fresh) make_split(world.pair_list, n, threads, blocks);
   // (thread_local: the calling thread's own scratch; the team reaches it through this reference.)
   static thread_local std::vector<ThreadShare> scratch;
   if (scratch.size() < static_cast<std::size_t>(threads)) scratch.resize(static_cast<std::size_t>(threads));
   std::vector<ThreadShare>& shares = scratch;
   EnergyPartial* const partials = partial.data();
-  const std::size_t n = p.count();
   std::vector<std::size_t> offset(static_cast<std::size_t>(threads) + 1, 0);
   int team_size = 1;
 #pragma omp parallel num_threads(threads)
   {
     const int team = omp_get_num_threads();
-    const int t = omp_get_thread_num();
-    ThreadShare& mine = shares[static_cast<std::size_t>(t)];
-    mine.error = nullptr;
-    mine.error_block = SIZE_MAX;
-    const std::size_t room = world.contacts.capacity() / static_cast<std::size_t>(team) + 64;
-    if (mine.contacts.size() < room) mine.contacts.resize(room);
-    CollideContext ctx = make_context(world, mine.contacts);
-    const std::size_t b0 = blocks * static_cast<std::size_t>(t) / static_cast<std::size_t>(team);
-    const std::size_t b1 = blocks * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(team);
-    for (std::size_t b = b0; b < b1 && !mine.error; ++b) {
-      try {
-        collide_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, true>(world, ctx, b, b + 1, partials);
-      } catch (...) {
-        mine.error = std::current_exception();
-        mine.error_block = b;
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    if (team == threads) {  // (an OpenMP runtime may give fewer: then the serial order below)
+      ThreadShare& mine = shares[t];
+      mine.error = nullptr;
+      mine.error_block = SIZE_MAX;
+      if (fresh) make_incoming(world.pair_list, t);
+      const std::uint32_t lo = split.own_begin[t], hi = split.own_begin[t + 1];
+      std::fill(p.fx.begin() + lo, p.fx.begin() + hi, 0.0);
+      std::fill(p.fy.begin() + lo, p.fy.begin() + hi, 0.0);
+      std::fill(p.tz.begin() + lo, p.tz.begin() + hi, 0.0);
+      const std::size_t room = world.contacts.capacity() / static_cast<std::size_t>(team) + 64;
+      if (mine.contacts.size() < room) mine.contacts.resize(room);
+      CollideContext ctx = make_context(world, mine.contacts);
+      ctx.own_begin = lo;
+      ctx.own_count = hi - lo;
+      const std::vector<std::uint32_t>& in = split.incoming[t];
+      collide_pairs<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Incoming>(world, ctx, 0, in.size(), in.data());
+#pragma omp barrier
+      // (the incoming pairs' springs are read above and written below, by their owner's thread)
+      const std::size_t b0 = blocks * t / static_cast<std::size_t>(team);
+      const std::size_t b1 = blocks * (t + 1) / static_cast<std::size_t>(team);
+      for (std::size_t b = b0; b < b1 && !mine.error; ++b) {
+        try {
+          collide_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Owned>(world, ctx, b, b + 1, partials);
+        } catch (...) {
+          mine.error = std::current_exception();
+          mine.error_block = b;
+        }
       }
-    }
-    mine.count = ctx.count;
+      mine.count = ctx.count;
 #pragma omp barrier
 #pragma omp single
-    {
-      team_size = team;
-      for (int u = 0; u < team; ++u) offset[static_cast<std::size_t>(u) + 1] = offset[static_cast<std::size_t>(u)] + shares[static_cast<std::size_t>(u)].count;
-      if (world.contacts.capacity() < offset[static_cast<std::size_t>(team)]) world.contacts.reserve(2 * offset[static_cast<std::size_t>(team)]);
-      world.contacts.resize(offset[static_cast<std::size_t>(team)]);
-    }  // (implicit barrier)
-    std::copy(mine.contacts.begin(), mine.contacts.begin() + static_cast<std::ptrdiff_t>(mine.count),
-                world.contacts.begin() + static_cast<std::ptrdiff_t>(offset[static_cast<std::size_t>(t)]));
-#pragma omp barrier
-    const std::size_t k0 = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(team);
-    const std::size_t k1 = n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(team);
-    const double* __restrict px = p.x.data();
-    const double* __restrict py = p.y.data();
-    double* __restrict fx = p.fx.data();
-    double* __restrict fy = p.fy.data();
-    double* __restrict tz = p.tz.data();
-    const double lx = world.cell.lx, ly = world.cell.ly;
-    for (const Contact& c : world.contacts) {
-      const bool own_i = c.i >= k0 && c.i < k1, own_j = c.j >= k0 && c.j < k1;
-      if (!own_i && !own_j) continue;
-      // As apply_contact: the force on j by i and the lever arms from the contact point.
-      const double nx = c.normal.x(), ny = c.normal.y();
-      const double tx = -ny, ty = nx;
-      const double f_x = c.fn * nx + c.ft * tx, f_y = c.fn * ny + c.ft * ty;
-      const double ox = c.shift_x * lx, oy = c.shift_y * ly;
-      if (own_j) {
-        const double rjx = c.point.x() - (px[c.j] + ox), rjy = c.point.y() - (py[c.j] + oy);
-        fx[c.j] += f_x;
-        fy[c.j] += f_y;
-        tz[c.j] += rjx * f_y - rjy * f_x;
-      }
-      if (own_i) {
-        const double rix = c.point.x() - px[c.i], riy = c.point.y() - py[c.i];
-        fx[c.i] -= f_x;
-        fy[c.i] -= f_y;
-        tz[c.i] -= rix * f_y - riy * f_x;
-      }
+      {
+        team_size = team;
+        for (int u = 0; u < team; ++u) offset[static_cast<std::size_t>(u) + 1] = offset[static_cast<std::size_t>(u)] + shares[static_cast<std::size_t>(u)].count;
+        if (world.contacts.capacity() < offset[static_cast<std::size_t>(team)]) world.contacts.reserve(2 * offset[static_cast<std::size_t>(team)]);
+        world.contacts.resize(offset[static_cast<std::size_t>(team)]);
+      }  // (implicit barrier)
+      std::copy(mine.contacts.begin(), mine.contacts.begin() + static_cast<std::ptrdiff_t>(mine.count),
+                world.contacts.begin() + static_cast<std::ptrdiff_t>(offset[t]));
     }
+  }
+  if (team_size != threads) {  // the runtime gave fewer threads than the split (nothing ran): serially
+    split.builds = ~std::uint64_t{0};  // (its incoming lists were not made)
+    collide_serial<kEnergy, kAllDisks, kAllFull, kSingleArcs>(world, blocks, partial);
+    return;
   }
   // The first error in the serial order is the one the serial run would have thrown.
   const ThreadShare* failed = nullptr;

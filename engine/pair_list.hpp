@@ -39,6 +39,17 @@ struct PairList {
   // full circle (disks and nobbies: no arc limits its contacts); every outline
   // circle carries one arc of half-angle below 90 degrees (ovals).
   bool all_disks = false, all_full = false, all_single_arc = false;
+  // collide's split of this build among threads (collide.cpp): thread u takes the pairs
+  // [first_pair[u], first_pair[u+1]) and adds the forces of the particles [own_begin[u],
+  // own_begin[u+1]), also those from incoming[u], the earlier pairs that touch them (in order).
+  struct ThreadSplit {
+    std::uint64_t builds = ~std::uint64_t{0};  // the build it was made for
+    std::size_t pair_count = 0;
+    int threads = 0;
+    std::vector<std::size_t> first_pair;
+    std::vector<std::uint32_t> own_begin;
+    std::vector<std::vector<std::uint32_t>> incoming;
+  } split;
 };
 
 }  // namespace granbend

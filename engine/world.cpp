@@ -273,10 +273,6 @@ void run(World& world, std::uint64_t steps) {
   for (std::uint64_t s = 0; s < steps; ++s) step(world);
 }
 
-// Particles per block of a threaded loop over particles; the energy sums of integrate are summed
-// block by block in order, so that the totals do not depend on how many threads computed them.
-constexpr std::size_t kParticleBlock = 512;
-
 void update_geometry(World& world) {
   Particles& p = world.particles;
   Circles& c = world.circles;
@@ -297,10 +293,12 @@ void update_geometry(World& world) {
       c.wy[k] = p.y[i] + sn * c.bx[k] + cs * c.by[k];
     }
   };
-  const int threads = n >= 2 * kParticleBlock ? world.params.threads : 1;
+  const int threads = particle_threads(world);
   if (threads > 1) {  // (a serial world never enters an OpenMP region: no team set-up per step)
+    const std::size_t blocks = (n + kParticleBlock - 1) / kParticleBlock;
 #pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::size_t i = 0; i < n; ++i) place(i);
+    for (std::size_t b = 0; b < blocks; ++b)
+      for (std::size_t i = b * kParticleBlock; i < std::min(n, (b + 1) * kParticleBlock); ++i) place(i);
   } else {
     for (std::size_t i = 0; i < n; ++i) place(i);
   }
@@ -391,7 +389,7 @@ void integrate_impl(World& world) {
   static thread_local std::vector<IntegratePartial> scratch;
   scratch.resize(blocks);
   IntegratePartial* const partial = scratch.data();
-  const int threads = std::min<int>(world.params.threads, static_cast<int>(blocks));
+  const int threads = particle_threads(world);
   auto block = [&](std::size_t b) {
     partial[b] = integrate_range<kEnergy>(world, sx, sy, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock));
   };
@@ -454,9 +452,28 @@ void integrate(World& world) {
 void check_state(const World& world) {
   const Particles& p = world.particles;
   const std::size_t n = p.count();
-  // One branch-free pass; the rare failing case finds its particle afterwards.
+  // One branch-free pass; the rare failing case finds its particle afterwards. (Threaded as
+  // integrate is: a serial pass pulled every particle's lines into one core's cache, and the other
+  // core's integrate took 2.4 times as long for them: 4096 disks.)
+  const std::size_t blocks = (n + kParticleBlock - 1) / kParticleBlock;
+  static thread_local std::vector<double> partial;
+  partial.assign(blocks, 0.0);
+  double* const sums = partial.data();
+  auto block = [&p, n, sums](std::size_t b) {
+    double s = 0.0;
+    for (std::size_t i = b * kParticleBlock; i < std::min(n, (b + 1) * kParticleBlock); ++i)
+      s += p.x[i] + p.y[i] + p.theta[i] + p.vx[i] + p.vy[i] + p.w[i];
+    sums[b] = s;
+  };
+  const int threads = particle_threads(world);
+  if (threads > 1) {
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::size_t b = 0; b < blocks; ++b) block(b);
+  } else {
+    for (std::size_t b = 0; b < blocks; ++b) block(b);
+  }
   double acc = 0.0;
-  for (std::size_t i = 0; i < n; ++i) acc += p.x[i] + p.y[i] + p.theta[i] + p.vx[i] + p.vy[i] + p.w[i];
+  for (std::size_t b = 0; b < blocks; ++b) acc += sums[b];
   if (std::isfinite(acc) && std::isfinite(world.cell.lx) && std::isfinite(world.cell.ly) && world.cell.lx > 0.0 &&
       world.cell.ly > 0.0)
     return;

@@ -129,6 +129,15 @@ void update_time_step(World& world);
 void step(World& world);
 void run(World& world, std::uint64_t steps);
 
+// Threaded loops over particles (WorldParams::threads) go over blocks of this many, each thread a
+// contiguous run of blocks (OpenMP's static schedule), the same run in every stage: a particle's
+// data then stay in one core's cache from stage to stage. Sums over particles add the blocks'
+// partial sums in block order, on one thread as on many.
+inline constexpr std::size_t kParticleBlock = 512;
+inline int particle_threads(const World& world) {
+  return world.particles.count() >= 2 * kParticleBlock ? world.params.threads : 1;
+}
+
 // Stages (exposed for tests and benchmarks).
 void update_geometry(World& world);
 bool pairs_need_rebuild(const World& world);

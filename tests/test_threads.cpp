@@ -24,8 +24,9 @@ bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; 
 }
 
 // A loaded, unrelaxed packing (quick to make: a fast compression and a few thousand servo steps).
-World packed(ShapeKind kind) {
+World packed(ShapeKind kind, PackingNumbering numbering = PackingNumbering::Placement) {
   PackingParams pp;
+  pp.numbering = numbering;
   pp.count = 1200;  // over 1024 pairs: three or more blocks of collide's 512, three of integrate's particles
   pp.shape.kind = kind;
   pp.seed = 7;
@@ -47,8 +48,13 @@ World run_on(World w, int threads) {
 }  // namespace
 
 TEST(Threads, StepsAreBitIdenticalOnAnyNumberOfThreads) {
-  for (ShapeKind kind : {ShapeKind::Circle, ShapeKind::Oval, ShapeKind::Nobby}) {
-    const World start = packed(kind);
+  // Numbered at random in space, a third of the pairs come before their particles' owner's share
+  // (collide's incoming pairs); numbered in space (the threads' way to speed), a few.
+  for (auto [kind, numbering] : {std::pair{ShapeKind::Circle, PackingNumbering::Placement},
+                                 {ShapeKind::Oval, PackingNumbering::Placement},
+                                 {ShapeKind::Nobby, PackingNumbering::Placement},
+                                 {ShapeKind::Circle, PackingNumbering::Spatial}}) {
+    const World start = packed(kind, numbering);
     ASSERT_GT(start.pair_list.pairs.size(), 2u * 512u) << "too few pairs for collide's threads to share";
     const World one = run_on(start, 1);
     for (int threads : {2, 3}) {
