@@ -598,6 +598,14 @@ struct alignas(128) ThreadShare {
   std::size_t error_block = SIZE_MAX;
 };
 
+// An incoming pair costs its thread about as much as 2.6 pairs of its share (4096 disks: 42 against
+// 16 ns; it is read from the other core's cache, and written there again by its owner); threads run
+// collide when the slowest thread's pairs, counted so, are at most 0.75 of all pairs (1.33 times
+// faster before the copying), else the step is serial (the same bits). Particles numbered in space
+// give 2 % incoming pairs on 2 threads (4096 disks: 0.56 of the pairs), numbered at random about
+// 40 % (0.9 and more: 2 threads were 0.6x one).
+constexpr double kIncomingCost = 3.0, kThreadsPayBelow = 0.75;
+
 // Thread u's pairs: the blocks [blocks u / T, blocks (u+1) / T) (the serial step's energy blocks, so
 // the energy sums keep their rounding); its particles: from the first pair's i up to the next
 // thread's, so that a particle's pairs that come before its owner's share are all in incoming[u].
@@ -611,22 +619,24 @@ void make_split(PairList& list, std::size_t n, int threads, std::size_t blocks) 
     split.first_pair[u] = std::min(pairs, kPairBlock * (blocks * u / team));
     split.own_begin[u] = u == 0 ? 0u : list.pairs[split.first_pair[u]].i;
   }
+  // Incoming: the earlier pairs (before first_pair[u]) with one of thread u's particles, in order.
   split.incoming.resize(team);
-  for (std::vector<std::uint32_t>& in : split.incoming) in.clear();
+  double slowest = 0.0;
+  for (std::size_t u = 0; u < team; ++u) {
+    const std::uint32_t lo = split.own_begin[u], span = split.own_begin[u + 1] - lo;
+    std::vector<std::uint32_t>& in = split.incoming[u];
+    in.clear();
+    for (std::size_t k = 0; k < split.first_pair[u]; ++k) {
+      const NeighborPair& pr = list.pairs[k];
+      if (pr.i - lo < span || pr.j - lo < span) in.push_back(static_cast<std::uint32_t>(k));
+    }
+    const double share = static_cast<double>(split.first_pair[u + 1] - split.first_pair[u]);
+    slowest = std::max(slowest, share + kIncomingCost * static_cast<double>(in.size()));
+  }
+  split.pays = slowest <= kThreadsPayBelow * static_cast<double>(pairs);
   split.builds = list.builds;
   split.pair_count = pairs;
   split.threads = threads;
-}
-
-// The earlier pairs (before first_pair[u]) with one of thread u's particles, in the list's order.
-void make_incoming(PairList& list, std::size_t u) {
-  PairList::ThreadSplit& split = list.split;
-  const std::uint32_t lo = split.own_begin[u], span = split.own_begin[u + 1] - lo;
-  std::vector<std::uint32_t>& in = split.incoming[u];
-  for (std::size_t k = 0; k < split.first_pair[u]; ++k) {
-    const NeighborPair& pr = list.pairs[k];
-    if (pr.i - lo < span || pr.j - lo < span) in.push_back(static_cast<std::uint32_t>(k));
-  }
 }
 
 template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs>
@@ -675,10 +685,15 @@ void collide_impl(World& world) {
   // 4096 disks.)
   const std::size_t n = p.count();
   PairList::ThreadSplit& split = world.pair_list.split;
+  // (a runtime that gave fewer threads than the split had made no incoming lists: see below)
   const bool fresh = !(split.builds == world.pair_list.builds && split.pair_count == world.pair_list.pairs.size() &&
                        split.threads == threads && split.own_begin.size() == static_cast<std::size_t>(threads) + 1 &&
                        split.own_begin.back() == n);
   if (fresh) make_split(world.pair_list, n, threads, blocks);
+  if (!split.pays) {
+    collide_serial<kEnergy, kAllDisks, kAllFull, kSingleArcs>(world, blocks, partial);
+    return;
+  }
   // (thread_local: the calling thread's own scratch; the team reaches it through this reference.)
   static thread_local std::vector<ThreadShare> scratch;
   if (scratch.size() < static_cast<std::size_t>(threads)) scratch.resize(static_cast<std::size_t>(threads));
@@ -694,7 +709,6 @@ void collide_impl(World& world) {
       ThreadShare& mine = shares[t];
       mine.error = nullptr;
       mine.error_block = SIZE_MAX;
-      if (fresh) make_incoming(world.pair_list, t);
       const std::uint32_t lo = split.own_begin[t], hi = split.own_begin[t + 1];
       std::fill(p.fx.begin() + lo, p.fx.begin() + hi, 0.0);
       std::fill(p.fy.begin() + lo, p.fy.begin() + hi, 0.0);

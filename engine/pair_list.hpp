@@ -49,6 +49,7 @@ struct PairList {
     std::vector<std::size_t> first_pair;
     std::vector<std::uint32_t> own_begin;
     std::vector<std::vector<std::uint32_t>> incoming;
+    bool pays = true;  // threads are faster than one for this split (else the step runs serially)
   } split;
 };
 

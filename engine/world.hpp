@@ -134,8 +134,9 @@ void run(World& world, std::uint64_t steps);
 // data then stay in one core's cache from stage to stage. Sums over particles add the blocks'
 // partial sums in block order, on one thread as on many.
 inline constexpr std::size_t kParticleBlock = 512;
+// (serial too when collide's split of the pairs does not pay: collide.cpp, PairList::ThreadSplit)
 inline int particle_threads(const World& world) {
-  return world.particles.count() >= 2 * kParticleBlock ? world.params.threads : 1;
+  return world.particles.count() >= 2 * kParticleBlock && world.pair_list.split.pays ? world.params.threads : 1;
 }
 
 // Stages (exposed for tests and benchmarks).
