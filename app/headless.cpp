@@ -184,8 +184,11 @@ int run_headless(const HeadlessOptions& options) {
   if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   threads = std::min<int>(threads, static_cast<int>(std::max<std::size_t>(1, todo.size())));
   if (frames) threads = 1;  // one GL context
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (preset.world.threads <= 0) preset.world.threads = std::max(1, cores / threads);  // threads_per_member 0
   progress.say("preset '" + preset.name + "': " + std::to_string(todo.size()) + " member(s) to run on " +
-               std::to_string(threads) + " thread(s)");
+               std::to_string(threads) + " thread(s)" +
+               (preset.world.threads > 1 ? ", " + std::to_string(preset.world.threads) + " per member" : ""));
   std::atomic<std::size_t> next{0};
   std::mutex results_mutex;
   std::atomic<int> worst_exit{kExitOk};

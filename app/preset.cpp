@@ -50,7 +50,8 @@ Preset parse_preset(const std::string& text, const std::string& source) {
   const std::int64_t members = root.integer("ensemble", 1, 1, 100000);
   p.threads = static_cast<int>(root.integer("threads", 0, 0, 1024));
   // Threads stepping each member (WorldParams::threads; bit for bit the same results on any number).
-  p.world.threads = static_cast<int>(root.integer("threads_per_member", 1, 1, 256));
+  // 0: the cores the members in parallel leave (headless.cpp; the GUI: all of them).
+  p.world.threads = static_cast<int>(root.integer("threads_per_member", 0, 0, 256));
   // Seeds seed .. seed + ensemble - 1 must stay representable (fuzz-found overflow).
   if (seed > std::numeric_limits<std::int64_t>::max() - (members - 1))
     root.fail("seed", "a seed such that seed + ensemble - 1 <= " + std::to_string(std::numeric_limits<std::int64_t>::max()));

@@ -669,7 +669,11 @@ void collide_impl(World& world) {
   static thread_local std::vector<EnergyPartial> partial;
   partial.assign(blocks, EnergyPartial{});
   // (a list being rebuilt by hand, PairList::valid false, has no split: serially, the same result)
-  const int threads = world.pair_list.valid ? std::min<int>(world.params.threads, static_cast<int>(blocks)) : 1;
+  // (and a small world on one thread, as the particle stages: WorldParams::threads_from_particles)
+  const int threads = world.pair_list.valid && p.count() >= 2 * kParticleBlock &&
+                              p.count() >= world.params.threads_from_particles
+                          ? std::min<int>(world.params.threads, static_cast<int>(blocks))
+                          : 1;
   if (threads <= 1) {
     collide_serial<kEnergy, kAllDisks, kAllFull, kSingleArcs>(world, blocks, partial);
     return;

@@ -50,6 +50,10 @@ struct WorldParams {
   // Threads that step this world (OpenMP, docs/benchmarks.md): 1 is serial. The results do not
   // depend on it, bit for bit: forces are added in the serial order, sums over fixed blocks.
   int threads = 1;
+  // Fewer particles than this run on one thread whatever `threads` says: a team's start-up and
+  // barriers (five per step) cost more than a small world's work (1024 spatially numbered disks:
+  // 2 threads 0.75x one, ovals 1.13x; 4096: 1.27x and 1.5x; docs/benchmarks.md).
+  std::size_t threads_from_particles = 4096;
 };
 
 // Thrown when the state stops being physical; names the step and particle.
@@ -136,7 +140,10 @@ void run(World& world, std::uint64_t steps);
 inline constexpr std::size_t kParticleBlock = 512;
 // (serial too when collide's split of the pairs does not pay: collide.cpp, PairList::ThreadSplit)
 inline int particle_threads(const World& world) {
-  return world.particles.count() >= 2 * kParticleBlock && world.pair_list.split.pays ? world.params.threads : 1;
+  const std::size_t n = world.particles.count();
+  return n >= 2 * kParticleBlock && n >= world.params.threads_from_particles && world.pair_list.split.pays
+             ? world.params.threads
+             : 1;
 }
 
 // Stages (exposed for tests and benchmarks).

@@ -38,6 +38,7 @@ World packed(ShapeKind kind, PackingNumbering numbering = PackingNumbering::Plac
 // 400 steps of a biaxial compression (contacts form, slide and open), energy on.
 World run_on(World w, int threads) {
   w.params.threads = threads;
+  w.params.threads_from_particles = 1024;  // (1200 particles: threads would not pay, but must agree)
   w.energy.enabled = true;
   w.cell.lx_rate = -1e-4 * w.cell.lx;
   w.cell.ly_rate = 5e-5 * w.cell.ly;

@@ -48,7 +48,10 @@ void EngineWorker::start(const Preset& preset, const std::string& out_dir, bool 
   elapsed_before_ = 0;
   run_clock_ = std::chrono::steady_clock::now();
   preset_name_ = preset.name;
-  thread_ = std::thread(&EngineWorker::thread_main, this, preset, out_dir);
+  Preset run = preset;
+  // One member at a time: threads_per_member 0 steps it on every core (the same results).
+  if (run.world.threads <= 0) run.world.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  thread_ = std::thread(&EngineWorker::thread_main, this, run, out_dir);
 }
 
 void EngineWorker::pause() {
