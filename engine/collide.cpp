@@ -59,7 +59,8 @@ struct CollideContext {
 // Who adds what (collide_impl): the serial step adds every force; a thread adds only its own
 // particles' forces, from its share of the pairs (Owned: it also writes their springs, records
 // and energy) or from the earlier pairs that touch its particles (Incoming: forces only).
-enum class Share { Serial, Owned, Incoming };
+// Recorded (the gather, for ovals numbered at random): no forces added, the gather adds them from the records.
+enum class Share { Serial, Owned, Incoming, Recorded };
 
 inline bool owns(const CollideContext& ctx, std::uint32_t k) { return k - ctx.own_begin < ctx.own_count; }
 
@@ -324,12 +325,12 @@ template <bool kEnergy, Share kShare>
     ctx.energy.sum_fl_x += fx * dx;  // for the cell's work, -sum F . (D l) dt
     ctx.energy.sum_fl_y += fy * dy;
   }
-  if (kShare == Share::Serial || owns(ctx, j)) {
+  if (kShare == Share::Serial || (kShare != Share::Recorded && owns(ctx, j))) {
     ctx.fx[j] += fx;
     ctx.fy[j] += fy;
     ctx.tz[j] += rjx * fy - rjy * fx;
   }
-  if (kShare == Share::Serial || owns(ctx, i)) {
+  if (kShare == Share::Serial || (kShare != Share::Recorded && owns(ctx, i))) {
     ctx.fx[i] -= fx;
     ctx.fy[i] -= fy;
     ctx.tz[i] -= rix * fy - riy * fx;
@@ -603,7 +604,8 @@ struct alignas(128) ThreadShare {
 // collide when the slowest thread's pairs, counted so, are at most 0.75 of all pairs (1.33 times
 // faster before the copying), else the step is serial (the same bits). Particles numbered in space
 // give 2 % incoming pairs on 2 threads (4096 disks: 0.56 of the pairs), numbered at random about
-// 40 % (0.9 and more: 2 threads were 0.6x one).
+// 40 % (0.9 and more: 2 threads were 0.6x one). Ovals so numbered take the gather instead (below:
+// 1.38x on 4096 ovals numbered at random, where disks were 0.74x and nobbies 1.05x).
 constexpr double kIncomingCost = 3.0, kThreadsPayBelow = 0.75;
 
 // Thread u's pairs: the blocks [blocks u / T, blocks (u+1) / T) (the serial step's energy blocks, so
@@ -634,6 +636,8 @@ void make_split(PairList& list, std::size_t n, int threads, std::size_t blocks) 
     slowest = std::max(slowest, share + kIncomingCost * static_cast<double>(in.size()));
   }
   split.pays = slowest <= kThreadsPayBelow * static_cast<double>(pairs);
+  split.gather = !split.pays && list.all_single_arc;
+  if (split.gather) split.pays = true;
   split.builds = list.builds;
   split.pair_count = pairs;
   split.threads = threads;
@@ -660,6 +664,100 @@ void collide_serial(World& world, std::size_t blocks, std::vector<EnergyPartial>
     world.contacts.resize(ctx.count);  // no reallocation: shrinking keeps the capacity
     if constexpr (kEnergy) store_energy(world, partial);
   }
+}
+
+// The gather (ovals whose split does not pay): each thread computes its run of pair blocks into
+// contacts of its own without adding their forces, the records are copied into world.contacts in
+// order, then each thread walks the whole list and adds each contact's forces, recomputed from its
+// record with apply_contact's expressions, to its particles (the particle stages' blocks): every
+// particle's forces in the list's order, so the serial result bit for bit. (On x86-64 without -march
+// there is no fused multiply-add to contract one expression and not the other; -ffp-contract=off
+// cost ovals 2-6 %.) Its cost is the gather's reading of every record by every thread: on disks
+// (0.74x) and nobbies (1.05x) it does not pay.
+template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs>
+void collide_gather(World& world, int threads, std::size_t blocks, std::vector<EnergyPartial>& partial) {
+  Particles& p = world.particles;
+  static thread_local std::vector<ThreadShare> scratch;
+  if (scratch.size() < static_cast<std::size_t>(threads)) scratch.resize(static_cast<std::size_t>(threads));
+  std::vector<ThreadShare>& shares = scratch;
+  EnergyPartial* const partials = partial.data();
+  const std::size_t n = p.count();
+  const std::size_t particle_blocks = (n + kParticleBlock - 1) / kParticleBlock;
+  std::vector<std::size_t> offset(static_cast<std::size_t>(threads) + 1, 0);
+  int team_size = 1;
+#pragma omp parallel num_threads(threads)
+  {
+    const int team = omp_get_num_threads();
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    ThreadShare& mine = shares[t];
+    mine.error = nullptr;
+    mine.error_block = SIZE_MAX;
+    const std::size_t room = world.contacts.capacity() / static_cast<std::size_t>(team) + 64;
+    if (mine.contacts.size() < room) mine.contacts.resize(room);
+    CollideContext ctx = make_context(world, mine.contacts);
+    const std::size_t b0 = blocks * t / static_cast<std::size_t>(team);
+    const std::size_t b1 = blocks * (t + 1) / static_cast<std::size_t>(team);
+    for (std::size_t b = b0; b < b1 && !mine.error; ++b) {
+      try {
+        collide_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Recorded>(world, ctx, b, b + 1, partials);
+      } catch (...) {
+        mine.error = std::current_exception();
+        mine.error_block = b;
+      }
+    }
+    mine.count = ctx.count;
+    const std::size_t k0 = std::min(n, kParticleBlock * (particle_blocks * t / static_cast<std::size_t>(team)));
+    const std::size_t k1 = std::min(n, kParticleBlock * (particle_blocks * (t + 1) / static_cast<std::size_t>(team)));
+    std::fill(p.fx.begin() + static_cast<std::ptrdiff_t>(k0), p.fx.begin() + static_cast<std::ptrdiff_t>(k1), 0.0);
+    std::fill(p.fy.begin() + static_cast<std::ptrdiff_t>(k0), p.fy.begin() + static_cast<std::ptrdiff_t>(k1), 0.0);
+    std::fill(p.tz.begin() + static_cast<std::ptrdiff_t>(k0), p.tz.begin() + static_cast<std::ptrdiff_t>(k1), 0.0);
+#pragma omp barrier
+#pragma omp single
+    {
+      team_size = team;
+      for (int u = 0; u < team; ++u) offset[static_cast<std::size_t>(u) + 1] = offset[static_cast<std::size_t>(u)] + shares[static_cast<std::size_t>(u)].count;
+      if (world.contacts.capacity() < offset[static_cast<std::size_t>(team)]) world.contacts.reserve(2 * offset[static_cast<std::size_t>(team)]);
+      world.contacts.resize(offset[static_cast<std::size_t>(team)]);
+    }  // (implicit barrier)
+    std::copy(mine.contacts.begin(), mine.contacts.begin() + static_cast<std::ptrdiff_t>(mine.count),
+              world.contacts.begin() + static_cast<std::ptrdiff_t>(offset[t]));
+#pragma omp barrier
+    const double* __restrict px = p.x.data();
+    const double* __restrict py = p.y.data();
+    double* __restrict fx = p.fx.data();
+    double* __restrict fy = p.fy.data();
+    double* __restrict tz = p.tz.data();
+    const double lx = world.cell.lx, ly = world.cell.ly;
+    for (const Contact& c : world.contacts) {
+      const bool own_i = c.i >= k0 && c.i < k1, own_j = c.j >= k0 && c.j < k1;
+      if (!own_i && !own_j) continue;
+      // As apply_contact: the force on j by i and the lever arms from the contact point.
+      const double nx = c.normal.x(), ny = c.normal.y();
+      const double tx = -ny, ty = nx;
+      const double f_x = c.fn * nx + c.ft * tx, f_y = c.fn * ny + c.ft * ty;
+      const double ox = c.shift_x * lx, oy = c.shift_y * ly;
+      if (own_j) {
+        const double rjx = c.point.x() - (px[c.j] + ox), rjy = c.point.y() - (py[c.j] + oy);
+        fx[c.j] += f_x;
+        fy[c.j] += f_y;
+        tz[c.j] += rjx * f_y - rjy * f_x;
+      }
+      if (own_i) {
+        const double rix = c.point.x() - px[c.i], riy = c.point.y() - py[c.i];
+        fx[c.i] -= f_x;
+        fy[c.i] -= f_y;
+        tz[c.i] -= rix * f_y - riy * f_x;
+      }
+    }
+  }
+  // (the team shares the blocks and particles among the threads it has: any number does them all)
+  // The first error in the serial order is the one the serial run would have thrown.
+  const ThreadShare* failed = nullptr;
+  for (int u = 0; u < team_size; ++u)
+    if (shares[static_cast<std::size_t>(u)].error && (!failed || shares[static_cast<std::size_t>(u)].error_block < failed->error_block))
+      failed = &shares[static_cast<std::size_t>(u)];
+  if (failed) std::rethrow_exception(failed->error);
+  if constexpr (kEnergy) store_energy(world, partial);
 }
 
 template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs>
@@ -696,6 +794,10 @@ void collide_impl(World& world) {
   if (fresh) make_split(world.pair_list, n, threads, blocks);
   if (!split.pays) {
     collide_serial<kEnergy, kAllDisks, kAllFull, kSingleArcs>(world, blocks, partial);
+    return;
+  }
+  if (split.gather) {
+    collide_gather<kEnergy, kAllDisks, kAllFull, kSingleArcs>(world, threads, blocks, partial);
     return;
   }
   // (thread_local: the calling thread's own scratch; the team reaches it through this reference.)

@@ -49,7 +49,8 @@ struct PairList {
     std::vector<std::size_t> first_pair;
     std::vector<std::uint32_t> own_begin;
     std::vector<std::vector<std::uint32_t>> incoming;
-    bool pays = true;  // threads are faster than one for this split (else the step runs serially)
+    bool pays = true;     // threads are faster than one (else the step runs serially)
+    bool gather = false;  // ... by the gather over every contact, not by this split (ovals)
   } split;
 };
 

@@ -50,18 +50,22 @@ World run_on(World w, int threads) {
 
 TEST(Threads, StepsAreBitIdenticalOnAnyNumberOfThreads) {
   // Numbered in space (the threads' way to speed), a few pairs come before their particles' owner's
-  // share (collide's incoming pairs) and the threads run; numbered at random in space, about a third
-  // do, the split does not pay and the step runs serially.
+  // share (collide's incoming pairs) and the threads split the pairs; numbered at random in space,
+  // about a third do, the split does not pay: ovals take the gather over every contact, other shapes
+  // step serially.
   for (auto [kind, numbering] : {std::pair{ShapeKind::Circle, PackingNumbering::Spatial},
                                  {ShapeKind::Oval, PackingNumbering::Spatial},
                                  {ShapeKind::Nobby, PackingNumbering::Spatial},
+                                 {ShapeKind::Oval, PackingNumbering::Placement},
                                  {ShapeKind::Circle, PackingNumbering::Placement}}) {
     const World start = packed(kind, numbering);
     ASSERT_GT(start.pair_list.pairs.size(), 2u * 512u) << "too few pairs for collide's threads to share";
     const World one = run_on(start, 1);
     for (int threads : {2, 3}) {
       const World many = run_on(start, threads);
-      EXPECT_EQ(many.pair_list.split.pays, numbering == PackingNumbering::Spatial) << threads << " threads";
+      const bool random = numbering == PackingNumbering::Placement;
+      EXPECT_EQ(many.pair_list.split.pays, !random || kind == ShapeKind::Oval) << threads << " threads";
+      EXPECT_EQ(many.pair_list.split.gather, random && kind == ShapeKind::Oval) << threads << " threads";
       const Particles &a = one.particles, &b = many.particles;
       EXPECT_TRUE(same_columns(a.x, b.x, "x"));
       EXPECT_TRUE(same_columns(a.y, b.y, "y"));
