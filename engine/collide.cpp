@@ -611,7 +611,7 @@ constexpr double kIncomingCost = 3.0, kThreadsPayBelow = 0.75;
 // Thread u's pairs: the blocks [blocks u / T, blocks (u+1) / T) (the serial step's energy blocks, so
 // the energy sums keep their rounding); its particles: from the first pair's i up to the next
 // thread's, so that a particle's pairs that come before its owner's share are all in incoming[u].
-void make_split(PairList& list, std::size_t n, int threads, std::size_t blocks) {
+void make_split(PairList& list, std::size_t n, int threads, std::size_t blocks, WorldParams::ThreadSplit style) {
   PairList::ThreadSplit& split = list.split;
   const std::size_t pairs = list.pairs.size();
   const auto team = static_cast<std::size_t>(threads);
@@ -635,9 +635,11 @@ void make_split(PairList& list, std::size_t n, int threads, std::size_t blocks) 
     const double share = static_cast<double>(split.first_pair[u + 1] - split.first_pair[u]);
     slowest = std::max(slowest, share + kIncomingCost * static_cast<double>(in.size()));
   }
-  split.pays = slowest <= kThreadsPayBelow * static_cast<double>(pairs);
-  split.gather = !split.pays && list.all_single_arc;
+  using Style = WorldParams::ThreadSplit;
+  split.pays = style == Style::Owners || (style == Style::Auto && slowest <= kThreadsPayBelow * static_cast<double>(pairs));
+  split.gather = style == Style::Gather || (style == Style::Auto && !split.pays && list.all_single_arc);
   if (split.gather) split.pays = true;
+  split.style = static_cast<int>(style);
   split.builds = list.builds;
   split.pair_count = pairs;
   split.threads = threads;
@@ -789,9 +791,10 @@ void collide_impl(World& world) {
   PairList::ThreadSplit& split = world.pair_list.split;
   // (a runtime that gave fewer threads than the split had made no incoming lists: see below)
   const bool fresh = !(split.builds == world.pair_list.builds && split.pair_count == world.pair_list.pairs.size() &&
-                       split.threads == threads && split.own_begin.size() == static_cast<std::size_t>(threads) + 1 &&
+                       split.threads == threads && split.style == static_cast<int>(world.params.thread_split) &&
+                       split.own_begin.size() == static_cast<std::size_t>(threads) + 1 &&
                        split.own_begin.back() == n);
-  if (fresh) make_split(world.pair_list, n, threads, blocks);
+  if (fresh) make_split(world.pair_list, n, threads, blocks, world.params.thread_split);
   if (!split.pays) {
     collide_serial<kEnergy, kAllDisks, kAllFull, kSingleArcs>(world, blocks, partial);
     return;

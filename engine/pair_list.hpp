@@ -46,6 +46,7 @@ struct PairList {
     std::uint64_t builds = ~std::uint64_t{0};  // the build it was made for
     std::size_t pair_count = 0;
     int threads = 0;
+    int style = -1;  // WorldParams::thread_split it was made with
     std::vector<std::size_t> first_pair;
     std::vector<std::uint32_t> own_begin;
     std::vector<std::vector<std::uint32_t>> incoming;

@@ -54,6 +54,9 @@ struct WorldParams {
   // barriers (five per step) cost more than a small world's work (1024 spatially numbered disks:
   // 2 threads 0.75x one, ovals 1.13x; 4096: 1.27x and 1.5x; docs/benchmarks.md).
   std::size_t threads_from_particles = 4096;
+  // How collide shares the pairs among threads (collide.cpp): Auto chooses by a measured cost;
+  // the others force a way (tests and benchmarks; the results are the same bits every way).
+  enum class ThreadSplit : std::uint8_t { Auto, Owners, Gather, Serial } thread_split = ThreadSplit::Auto;
 };
 
 // Thrown when the state stops being physical; names the step and particle.

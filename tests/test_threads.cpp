@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <map>
+#include <vector>
 
 #include "engine/packing.hpp"
 #include "engine/world.hpp"
@@ -36,8 +38,9 @@ World packed(ShapeKind kind, PackingNumbering numbering = PackingNumbering::Plac
 }
 
 // 400 steps of a biaxial compression (contacts form, slide and open), energy on.
-World run_on(World w, int threads) {
+World run_on(World w, int threads, WorldParams::ThreadSplit split = WorldParams::ThreadSplit::Auto) {
   w.params.threads = threads;
+  w.params.thread_split = split;
   w.params.threads_from_particles = 1024;  // (1200 particles: threads would not pay, but must agree)
   w.energy.enabled = true;
   w.cell.lx_rate = -1e-4 * w.cell.lx;
@@ -53,19 +56,38 @@ TEST(Threads, StepsAreBitIdenticalOnAnyNumberOfThreads) {
   // share (collide's incoming pairs) and the threads split the pairs; numbered at random in space,
   // about a third do, the split does not pay: ovals take the gather over every contact, other shapes
   // step serially.
-  for (auto [kind, numbering] : {std::pair{ShapeKind::Circle, PackingNumbering::Spatial},
-                                 {ShapeKind::Oval, PackingNumbering::Spatial},
-                                 {ShapeKind::Nobby, PackingNumbering::Spatial},
-                                 {ShapeKind::Oval, PackingNumbering::Placement},
-                                 {ShapeKind::Circle, PackingNumbering::Placement}}) {
-    const World start = packed(kind, numbering);
+  // Forced, each way runs every shape numbered at random too (the owners' split then has many
+  // incoming pairs, also of a thread's first particle with later threads' ones).
+  using Split = WorldParams::ThreadSplit;
+  struct Case {
+    ShapeKind kind;
+    PackingNumbering numbering;
+    Split split;
+  };
+  std::vector<Case> cases;
+  for (ShapeKind kind : {ShapeKind::Circle, ShapeKind::Oval, ShapeKind::Nobby}) {
+    cases.push_back({kind, PackingNumbering::Spatial, Split::Auto});
+    cases.push_back({kind, PackingNumbering::Placement, Split::Auto});
+    cases.push_back({kind, PackingNumbering::Placement, Split::Owners});
+    cases.push_back({kind, PackingNumbering::Placement, Split::Gather});
+  }
+  std::map<std::pair<ShapeKind, PackingNumbering>, World> packings;
+  for (const auto& [kind, numbering, split] : cases) {
+    auto found = packings.find({kind, numbering});
+    if (found == packings.end()) found = packings.emplace(std::pair{kind, numbering}, packed(kind, numbering)).first;
+    const World& start = found->second;
     ASSERT_GT(start.pair_list.pairs.size(), 2u * 512u) << "too few pairs for collide's threads to share";
-    const World one = run_on(start, 1);
+    const World one = run_on(start, 1, split);
     for (int threads : {2, 3}) {
-      const World many = run_on(start, threads);
+      const World many = run_on(start, threads, split);
       const bool random = numbering == PackingNumbering::Placement;
-      EXPECT_EQ(many.pair_list.split.pays, !random || kind == ShapeKind::Oval) << threads << " threads";
-      EXPECT_EQ(many.pair_list.split.gather, random && kind == ShapeKind::Oval) << threads << " threads";
+      if (split == Split::Auto) {
+        EXPECT_EQ(many.pair_list.split.pays, !random || kind == ShapeKind::Oval) << threads << " threads";
+        EXPECT_EQ(many.pair_list.split.gather, random && kind == ShapeKind::Oval) << threads << " threads";
+      } else {
+        EXPECT_TRUE(many.pair_list.split.pays);
+        EXPECT_EQ(many.pair_list.split.gather, split == Split::Gather);
+      }
       const Particles &a = one.particles, &b = many.particles;
       EXPECT_TRUE(same_columns(a.x, b.x, "x"));
       EXPECT_TRUE(same_columns(a.y, b.y, "y"));
