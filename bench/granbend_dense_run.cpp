@@ -164,6 +164,8 @@ int main(int argc, char** argv) {
       mix(en, sizeof en);
       std::printf("granbend_state_digest=%016llx\n", static_cast<unsigned long long>(h));
     }
+    // how the last force evaluation shared the pairs among the threads (engine/collide.cpp)
+    std::printf("granbend_thread_split=%s\n", w.pair_list.split.used == 1 ? "owners" : w.pair_list.split.used == 2 ? "gather" : "serial");
     if (w.profile_enabled && prof.total() > 0.0) {
       const double t = prof.total();
       std::printf("granbend_share_pairs=%.4f\ngranbend_share_geometry=%.4f\ngranbend_share_collide=%.4f\n"

@@ -774,6 +774,7 @@ void collide_impl(World& world) {
                               p.count() >= world.params.threads_from_particles
                           ? std::min<int>(world.params.threads, static_cast<int>(blocks))
                           : 1;
+  world.pair_list.split.used = 0;
   if (threads <= 1) {
     collide_serial<kEnergy, kAllDisks, kAllFull, kSingleArcs>(world, blocks, partial);
     return;
@@ -789,7 +790,7 @@ void collide_impl(World& world) {
   // 4096 disks.)
   const std::size_t n = p.count();
   PairList::ThreadSplit& split = world.pair_list.split;
-  // (a runtime that gave fewer threads than the split had made no incoming lists: see below)
+  // (made for a team of `threads`; a runtime that gives fewer runs this step serially, below)
   const bool fresh = !(split.builds == world.pair_list.builds && split.pair_count == world.pair_list.pairs.size() &&
                        split.threads == threads && split.style == static_cast<int>(world.params.thread_split) &&
                        split.own_begin.size() == static_cast<std::size_t>(threads) + 1 &&
@@ -800,9 +801,11 @@ void collide_impl(World& world) {
     return;
   }
   if (split.gather) {
+    split.used = 2;
     collide_gather<kEnergy, kAllDisks, kAllFull, kSingleArcs>(world, threads, blocks, partial);
     return;
   }
+  split.used = 1;
   // (thread_local: the calling thread's own scratch; the team reaches it through this reference.)
   static thread_local std::vector<ThreadShare> scratch;
   if (scratch.size() < static_cast<std::size_t>(threads)) scratch.resize(static_cast<std::size_t>(threads));
@@ -855,7 +858,8 @@ void collide_impl(World& world) {
     }
   }
   if (team_size != threads) {  // the runtime gave fewer threads than the split (nothing ran): serially
-    split.builds = ~std::uint64_t{0};  // (its incoming lists were not made)
+    split.builds = ~std::uint64_t{0};  // (made for a team it did not get)
+    split.used = 0;
     collide_serial<kEnergy, kAllDisks, kAllFull, kSingleArcs>(world, blocks, partial);
     return;
   }

@@ -52,6 +52,7 @@ struct PairList {
     std::vector<std::vector<std::uint32_t>> incoming;
     bool pays = true;     // threads are faster than one (else the step runs serially)
     bool gather = false;  // ... by the gather over every contact, not by this split (ovals)
+    int used = 0;         // the way the last collide took: 0 serial, 1 this split, 2 the gather
   } split;
 };
 
