@@ -181,11 +181,14 @@ int run_headless(const HeadlessOptions& options) {
     return kExitRuntimeError;
   }
   int threads = options.threads >= 0 ? options.threads : preset.threads;
+  // Members in parallel set by hand (--threads N, preset "threads" N): processes may run side by side
+  // (shards), so threads_per_member 0 then means 1; with all cores, the cores each member is left.
+  const bool members_set = threads > 0;
   if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   threads = std::min<int>(threads, static_cast<int>(std::max<std::size_t>(1, todo.size())));
   if (frames) threads = 1;  // one GL context
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  if (preset.world.threads <= 0) preset.world.threads = std::max(1, cores / threads);  // threads_per_member 0
+  if (preset.world.threads <= 0) preset.world.threads = members_set ? 1 : std::max(1, cores / threads);  // threads_per_member 0
   progress.say("preset '" + preset.name + "': " + std::to_string(todo.size()) + " member(s) to run on " +
                std::to_string(threads) + " thread(s)" +
                (preset.world.threads > 1 ? ", " + std::to_string(preset.world.threads) + " per member" : ""));
