@@ -605,7 +605,7 @@ struct alignas(128) ThreadShare {
 // faster before the copying), else the step is serial (the same bits). Particles numbered in space
 // give 2 % incoming pairs on 2 threads (4096 disks: 0.56 of the pairs), numbered at random about
 // 40 % (0.9 and more: 2 threads were 0.6x one). Ovals so numbered take the gather instead (below:
-// 1.38x on 4096 ovals numbered at random, where disks were 0.74x and nobbies 1.05x).
+// 1.35x on 4096 ovals numbered at random, where disks were 0.74x and nobbies 1.05x).
 constexpr double kIncomingCost = 3.0, kThreadsPayBelow = 0.75;
 
 // Thread u's pairs: the blocks [blocks u / T, blocks (u+1) / T) (the serial step's energy blocks, so
@@ -785,9 +785,8 @@ void collide_impl(World& world) {
   // sums them: first those of the earlier pairs that touch it (incoming[u], recomputed from the same
   // state: the same numbers), then those of its owner's share, after which no pair touches it. So any
   // number of threads gives the serial result bit for bit. With particles numbered in space
-  // (packing `numbering: "spatial"`) few pairs are incoming; numbered at random, about a third.
-  // (Before, every thread read every contact's record to add its own particles' forces: 0.75x on
-  // 4096 disks.)
+  // (packing `numbering: "spatial"`) few pairs are incoming; numbered at random, about 40 %.
+  // (The gather, below, has every thread read every contact's record instead: 0.74x on 4096 disks.)
   const std::size_t n = p.count();
   PairList::ThreadSplit& split = world.pair_list.split;
   // (made for a team of `threads`; a runtime that gives fewer runs this step serially, below)

@@ -54,7 +54,7 @@ World run_on(World w, int threads, WorldParams::ThreadSplit split = WorldParams:
 TEST(Threads, StepsAreBitIdenticalOnAnyNumberOfThreads) {
   // Numbered in space (the threads' way to speed), a few pairs come before their particles' owner's
   // share (collide's incoming pairs) and the threads split the pairs; numbered at random in space,
-  // about a third do, the split does not pay: ovals take the gather over every contact, other shapes
+  // about 40 % do, the split does not pay: ovals take the gather over every contact, other shapes
   // step serially.
   // Forced, each way runs every shape numbered at random too (the owners' split then has many
   // incoming pairs, also of a thread's first particle with later threads' ones).
