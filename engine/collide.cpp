@@ -599,6 +599,57 @@ struct alignas(128) ThreadShare {
   std::size_t error_block = SIZE_MAX;
 };
 
+// A thread's contact buffer and context: its share of world.contacts' capacity, room to spare.
+inline CollideContext thread_context(World& world, ThreadShare& mine, int team) {
+  mine.error = nullptr;
+  mine.error_block = SIZE_MAX;
+  const std::size_t room = world.contacts.capacity() / static_cast<std::size_t>(team) + 64;
+  if (mine.contacts.size() < room) mine.contacts.resize(room);
+  return make_context(world, mine.contacts);
+}
+
+// Thread t's run of pair blocks; a blow-up is kept with its block for rethrow_first_error.
+template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs, Share kShare>
+void thread_blocks(World& world, CollideContext& ctx, ThreadShare& mine, std::size_t t, int team, std::size_t blocks,
+                   EnergyPartial* partials) {
+  const std::size_t b0 = blocks * t / static_cast<std::size_t>(team);
+  const std::size_t b1 = blocks * (t + 1) / static_cast<std::size_t>(team);
+  for (std::size_t b = b0; b < b1 && !mine.error; ++b) {
+    try {
+      collide_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, kShare>(world, ctx, b, b + 1, partials);
+    } catch (...) {
+      mine.error = std::current_exception();
+      mine.error_block = b;
+    }
+  }
+  mine.count = ctx.count;
+}
+
+// Within the team, after every thread's share: the threads' contacts into world.contacts, in
+// order (the serial list); each thread copies its own part, with no barrier after it.
+inline void copy_records(World& world, std::vector<ThreadShare>& shares, std::vector<std::size_t>& offset, int team,
+                         std::size_t t, int& team_size) {
+#pragma omp barrier
+#pragma omp single
+  {
+    team_size = team;
+    for (int u = 0; u < team; ++u) offset[static_cast<std::size_t>(u) + 1] = offset[static_cast<std::size_t>(u)] + shares[static_cast<std::size_t>(u)].count;
+    if (world.contacts.capacity() < offset[static_cast<std::size_t>(team)]) world.contacts.reserve(2 * offset[static_cast<std::size_t>(team)]);
+    world.contacts.resize(offset[static_cast<std::size_t>(team)]);
+  }  // (implicit barrier)
+  std::copy(shares[t].contacts.begin(), shares[t].contacts.begin() + static_cast<std::ptrdiff_t>(shares[t].count),
+            world.contacts.begin() + static_cast<std::ptrdiff_t>(offset[t]));
+}
+
+// The first error in the serial order is the one the serial run would have thrown.
+inline void rethrow_first_error(const std::vector<ThreadShare>& shares, int team_size) {
+  const ThreadShare* failed = nullptr;
+  for (int u = 0; u < team_size; ++u)
+    if (shares[static_cast<std::size_t>(u)].error && (!failed || shares[static_cast<std::size_t>(u)].error_block < failed->error_block))
+      failed = &shares[static_cast<std::size_t>(u)];
+  if (failed) std::rethrow_exception(failed->error);
+}
+
 // An incoming pair costs its thread about as much as 2.6 pairs of its share (4096 disks: 42 against
 // 16 ns; it is read from the other core's cache, and written there again by its owner); threads run
 // collide when the slowest thread's pairs, counted so, are at most 0.75 of all pairs (1.33 times
@@ -691,38 +742,14 @@ void collide_gather(World& world, int threads, std::size_t blocks, std::vector<E
   {
     const int team = omp_get_num_threads();
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    ThreadShare& mine = shares[t];
-    mine.error = nullptr;
-    mine.error_block = SIZE_MAX;
-    const std::size_t room = world.contacts.capacity() / static_cast<std::size_t>(team) + 64;
-    if (mine.contacts.size() < room) mine.contacts.resize(room);
-    CollideContext ctx = make_context(world, mine.contacts);
-    const std::size_t b0 = blocks * t / static_cast<std::size_t>(team);
-    const std::size_t b1 = blocks * (t + 1) / static_cast<std::size_t>(team);
-    for (std::size_t b = b0; b < b1 && !mine.error; ++b) {
-      try {
-        collide_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Recorded>(world, ctx, b, b + 1, partials);
-      } catch (...) {
-        mine.error = std::current_exception();
-        mine.error_block = b;
-      }
-    }
-    mine.count = ctx.count;
+    CollideContext ctx = thread_context(world, shares[t], team);
+    thread_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Recorded>(world, ctx, shares[t], t, team, blocks, partials);
     const std::size_t k0 = std::min(n, kParticleBlock * (particle_blocks * t / static_cast<std::size_t>(team)));
     const std::size_t k1 = std::min(n, kParticleBlock * (particle_blocks * (t + 1) / static_cast<std::size_t>(team)));
     std::fill(p.fx.begin() + static_cast<std::ptrdiff_t>(k0), p.fx.begin() + static_cast<std::ptrdiff_t>(k1), 0.0);
     std::fill(p.fy.begin() + static_cast<std::ptrdiff_t>(k0), p.fy.begin() + static_cast<std::ptrdiff_t>(k1), 0.0);
     std::fill(p.tz.begin() + static_cast<std::ptrdiff_t>(k0), p.tz.begin() + static_cast<std::ptrdiff_t>(k1), 0.0);
-#pragma omp barrier
-#pragma omp single
-    {
-      team_size = team;
-      for (int u = 0; u < team; ++u) offset[static_cast<std::size_t>(u) + 1] = offset[static_cast<std::size_t>(u)] + shares[static_cast<std::size_t>(u)].count;
-      if (world.contacts.capacity() < offset[static_cast<std::size_t>(team)]) world.contacts.reserve(2 * offset[static_cast<std::size_t>(team)]);
-      world.contacts.resize(offset[static_cast<std::size_t>(team)]);
-    }  // (implicit barrier)
-    std::copy(mine.contacts.begin(), mine.contacts.begin() + static_cast<std::ptrdiff_t>(mine.count),
-              world.contacts.begin() + static_cast<std::ptrdiff_t>(offset[t]));
+    copy_records(world, shares, offset, team, t, team_size);
 #pragma omp barrier
     const double* __restrict px = p.x.data();
     const double* __restrict py = p.y.data();
@@ -753,12 +780,7 @@ void collide_gather(World& world, int threads, std::size_t blocks, std::vector<E
     }
   }
   // (the team shares the blocks and particles among the threads it has: any number does them all)
-  // The first error in the serial order is the one the serial run would have thrown.
-  const ThreadShare* failed = nullptr;
-  for (int u = 0; u < team_size; ++u)
-    if (shares[static_cast<std::size_t>(u)].error && (!failed || shares[static_cast<std::size_t>(u)].error_block < failed->error_block))
-      failed = &shares[static_cast<std::size_t>(u)];
-  if (failed) std::rethrow_exception(failed->error);
+  rethrow_first_error(shares, team_size);
   if constexpr (kEnergy) store_energy(world, partial);
 }
 
@@ -817,57 +839,27 @@ void collide_impl(World& world) {
     const int team = omp_get_num_threads();
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     if (team == threads) {  // (an OpenMP runtime may give fewer: then the serial order below)
-      ThreadShare& mine = shares[t];
-      mine.error = nullptr;
-      mine.error_block = SIZE_MAX;
       const std::uint32_t lo = split.own_begin[t], hi = split.own_begin[t + 1];
       std::fill(p.fx.begin() + lo, p.fx.begin() + hi, 0.0);
       std::fill(p.fy.begin() + lo, p.fy.begin() + hi, 0.0);
       std::fill(p.tz.begin() + lo, p.tz.begin() + hi, 0.0);
-      const std::size_t room = world.contacts.capacity() / static_cast<std::size_t>(team) + 64;
-      if (mine.contacts.size() < room) mine.contacts.resize(room);
-      CollideContext ctx = make_context(world, mine.contacts);
+      CollideContext ctx = thread_context(world, shares[t], team);
       ctx.own_begin = lo;
       ctx.own_count = hi - lo;
       const std::vector<std::uint32_t>& in = split.incoming[t];
       collide_pairs<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Incoming>(world, ctx, 0, in.size(), in.data());
 #pragma omp barrier
       // (the incoming pairs' springs are read above and written below, by their owner's thread)
-      const std::size_t b0 = blocks * t / static_cast<std::size_t>(team);
-      const std::size_t b1 = blocks * (t + 1) / static_cast<std::size_t>(team);
-      for (std::size_t b = b0; b < b1 && !mine.error; ++b) {
-        try {
-          collide_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Owned>(world, ctx, b, b + 1, partials);
-        } catch (...) {
-          mine.error = std::current_exception();
-          mine.error_block = b;
-        }
-      }
-      mine.count = ctx.count;
-#pragma omp barrier
-#pragma omp single
-      {
-        team_size = team;
-        for (int u = 0; u < team; ++u) offset[static_cast<std::size_t>(u) + 1] = offset[static_cast<std::size_t>(u)] + shares[static_cast<std::size_t>(u)].count;
-        if (world.contacts.capacity() < offset[static_cast<std::size_t>(team)]) world.contacts.reserve(2 * offset[static_cast<std::size_t>(team)]);
-        world.contacts.resize(offset[static_cast<std::size_t>(team)]);
-      }  // (implicit barrier)
-      std::copy(mine.contacts.begin(), mine.contacts.begin() + static_cast<std::ptrdiff_t>(mine.count),
-                world.contacts.begin() + static_cast<std::ptrdiff_t>(offset[t]));
+      thread_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Owned>(world, ctx, shares[t], t, team, blocks, partials);
+      copy_records(world, shares, offset, team, t, team_size);
     }
   }
   if (team_size != threads) {  // the runtime gave fewer threads than the split (nothing ran): serially
-    split.builds = ~std::uint64_t{0};  // (made for a team it did not get)
     split.used = 0;
     collide_serial<kEnergy, kAllDisks, kAllFull, kSingleArcs>(world, blocks, partial);
     return;
   }
-  // The first error in the serial order is the one the serial run would have thrown.
-  const ThreadShare* failed = nullptr;
-  for (int u = 0; u < team_size; ++u)
-    if (shares[static_cast<std::size_t>(u)].error && (!failed || shares[static_cast<std::size_t>(u)].error_block < failed->error_block))
-      failed = &shares[static_cast<std::size_t>(u)];
-  if (failed) std::rethrow_exception(failed->error);
+  rethrow_first_error(shares, team_size);
   if constexpr (kEnergy) store_energy(world, partial);
 }
 
