@@ -26,37 +26,47 @@ inline std::int8_t image_shift(double d, double length) { return static_cast<std
 
 }  // namespace
 
-bool pairs_need_rebuild(const World& world) {
+double pair_displacement2(const World& world, std::size_t first, std::size_t last) {
   const PairList& list = world.pair_list;
-  if (!list.valid || list.x_built.size() != world.particles.count()) return true;
   const Particles& p = world.particles;
+  const Cell& cell = world.cell;
+  const double ax = cell.periodic ? cell.lx / list.lx_built : 1.0;
+  const double ay = cell.periodic ? cell.ly / list.ly_built : 1.0;
+  double m = 0.0;
+  for (std::size_t i = first; i < last; ++i) {
+    const double dx = p.x[i] - list.x_built[i] * ax;
+    const double dy = p.y[i] - list.y_built[i] * ay;
+    m = std::max(m, dx * dx + dy * dy);
+  }
+  return m;
+}
+
+bool pairs_need_rebuild_for(const World& world, double max_disp2) {
+  const PairList& list = world.pair_list;
   const Cell& cell = world.cell;
   const double ax = cell.periodic ? cell.lx / list.lx_built : 1.0;
   const double ay = cell.periodic ? cell.ly / list.ly_built : 1.0;
   // Two particles approach by at most the sum of their non-affine displacements
   // plus the affine change of their separation (at most `range` long).
+  const double affine = std::max(std::abs(ax - 1.0), std::abs(ay - 1.0)) * list.range;
+  return 2.0 * std::sqrt(max_disp2) + affine > list.skin;
+}
+
+bool pairs_need_rebuild(const World& world) {
+  const PairList& list = world.pair_list;
+  if (!list.valid || list.x_built.size() != world.particles.count()) return true;
   double max_disp2 = 0.0;
-  const std::size_t n = p.count();
-  auto range_max = [&](std::size_t first, std::size_t last) {
-    double m = 0.0;
-    for (std::size_t i = first; i < last; ++i) {
-      const double dx = p.x[i] - list.x_built[i] * ax;
-      const double dy = p.y[i] - list.y_built[i] * ay;
-      m = std::max(m, dx * dx + dy * dy);
-    }
-    return m;
-  };
+  const std::size_t n = world.particles.count();
   const int threads = particle_threads(world);
   if (threads > 1) {  // (each thread over its particles in integrate: world.hpp, kParticleBlock)
     const std::size_t blocks = (n + kParticleBlock - 1) / kParticleBlock;
 #pragma omp parallel for schedule(static) num_threads(threads) reduction(max : max_disp2)
     for (std::size_t b = 0; b < blocks; ++b)
-      max_disp2 = std::max(max_disp2, range_max(b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock)));
+      max_disp2 = std::max(max_disp2, pair_displacement2(world, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock)));
   } else {
-    max_disp2 = range_max(0, n);
+    max_disp2 = pair_displacement2(world, 0, n);
   }
-  const double affine = std::max(std::abs(ax - 1.0), std::abs(ay - 1.0)) * list.range;
-  return 2.0 * std::sqrt(max_disp2) + affine > list.skin;
+  return pairs_need_rebuild_for(world, max_disp2);
 }
 
 void rebuild_pairs(World& world) {

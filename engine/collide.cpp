@@ -641,6 +641,13 @@ inline void copy_records(World& world, std::vector<ThreadShare>& shares, std::ve
             world.contacts.begin() + static_cast<std::ptrdiff_t>(offset[t]));
 }
 
+// Whether a thread of the team failed (after copy_records: every share is done).
+inline bool any_error(const std::vector<ThreadShare>& shares, int team) {
+  for (int u = 0; u < team; ++u)
+    if (shares[static_cast<std::size_t>(u)].error) return true;
+  return false;
+}
+
 // The first error in the serial order is the one the serial run would have thrown.
 inline void rethrow_first_error(const std::vector<ThreadShare>& shares, int team_size) {
   const ThreadShare* failed = nullptr;
@@ -728,7 +735,8 @@ void collide_serial(World& world, std::size_t blocks, std::vector<EnergyPartial>
 // cost ovals 2-6 %.) Its cost is the gather's reading of every record by every thread: on disks
 // (0.74x) and nobbies (1.05x) it does not pay.
 template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs>
-void collide_gather(World& world, int threads, std::size_t blocks, std::vector<EnergyPartial>& partial) {
+void collide_gather(World& world, int threads, std::size_t blocks, std::vector<EnergyPartial>& partial,
+                    AfterForces after, void* data) {
   Particles& p = world.particles;
   static thread_local std::vector<ThreadShare> scratch;
   if (scratch.size() < static_cast<std::size_t>(threads)) scratch.resize(static_cast<std::size_t>(threads));
@@ -778,6 +786,9 @@ void collide_gather(World& world, int threads, std::size_t blocks, std::vector<E
         tz[c.i] -= rix * f_y - riy * f_x;
       }
     }
+    // This thread's particles have every force (no other thread adds to them, and none reads
+    // their positions): the next stage may start on them at once.
+    if (after && !any_error(shares, team)) after(world, data, static_cast<int>(t), team);
   }
   // (the team shares the blocks and particles among the threads it has: any number does them all)
   rethrow_first_error(shares, team_size);
@@ -785,7 +796,7 @@ void collide_gather(World& world, int threads, std::size_t blocks, std::vector<E
 }
 
 template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs>
-void collide_impl(World& world) {
+void collide_impl(World& world, AfterForces after, void* data) {
   Particles& p = world.particles;
   const std::size_t blocks = (world.pair_list.pairs.size() + kPairBlock - 1) / kPairBlock;
   static thread_local std::vector<EnergyPartial> partial;
@@ -799,6 +810,7 @@ void collide_impl(World& world) {
   world.pair_list.split.used = 0;
   if (threads <= 1) {
     collide_serial<kEnergy, kAllDisks, kAllFull, kSingleArcs>(world, blocks, partial);
+    if (after) after(world, data, 0, 1);
     return;
   }
   // Threads: thread u computes its run of pair blocks into contacts of its own (copied into
@@ -819,11 +831,12 @@ void collide_impl(World& world) {
   if (fresh) make_split(world.pair_list, n, threads, blocks, world.params.thread_split);
   if (!split.pays) {
     collide_serial<kEnergy, kAllDisks, kAllFull, kSingleArcs>(world, blocks, partial);
+    if (after) after(world, data, 0, 1);
     return;
   }
   if (split.gather) {
     split.used = 2;
-    collide_gather<kEnergy, kAllDisks, kAllFull, kSingleArcs>(world, threads, blocks, partial);
+    collide_gather<kEnergy, kAllDisks, kAllFull, kSingleArcs>(world, threads, blocks, partial, after, data);
     return;
   }
   split.used = 1;
@@ -852,11 +865,15 @@ void collide_impl(World& world) {
       // (the incoming pairs' springs are read above and written below, by their owner's thread)
       thread_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Owned>(world, ctx, shares[t], t, team, blocks, partials);
       copy_records(world, shares, offset, team, t, team_size);
+      // Every force is added (copy_records began with a barrier); positions may change now, as the
+      // copying reads none.
+      if (after && !any_error(shares, team)) after(world, data, static_cast<int>(t), team);
     }
   }
   if (team_size != threads) {  // the runtime gave fewer threads than the split (nothing ran): serially
     split.used = 0;
     collide_serial<kEnergy, kAllDisks, kAllFull, kSingleArcs>(world, blocks, partial);
+    if (after) after(world, data, 0, 1);
     return;
   }
   rethrow_first_error(shares, team_size);
@@ -865,7 +882,9 @@ void collide_impl(World& world) {
 
 }  // namespace
 
-void collide(World& world) {
+void collide(World& world) { collide_then(world, nullptr, nullptr); }
+
+void collide_then(World& world, AfterForces after, void* data) {
   // The flags of the last pair-list build hold while it is valid (adding or
   // removing particles invalidates it).
   const PairList& list = world.pair_list;
@@ -874,13 +893,13 @@ void collide(World& world) {
   const bool single_arcs = known && list.all_single_arc;
   const bool e = world.energy.enabled;
   if (all_disks) {
-    if (e) collide_impl<true, true, true, false>(world); else collide_impl<false, true, true, false>(world);
+    if (e) collide_impl<true, true, true, false>(world, after, data); else collide_impl<false, true, true, false>(world, after, data);
   } else if (all_full) {
-    if (e) collide_impl<true, false, true, false>(world); else collide_impl<false, false, true, false>(world);
+    if (e) collide_impl<true, false, true, false>(world, after, data); else collide_impl<false, false, true, false>(world, after, data);
   } else if (single_arcs) {
-    if (e) collide_impl<true, false, false, true>(world); else collide_impl<false, false, false, true>(world);
+    if (e) collide_impl<true, false, false, true>(world, after, data); else collide_impl<false, false, false, true>(world, after, data);
   } else {
-    if (e) collide_impl<true, false, false, false>(world); else collide_impl<false, false, false, false>(world);
+    if (e) collide_impl<true, false, false, false>(world, after, data); else collide_impl<false, false, false, false>(world, after, data);
   }
 }
 

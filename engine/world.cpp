@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <omp.h>
 #include <sstream>
 
 namespace granbend {
@@ -246,43 +247,15 @@ struct StageTimer {
 };
 }  // namespace
 
-void step(World& world) {
-  Profile& prof = world.profile;
-  const bool on = world.profile_enabled;
-  // Pairs first: a rebuild wraps centres into the cell, and the outline
-  // circles must follow them.
-  { StageTimer t(on, prof.update_pairs); update_pairs(world); }
-  { StageTimer t(on, prof.update_geometry); update_geometry(world); }
-  { StageTimer t(on, prof.collide); collide(world); }
-  {
-    StageTimer t(on, prof.integrate);
-    if (world.fire.active) fire_stage(world);  // a minimiser's velocity update (fire.hpp), then the step
-    integrate(world);
-  }
-  ++world.step_count;
-  world.time += world.dt;
-  {
-    StageTimer t(on, prof.checks);
-    check_state(world);
-    if (world.step_count % kEnergyCheckInterval == 0) check_energy_growth(world);
-  }
-  ++prof.steps;
-}
-
-void run(World& world, std::uint64_t steps) {
-  for (std::uint64_t s = 0; s < steps; ++s) step(world);
-}
-
-void update_geometry(World& world) {
+void update_geometry_range(World& world, std::size_t first, std::size_t last) {
   Particles& p = world.particles;
   Circles& c = world.circles;
-  const std::size_t n = p.count();
-  auto place = [&p, &c](std::size_t i) {
+  for (std::size_t i = first; i < last; ++i) {
     // Circles have one circle at their centre: no rotation-dependent geometry.
     if (p.circle_count[i] == 1 && c.bx[p.circle_begin[i]] == 0.0 && c.by[p.circle_begin[i]] == 0.0) {
       c.wx[p.circle_begin[i]] = p.x[i];
       c.wy[p.circle_begin[i]] = p.y[i];
-      return;
+      continue;
     }
     const double cs = std::cos(p.theta[i]), sn = std::sin(p.theta[i]);
     p.cos_theta[i] = cs;
@@ -292,115 +265,161 @@ void update_geometry(World& world) {
       c.wx[k] = p.x[i] + cs * c.bx[k] - sn * c.by[k];
       c.wy[k] = p.y[i] + sn * c.bx[k] + cs * c.by[k];
     }
-  };
+  }
+}
+
+void update_geometry(World& world) {
+  const std::size_t n = world.particles.count();
   const int threads = particle_threads(world);
   if (threads > 1) {  // (a serial world never enters an OpenMP region: no team set-up per step)
     const std::size_t blocks = (n + kParticleBlock - 1) / kParticleBlock;
 #pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::size_t b = 0; b < blocks; ++b)
-      for (std::size_t i = b * kParticleBlock; i < std::min(n, (b + 1) * kParticleBlock); ++i) place(i);
+    for (std::size_t b = 0; b < blocks; ++b) update_geometry_range(world, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock));
   } else {
-    for (std::size_t i = 0; i < n; ++i) place(i);
+    update_geometry_range(world, 0, n);
   }
 }
 
 namespace {
 struct IntegratePartial {
   double kin = 0.0, bnd_old = 0.0, bnd_new = 0.0, dmp_old = 0.0, dmp_new = 0.0;
+  double state = 0.0;  // sum of the new x, y, theta, vx, vy, w: check_state's test, on the same pass
 };
 
 // The leapfrog update of particles [first, last), with (kEnergy) or without the energy bookkeeping.
+// (Local __restrict pointers: through the vectors the compiler reloaded every array's address after
+// each store, as a store to one double array might alias another.)
 template <bool kEnergy>
 IntegratePartial integrate_range(World& world, double sx, double sy, std::size_t first, std::size_t last) {
   Particles& p = world.particles;
   const double dt = world.dt;
   const DampingStyle style = world.params.damping;
   const double alpha = world.params.damping_coefficient;
-  const DampingReference& ref = world.damping_reference;
+  const DampingReference ref = world.damping_reference;
   const double free_drag = world.params.free_drag;
+  const double* __restrict fx_c = p.fx.data();
+  const double* __restrict fy_c = p.fy.data();
+  const double* __restrict tz_c = p.tz.data();
+  const double* __restrict fx_e = p.fx_ext.data();
+  const double* __restrict fy_e = p.fy_ext.data();
+  const double* __restrict tz_e = p.tz_ext.data();
+  const double* __restrict mass = p.mass.data();
+  const double* __restrict inertia = p.inertia.data();
+  const double* __restrict inv_mass = p.inv_mass.data();
+  const double* __restrict inv_inertia = p.inv_inertia.data();
+  const std::uint8_t* __restrict dofs = p.dof.data();
+  double* __restrict x = p.x.data();
+  double* __restrict y = p.y.data();
+  double* __restrict theta = p.theta.data();
+  double* __restrict vx = p.vx.data();
+  double* __restrict vy = p.vy.data();
+  double* __restrict w = p.w.data();
   // Energy: K~ = 1/2 m v_old v_new; boundary and damping power against v_old
   // (backward half of a trapezoid) and v_new (forward half), see energy_budget.hpp.
-  double kin = 0.0, bnd_old = 0.0, bnd_new = 0.0, dmp_old = 0.0, dmp_new = 0.0;
+  double kin = 0.0, bnd_old = 0.0, bnd_new = 0.0, dmp_old = 0.0, dmp_new = 0.0, state = 0.0;
   for (std::size_t i = first; i < last; ++i) {
-    const double fcx = p.fx[i], fcy = p.fy[i], tcz = p.tz[i];
-    const double fex = p.fx_ext[i], fey = p.fy_ext[i], tez = p.tz_ext[i];
+    const double fcx = fx_c[i], fcy = fy_c[i], tcz = tz_c[i];
+    const double fex = fx_e[i], fey = fy_e[i], tez = tz_e[i];
     const double fx = fcx + fex, fy = fcy + fey, tz = tcz + tez;
     double dx = 0.0, dy = 0.0, dz = 0.0;  // damping forces
+    const double vx0 = vx[i], vy0 = vy[i], w0 = w[i];
     // Velocities relative to the mean flow (DampingReference): what damping acts on.
-    double ux = p.vx[i], uy = p.vy[i], uw = p.w[i];
-    ref.subtract_from(p.x[i], p.y[i], ux, uy, uw);
+    double ux = vx0, uy = vy0, uw = w0;
+    ref.subtract_from(x[i], y[i], ux, uy, uw);
     if (style == DampingStyle::CundallLocal && fcx == 0.0 && fcy == 0.0 && tcz == 0.0) {
-      dx = -free_drag * p.mass[i] * ux;  // no contact: viscous drag (WorldParams::free_drag)
-      dy = -free_drag * p.mass[i] * uy;
-      dz = -free_drag * p.inertia[i] * uw;
+      dx = -free_drag * mass[i] * ux;  // no contact: viscous drag (WorldParams::free_drag)
+      dy = -free_drag * mass[i] * uy;
+      dz = -free_drag * inertia[i] * uw;
     } else if (style == DampingStyle::CundallLocal) {
       // F <- F - alpha |F| sign(v), per degree of freedom (Cundall 1987).
       dx = -alpha * std::abs(fx) * ((ux > 0.0) - (ux < 0.0));
       dy = -alpha * std::abs(fy) * ((uy > 0.0) - (uy < 0.0));
       dz = -alpha * std::abs(tz) * ((uw > 0.0) - (uw < 0.0));
     } else if (style == DampingStyle::GlobalViscous) {
-      dx = -alpha * p.mass[i] * ux;
-      dy = -alpha * p.mass[i] * uy;
-      dz = -alpha * p.inertia[i] * uw;
+      dx = -alpha * mass[i] * ux;
+      dy = -alpha * mass[i] * uy;
+      dz = -alpha * inertia[i] * uw;
     }
-    const std::uint8_t dof = p.dof[i];
-    const double vx0 = p.vx[i], vy0 = p.vy[i], w0 = p.w[i];
+    const std::uint8_t dof = dofs[i];
     // Leapfrog: v(t+dt/2) = v(t-dt/2) + a(t) dt, x(t+dt) = x(t) + v(t+dt/2) dt.
-    if (!(dof & kPrescribedX)) p.vx[i] += (fx + dx) * p.inv_mass[i] * dt;
-    if (!(dof & kPrescribedY)) p.vy[i] += (fy + dy) * p.inv_mass[i] * dt;
-    if (!(dof & kPrescribedRotation)) p.w[i] += (tz + dz) * p.inv_inertia[i] * dt;
-    p.x[i] = p.x[i] * sx + p.vx[i] * dt;
-    p.y[i] = p.y[i] * sy + p.vy[i] * dt;
-    p.theta[i] += p.w[i] * dt;
+    const double vx1 = dof & kPrescribedX ? vx0 : vx0 + (fx + dx) * inv_mass[i] * dt;
+    const double vy1 = dof & kPrescribedY ? vy0 : vy0 + (fy + dy) * inv_mass[i] * dt;
+    const double w1 = dof & kPrescribedRotation ? w0 : w0 + (tz + dz) * inv_inertia[i] * dt;
+    vx[i] = vx1;
+    vy[i] = vy1;
+    w[i] = w1;
+    const double x1 = x[i] * sx + vx1 * dt, y1 = y[i] * sy + vy1 * dt, theta1 = theta[i] + w1 * dt;
+    x[i] = x1;
+    y[i] = y1;
+    theta[i] = theta1;
+    state += x1 + y1 + theta1 + vx1 + vy1 + w1;
     if constexpr (kEnergy) {
       if (dof == kDofFree) {
-        kin += p.mass[i] * (vx0 * p.vx[i] + vy0 * p.vy[i]) + p.inertia[i] * w0 * p.w[i];
+        kin += mass[i] * (vx0 * vx1 + vy0 * vy1) + inertia[i] * w0 * w1;
         bnd_old += fex * vx0 + fey * vy0 + tez * w0;
-        bnd_new += fex * p.vx[i] + fey * p.vy[i] + tez * p.w[i];
+        bnd_new += fex * vx1 + fey * vy1 + tez * w1;
         dmp_old += dx * vx0 + dy * vy0 + dz * w0;
-        dmp_new += dx * p.vx[i] + dy * p.vy[i] + dz * p.w[i];
+        dmp_new += dx * vx1 + dy * vy1 + dz * w1;
       } else {
         // A prescribed DOF: its kinetic energy is the boundary's; the reaction
         // -(contact + external) does the boundary work at the prescribed velocity.
         const bool px = dof & kPrescribedX, py = dof & kPrescribedY, pr = dof & kPrescribedRotation;
-        kin += (px ? 0.0 : p.mass[i] * vx0 * p.vx[i]) + (py ? 0.0 : p.mass[i] * vy0 * p.vy[i]) +
-               (pr ? 0.0 : p.inertia[i] * w0 * p.w[i]);
+        kin += (px ? 0.0 : mass[i] * vx0 * vx1) + (py ? 0.0 : mass[i] * vy0 * vy1) + (pr ? 0.0 : inertia[i] * w0 * w1);
         const double bx = px ? -fcx : fex, by = py ? -fcy : fey, bz = pr ? -tcz : tez;
         bnd_old += bx * vx0 + by * vy0 + bz * w0;
-        bnd_new += bx * p.vx[i] + by * p.vy[i] + bz * p.w[i];
+        bnd_new += bx * vx1 + by * vy1 + bz * w1;
         dmp_old += (px ? 0.0 : dx * vx0) + (py ? 0.0 : dy * vy0) + (pr ? 0.0 : dz * w0);
-        dmp_new += (px ? 0.0 : dx * p.vx[i]) + (py ? 0.0 : dy * p.vy[i]) + (pr ? 0.0 : dz * p.w[i]);
+        dmp_new += (px ? 0.0 : dx * vx1) + (py ? 0.0 : dy * vy1) + (pr ? 0.0 : dz * w1);
       }
     }
   }
-  return {kin, bnd_old, bnd_new, dmp_old, dmp_new};
+  return {kin, bnd_old, bnd_new, dmp_old, dmp_new, state};
 }
 
+// One step's integration, in three parts so that its blocks can run on collide's team as soon as
+// the forces are added (step(), collide_then): prepare (serial), blocks (any thread), finish (serial).
+struct IntegrateJob {
+  double sx = 1.0, sy = 1.0;  // the cell's affine map of the centres: x <- x * L(t+dt)/L(t)
+  std::size_t n = 0, blocks = 0;
+  IntegratePartial* partial = nullptr;  // one per block of kParticleBlock particles
+};
+
+IntegrateJob prepare_integrate(World& world) {
+  const Cell& cell = world.cell;
+  const double dt = world.dt;
+  IntegrateJob job;
+  job.n = world.particles.count();
+  job.sx = cell.periodic ? (cell.lx + cell.lx_rate * dt) / cell.lx : 1.0;
+  job.sy = cell.periodic ? (cell.ly + cell.ly_rate * dt) / cell.ly : 1.0;
+  job.blocks = (job.n + kParticleBlock - 1) / kParticleBlock;
+  static thread_local std::vector<IntegratePartial> scratch;
+  scratch.resize(job.blocks);
+  job.partial = scratch.data();
+  return job;
+}
+
+// Thread t of a team of `team`: its run of blocks (the particle stages' split, world.hpp).
+void integrate_share(World& world, const IntegrateJob& job, int t, int team) {
+  const std::size_t b0 = job.blocks * static_cast<std::size_t>(t) / static_cast<std::size_t>(team);
+  const std::size_t b1 = job.blocks * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(team);
+  for (std::size_t b = b0; b < b1; ++b) {
+    const std::size_t first = b * kParticleBlock, last = std::min(job.n, (b + 1) * kParticleBlock);
+    job.partial[b] = world.energy.enabled ? integrate_range<true>(world, job.sx, job.sy, first, last)
+                                          : integrate_range<false>(world, job.sx, job.sy, first, last);
+  }
+}
+
+// Returns the sum of the new state (IntegratePartial::state), for check_state_sum.
 template <bool kEnergy>
-void integrate_impl(World& world) {
-  Particles& p = world.particles;
+double finish_integrate(World& world, const IntegrateJob& job) {
   Cell& cell = world.cell;
   const double dt = world.dt;
-  const std::size_t n = p.count();
-  // The cell maps centres affinely: x <- x * L(t+dt)/L(t).
-  const double sx = cell.periodic ? (cell.lx + cell.lx_rate * dt) / cell.lx : 1.0;
-  const double sy = cell.periodic ? (cell.ly + cell.ly_rate * dt) / cell.ly : 1.0;
-  const std::size_t blocks = (n + kParticleBlock - 1) / kParticleBlock;
-  static thread_local std::vector<IntegratePartial> scratch;
-  scratch.resize(blocks);
-  IntegratePartial* const partial = scratch.data();
-  const int threads = particle_threads(world);
-  auto block = [&](std::size_t b) {
-    partial[b] = integrate_range<kEnergy>(world, sx, sy, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock));
-  };
-  if (threads > 1) {  // (a serial world never enters an OpenMP region)
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::size_t b = 0; b < blocks; ++b) block(b);
-  } else {
-    for (std::size_t b = 0; b < blocks; ++b) block(b);
-  }
-  double kin = 0.0, bnd_old = 0.0, bnd_new = 0.0, dmp_old = 0.0, dmp_new = 0.0;
+  const double sx = job.sx, sy = job.sy;
+  const std::size_t blocks = job.blocks;
+  const IntegratePartial* const partial = job.partial;
+  double kin = 0.0, bnd_old = 0.0, bnd_new = 0.0, dmp_old = 0.0, dmp_new = 0.0, state = 0.0;
   for (std::size_t b = 0; b < blocks; ++b) {
+    state += partial[b].state;
     kin += partial[b].kin;
     bnd_old += partial[b].bnd_old;
     bnd_new += partial[b].bnd_new;
@@ -439,22 +458,155 @@ void integrate_impl(World& world) {
     cell.lx *= sx;
     cell.ly *= sy;
   }
+  return state;
+}
+
+double finish_integrate(World& world, const IntegrateJob& job) {
+  return world.energy.enabled ? finish_integrate<true>(world, job) : finish_integrate<false>(world, job);
+}
+
+double integrate_returning_state(World& world) {
+  const IntegrateJob job = prepare_integrate(world);
+  const int threads = particle_threads(world);
+  if (threads > 1) {  // (a serial world never enters an OpenMP region)
+#pragma omp parallel num_threads(threads)
+    integrate_share(world, job, omp_get_thread_num(), omp_get_num_threads());
+  } else {
+    integrate_share(world, job, 0, 1);
+  }
+  return finish_integrate(world, job);
+}
+
+// check_state's verdict on the sum of every particle's x, y, theta, vx, vy, w: finite values sum to
+// a finite number, so one branch-free pass (integrate's, or check_state's) tests them all, and
+// only the rare failing case looks for its particle.
+void check_state_sum(const World& world, double acc) {
+  const Particles& p = world.particles;
+  const std::size_t n = p.count();
+  if (std::isfinite(acc) && std::isfinite(world.cell.lx) && std::isfinite(world.cell.ly) && world.cell.lx > 0.0 &&
+      world.cell.ly > 0.0)
+    return;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v[] = {p.x[i], p.y[i], p.theta[i], p.vx[i], p.vy[i], p.w[i]};
+    for (double value : v)
+      if (!std::isfinite(value))
+        throw NumericalBlowup(world.step_count, static_cast<std::int64_t>(i), "non-finite position or velocity");
+  }
+  if (!std::isfinite(acc))  // finite values summing to overflow: velocities have run away
+    throw NumericalBlowup(world.step_count, -1, "positions or velocities overflow");
+  throw NumericalBlowup(world.step_count, -1, "the periodic cell collapsed or became non-finite");
 }
 }  // namespace
 
-void integrate(World& world) {
-  if (world.energy.enabled)
-    integrate_impl<true>(world);
-  else
-    integrate_impl<false>(world);
+void integrate(World& world) { integrate_returning_state(world); }
+
+namespace {
+// update_pairs and update_geometry on one team: each thread measures its particles' displacements,
+// every thread then reads the same verdict from all of them and, when the list holds, places its
+// particles' outline circles. A rebuild (its own serial stage) is followed by update_geometry.
+void pairs_and_geometry_on_team(World& world, int threads) {
+  Profile& prof = world.profile;
+  const bool on = world.profile_enabled;
+  const std::size_t n = world.particles.count();
+  const std::size_t blocks = (n + kParticleBlock - 1) / kParticleBlock;
+  static thread_local std::vector<double> displacement2;
+  displacement2.assign(blocks, 0.0);
+  double* const d2 = displacement2.data();
+  bool rebuild = false;
+  const Clock::time_point t0 = on ? Clock::now() : Clock::time_point{};
+  Clock::time_point t1 = t0;
+#pragma omp parallel num_threads(threads)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num()), team = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t b0 = blocks * t / team, b1 = blocks * (t + 1) / team;
+    for (std::size_t b = b0; b < b1; ++b) d2[b] = pair_displacement2(world, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock));
+#pragma omp barrier
+    double largest = 0.0;
+    for (std::size_t b = 0; b < blocks; ++b) largest = std::max(largest, d2[b]);
+    const bool need = pairs_need_rebuild_for(world, largest);  // (the same on every thread)
+    if (t == 0) {
+      rebuild = need;
+      if (on) t1 = Clock::now();
+    }
+    if (!need)
+      for (std::size_t b = b0; b < b1; ++b) update_geometry_range(world, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock));
+  }
+  if (on) {
+    prof.update_pairs += std::chrono::duration<double>(t1 - t0).count();
+    prof.update_geometry += std::chrono::duration<double>(Clock::now() - t1).count();
+  }
+  if (rebuild) {
+    { StageTimer t(on, prof.update_pairs); rebuild_pairs(world); }
+    { StageTimer t(on, prof.update_geometry); update_geometry(world); }
+  }
 }
+}  // namespace
+
+void step(World& world) {
+  Profile& prof = world.profile;
+  const bool on = world.profile_enabled;
+  // Pairs first: a rebuild wraps centres into the cell, and the outline
+  // circles must follow them.
+  const int threads = particle_threads(world);
+  if (threads > 1 && world.pair_list.valid && world.pair_list.x_built.size() == world.particles.count()) {
+    pairs_and_geometry_on_team(world, threads);
+  } else {
+    { StageTimer t(on, prof.update_pairs); update_pairs(world); }
+    { StageTimer t(on, prof.update_geometry); update_geometry(world); }
+  }
+  double state_sum = 0.0;
+  if (world.fire.active) {
+    { StageTimer t(on, prof.collide); collide(world); }
+    StageTimer t(on, prof.integrate);
+    fire_stage(world);  // a minimiser's velocity update over every force (fire.hpp), then the step
+    state_sum = integrate_returning_state(world);
+  } else {
+    // Integrate on collide's team as each thread's forces are done: one team start-up less per
+    // step (about 3 us on this machine's two cores, against a 4096-disk step's 180).
+    struct Fused {
+      IntegrateJob job;
+      bool timed;
+      double seconds = 0.0;  // thread 0's integrate share, moved from collide's time to integrate's
+    } fused{prepare_integrate(world), on};
+    const Clock::time_point t0 = on ? Clock::now() : Clock::time_point{};
+    collide_then(
+        world,
+        [](World& w, void* data, int thread, int team) {
+          Fused& f = *static_cast<Fused*>(data);
+          const bool timed = f.timed && thread == 0;
+          const Clock::time_point s0 = timed ? Clock::now() : Clock::time_point{};
+          integrate_share(w, f.job, thread, team);
+          if (timed) f.seconds = std::chrono::duration<double>(Clock::now() - s0).count();
+        },
+        &fused);
+    const Clock::time_point t1 = on ? Clock::now() : Clock::time_point{};
+    state_sum = finish_integrate(world, fused.job);
+    if (on) {
+      prof.collide += std::chrono::duration<double>(t1 - t0).count() - fused.seconds;
+      prof.integrate += fused.seconds + std::chrono::duration<double>(Clock::now() - t1).count();
+    }
+  }
+  ++world.step_count;
+  world.time += world.dt;
+  {
+    StageTimer t(on, prof.checks);
+    check_state_sum(world, state_sum);  // (check_state, on integrate's pass over the new state)
+    if (world.step_count % kEnergyCheckInterval == 0) check_energy_growth(world);
+  }
+  ++prof.steps;
+}
+
+void run(World& world, std::uint64_t steps) {
+  for (std::uint64_t s = 0; s < steps; ++s) step(world);
+}
+
 
 void check_state(const World& world) {
   const Particles& p = world.particles;
   const std::size_t n = p.count();
-  // One branch-free pass; the rare failing case finds its particle afterwards. (Threaded as
-  // integrate is: a serial pass pulled every particle's lines into one core's cache, and the other
-  // core's integrate took 2.4 times as long for them: 4096 disks.)
+  // (Threaded as integrate is: a serial pass pulled every particle's lines into one core's cache,
+  // and the other core's integrate took 2.4 times as long for them: 4096 disks. step() takes the
+  // sum from integrate's own pass instead.)
   const std::size_t blocks = (n + kParticleBlock - 1) / kParticleBlock;
   static thread_local std::vector<double> partial;
   partial.assign(blocks, 0.0);
@@ -474,18 +626,7 @@ void check_state(const World& world) {
   }
   double acc = 0.0;
   for (std::size_t b = 0; b < blocks; ++b) acc += sums[b];
-  if (std::isfinite(acc) && std::isfinite(world.cell.lx) && std::isfinite(world.cell.ly) && world.cell.lx > 0.0 &&
-      world.cell.ly > 0.0)
-    return;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double v[] = {p.x[i], p.y[i], p.theta[i], p.vx[i], p.vy[i], p.w[i]};
-    for (double value : v)
-      if (!std::isfinite(value))
-        throw NumericalBlowup(world.step_count, static_cast<std::int64_t>(i), "non-finite position or velocity");
-  }
-  if (!std::isfinite(acc))  // finite values summing to overflow: velocities have run away
-    throw NumericalBlowup(world.step_count, -1, "positions or velocities overflow");
-  throw NumericalBlowup(world.step_count, -1, "the periodic cell collapsed or became non-finite");
+  check_state_sum(world, acc);
 }
 
 void clear_boundary_conditions(World& world) {

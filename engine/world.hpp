@@ -152,9 +152,21 @@ inline int particle_threads(const World& world) {
 // Stages (exposed for tests and benchmarks).
 void update_geometry(World& world);
 bool pairs_need_rebuild(const World& world);
+// pairs_need_rebuild in parts (step() runs it and update_geometry on one team): the largest squared
+// non-affine displacement of particles [first, last) since the last build of a valid list, and the
+// verdict on the largest over all particles.
+double pair_displacement2(const World& world, std::size_t first, std::size_t last);
+bool pairs_need_rebuild_for(const World& world, double max_disp2);
+// update_geometry of particles [first, last).
+void update_geometry_range(World& world, std::size_t first, std::size_t last);
 void rebuild_pairs(World& world);
 void update_pairs(World& world);
 void collide(World& world);
+// collide, then `after(world, data, t, team)` on each thread t of collide's team as soon as the
+// forces are added (inside collide's parallel region: step() integrates so, without a team of its
+// own; a serial collide calls it once with t = 0, team = 1; not at all when collide throws).
+using AfterForces = void (*)(World& world, void* data, int thread, int team);
+void collide_then(World& world, AfterForces after, void* data);
 void integrate(World& world);
 void check_state(const World& world);
 
