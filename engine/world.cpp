@@ -1,6 +1,7 @@
 #include "world.hpp"
 
 #include "fire.hpp"
+#include "integrate.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -281,202 +282,6 @@ void update_geometry(World& world) {
 }
 
 namespace {
-struct IntegratePartial {
-  double kin = 0.0, bnd_old = 0.0, bnd_new = 0.0, dmp_old = 0.0, dmp_new = 0.0;
-  double state = 0.0;  // sum of the new x, y, theta, vx, vy, w: check_state's test, on the same pass
-};
-
-// The leapfrog update of particles [first, last), with (kEnergy) or without the energy bookkeeping.
-// (Local __restrict pointers: through the vectors the compiler reloaded every array's address after
-// each store, as a store to one double array might alias another.)
-template <bool kEnergy>
-IntegratePartial integrate_range(World& world, double sx, double sy, std::size_t first, std::size_t last) {
-  Particles& p = world.particles;
-  const double dt = world.dt;
-  const DampingStyle style = world.params.damping;
-  const double alpha = world.params.damping_coefficient;
-  const DampingReference ref = world.damping_reference;
-  const double free_drag = world.params.free_drag;
-  const double* __restrict fx_c = p.fx.data();
-  const double* __restrict fy_c = p.fy.data();
-  const double* __restrict tz_c = p.tz.data();
-  const double* __restrict fx_e = p.fx_ext.data();
-  const double* __restrict fy_e = p.fy_ext.data();
-  const double* __restrict tz_e = p.tz_ext.data();
-  const double* __restrict mass = p.mass.data();
-  const double* __restrict inertia = p.inertia.data();
-  const double* __restrict inv_mass = p.inv_mass.data();
-  const double* __restrict inv_inertia = p.inv_inertia.data();
-  const std::uint8_t* __restrict dofs = p.dof.data();
-  double* __restrict x = p.x.data();
-  double* __restrict y = p.y.data();
-  double* __restrict theta = p.theta.data();
-  double* __restrict vx = p.vx.data();
-  double* __restrict vy = p.vy.data();
-  double* __restrict w = p.w.data();
-  // Energy: K~ = 1/2 m v_old v_new; boundary and damping power against v_old
-  // (backward half of a trapezoid) and v_new (forward half), see energy_budget.hpp.
-  double kin = 0.0, bnd_old = 0.0, bnd_new = 0.0, dmp_old = 0.0, dmp_new = 0.0, state = 0.0;
-  for (std::size_t i = first; i < last; ++i) {
-    const double fcx = fx_c[i], fcy = fy_c[i], tcz = tz_c[i];
-    const double fex = fx_e[i], fey = fy_e[i], tez = tz_e[i];
-    const double fx = fcx + fex, fy = fcy + fey, tz = tcz + tez;
-    double dx = 0.0, dy = 0.0, dz = 0.0;  // damping forces
-    const double vx0 = vx[i], vy0 = vy[i], w0 = w[i];
-    // Velocities relative to the mean flow (DampingReference): what damping acts on.
-    double ux = vx0, uy = vy0, uw = w0;
-    ref.subtract_from(x[i], y[i], ux, uy, uw);
-    if (style == DampingStyle::CundallLocal && fcx == 0.0 && fcy == 0.0 && tcz == 0.0) {
-      dx = -free_drag * mass[i] * ux;  // no contact: viscous drag (WorldParams::free_drag)
-      dy = -free_drag * mass[i] * uy;
-      dz = -free_drag * inertia[i] * uw;
-    } else if (style == DampingStyle::CundallLocal) {
-      // F <- F - alpha |F| sign(v), per degree of freedom (Cundall 1987).
-      dx = -alpha * std::abs(fx) * ((ux > 0.0) - (ux < 0.0));
-      dy = -alpha * std::abs(fy) * ((uy > 0.0) - (uy < 0.0));
-      dz = -alpha * std::abs(tz) * ((uw > 0.0) - (uw < 0.0));
-    } else if (style == DampingStyle::GlobalViscous) {
-      dx = -alpha * mass[i] * ux;
-      dy = -alpha * mass[i] * uy;
-      dz = -alpha * inertia[i] * uw;
-    }
-    const std::uint8_t dof = dofs[i];
-    // Leapfrog: v(t+dt/2) = v(t-dt/2) + a(t) dt, x(t+dt) = x(t) + v(t+dt/2) dt.
-    const double vx1 = dof & kPrescribedX ? vx0 : vx0 + (fx + dx) * inv_mass[i] * dt;
-    const double vy1 = dof & kPrescribedY ? vy0 : vy0 + (fy + dy) * inv_mass[i] * dt;
-    const double w1 = dof & kPrescribedRotation ? w0 : w0 + (tz + dz) * inv_inertia[i] * dt;
-    vx[i] = vx1;
-    vy[i] = vy1;
-    w[i] = w1;
-    const double x1 = x[i] * sx + vx1 * dt, y1 = y[i] * sy + vy1 * dt, theta1 = theta[i] + w1 * dt;
-    x[i] = x1;
-    y[i] = y1;
-    theta[i] = theta1;
-    state += x1 + y1 + theta1 + vx1 + vy1 + w1;
-    if constexpr (kEnergy) {
-      if (dof == kDofFree) {
-        kin += mass[i] * (vx0 * vx1 + vy0 * vy1) + inertia[i] * w0 * w1;
-        bnd_old += fex * vx0 + fey * vy0 + tez * w0;
-        bnd_new += fex * vx1 + fey * vy1 + tez * w1;
-        dmp_old += dx * vx0 + dy * vy0 + dz * w0;
-        dmp_new += dx * vx1 + dy * vy1 + dz * w1;
-      } else {
-        // A prescribed DOF: its kinetic energy is the boundary's; the reaction
-        // -(contact + external) does the boundary work at the prescribed velocity.
-        const bool px = dof & kPrescribedX, py = dof & kPrescribedY, pr = dof & kPrescribedRotation;
-        kin += (px ? 0.0 : mass[i] * vx0 * vx1) + (py ? 0.0 : mass[i] * vy0 * vy1) + (pr ? 0.0 : inertia[i] * w0 * w1);
-        const double bx = px ? -fcx : fex, by = py ? -fcy : fey, bz = pr ? -tcz : tez;
-        bnd_old += bx * vx0 + by * vy0 + bz * w0;
-        bnd_new += bx * vx1 + by * vy1 + bz * w1;
-        dmp_old += (px ? 0.0 : dx * vx0) + (py ? 0.0 : dy * vy0) + (pr ? 0.0 : dz * w0);
-        dmp_new += (px ? 0.0 : dx * vx1) + (py ? 0.0 : dy * vy1) + (pr ? 0.0 : dz * w1);
-      }
-    }
-  }
-  return {kin, bnd_old, bnd_new, dmp_old, dmp_new, state};
-}
-
-// One step's integration, in three parts so that its blocks can run on collide's team as soon as
-// the forces are added (step(), collide_then): prepare (serial), blocks (any thread), finish (serial).
-struct IntegrateJob {
-  double sx = 1.0, sy = 1.0;  // the cell's affine map of the centres: x <- x * L(t+dt)/L(t)
-  std::size_t n = 0, blocks = 0;
-  IntegratePartial* partial = nullptr;  // one per block of kParticleBlock particles
-};
-
-IntegrateJob prepare_integrate(World& world) {
-  const Cell& cell = world.cell;
-  const double dt = world.dt;
-  IntegrateJob job;
-  job.n = world.particles.count();
-  job.sx = cell.periodic ? (cell.lx + cell.lx_rate * dt) / cell.lx : 1.0;
-  job.sy = cell.periodic ? (cell.ly + cell.ly_rate * dt) / cell.ly : 1.0;
-  job.blocks = (job.n + kParticleBlock - 1) / kParticleBlock;
-  static thread_local std::vector<IntegratePartial> scratch;
-  scratch.resize(job.blocks);
-  job.partial = scratch.data();
-  return job;
-}
-
-// Thread t of a team of `team`: its run of blocks (the particle stages' split, world.hpp).
-void integrate_share(World& world, const IntegrateJob& job, int t, int team) {
-  const std::size_t b0 = job.blocks * static_cast<std::size_t>(t) / static_cast<std::size_t>(team);
-  const std::size_t b1 = job.blocks * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(team);
-  for (std::size_t b = b0; b < b1; ++b) {
-    const std::size_t first = b * kParticleBlock, last = std::min(job.n, (b + 1) * kParticleBlock);
-    job.partial[b] = world.energy.enabled ? integrate_range<true>(world, job.sx, job.sy, first, last)
-                                          : integrate_range<false>(world, job.sx, job.sy, first, last);
-  }
-}
-
-// Returns the sum of the new state (IntegratePartial::state), for check_state_sum.
-template <bool kEnergy>
-double finish_integrate(World& world, const IntegrateJob& job) {
-  Cell& cell = world.cell;
-  const double dt = world.dt;
-  const double sx = job.sx, sy = job.sy;
-  const std::size_t blocks = job.blocks;
-  const IntegratePartial* const partial = job.partial;
-  double kin = 0.0, bnd_old = 0.0, bnd_new = 0.0, dmp_old = 0.0, dmp_new = 0.0, state = 0.0;
-  for (std::size_t b = 0; b < blocks; ++b) {
-    state += partial[b].state;
-    kin += partial[b].kin;
-    bnd_old += partial[b].bnd_old;
-    bnd_new += partial[b].bnd_new;
-    dmp_old += partial[b].dmp_old;
-    dmp_new += partial[b].dmp_new;
-  }
-  if constexpr (kEnergy) {
-    EnergyAccumulators& e = world.energy;
-    // Cell: W = -sum_c F . (D l) dt (energy_budget.hpp), the affine
-    // displacement of the last step (backward half) and of this one (forward).
-    const double rx = cell.periodic ? cell.strain_rate_x() : 0.0, ry = cell.periodic ? cell.strain_rate_y() : 0.0;
-    // The backward halves close the last step's trapezoids, over the last step's dt (the same as
-    // this one's unless a minimiser changed it).
-    const double dt_old = e.last_dt > 0.0 ? e.last_dt : dt;
-    const double cell_old = -0.5 * (e.sum_fl_x * e.last_rate_x + e.sum_fl_y * e.last_rate_y) * dt_old;
-    const double cell_new = -0.5 * (e.sum_fl_x * rx + e.sum_fl_y * ry) * dt;
-    e.kinetic = 0.5 * kin;
-    if (!e.started) {
-      double en = 0.0, et = 0.0;
-      contact_elastic_energy(world, en, et);
-      e.started = true;
-      e.start_step = world.step_count;
-      e.initial = e.kinetic + en + et;
-      e.boundary_work = e.body_damping = e.friction = e.contact_damping = e.opened = 0.0;
-    } else {
-      e.boundary_work += e.pending_boundary + 0.5 * dt_old * bnd_old + cell_old;
-      e.body_damping -= e.pending_damping + 0.5 * dt_old * dmp_old;
-    }
-    e.pending_boundary = 0.5 * dt * bnd_new + cell_new;
-    e.pending_damping = 0.5 * dt * dmp_new;
-    e.last_rate_x = rx;
-    e.last_rate_y = ry;
-    e.last_dt = dt;
-  }
-  if (cell.periodic) {
-    cell.lx *= sx;
-    cell.ly *= sy;
-  }
-  return state;
-}
-
-double finish_integrate(World& world, const IntegrateJob& job) {
-  return world.energy.enabled ? finish_integrate<true>(world, job) : finish_integrate<false>(world, job);
-}
-
-double integrate_returning_state(World& world) {
-  const IntegrateJob job = prepare_integrate(world);
-  const int threads = particle_threads(world);
-  if (threads > 1) {  // (a serial world never enters an OpenMP region)
-#pragma omp parallel num_threads(threads)
-    integrate_share(world, job, omp_get_thread_num(), omp_get_num_threads());
-  } else {
-    integrate_share(world, job, 0, 1);
-  }
-  return finish_integrate(world, job);
-}
-
 // check_state's verdict on the sum of every particle's x, y, theta, vx, vy, w: finite values sum to
 // a finite number, so one branch-free pass (integrate's, or check_state's) tests them all, and
 // only the rare failing case looks for its particle.
@@ -498,7 +303,6 @@ void check_state_sum(const World& world, double acc) {
 }
 }  // namespace
 
-void integrate(World& world) { integrate_returning_state(world); }
 
 namespace {
 // update_pairs and update_geometry on one team: each thread measures its particles' displacements,
