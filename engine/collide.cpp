@@ -54,6 +54,11 @@ struct CollideContext {
   double half_inv_kt = 0.0;  // 1/(2 kt), 0 when kt = 0 (no spring, no spring energy)
   // A thread's particles [own_begin, own_begin + own_count): the only ones whose forces it adds.
   std::uint32_t own_begin = 0, own_count = 0;
+  // Owned: the pairs of its share that a later thread reads as incoming (ascending), whose new
+  // springs go to `deferred` until every thread has read the old ones (collide_impl commits them).
+  const std::uint32_t* defer = nullptr;
+  std::size_t defer_count = 0, defer_done = 0;
+  NeighborPair* deferred = nullptr;
 };
 
 // Who adds what (collide_impl): the serial step adds every force; a thread adds only its own
@@ -383,7 +388,14 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
   const double lx = cell.lx, ly = cell.ly;
   NeighborPair* const base = world.pair_list.pairs.data();  // (hoisted: a slot count's byte store may alias the vector)
   for (std::size_t q = first; q != last; ++q) {
-    NeighborPair& pair = base[kShare == Share::Incoming ? index[q] : q];
+    NeighborPair* at = base + (kShare == Share::Incoming ? index[q] : q);
+    if constexpr (kShare == Share::Owned)
+      if (ctx.defer_done < ctx.defer_count && ctx.defer[ctx.defer_done] == q) {
+        NeighborPair& copy = ctx.deferred[ctx.defer_done++];
+        copy = *at;  // (a later thread reads *at's old springs as its incoming pair)
+        at = &copy;
+      }
+    NeighborPair& pair = *at;
     const std::uint32_t i = pair.i, j = pair.j;
     const double ox = pair.shift_x * lx, oy = pair.shift_y * ly;
     const double dx = px[j] + ox - px[i], dy = py[j] + oy - py[i];
@@ -532,6 +544,7 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
   }
   shared_ctx.count = ctx.count;  // (after a blow-up the state is abandoned: nothing to write back)
   shared_ctx.energy = ctx.energy;
+  shared_ctx.defer_done = ctx.defer_done;
 }
 
 constexpr std::size_t kPairBlock = 512;
@@ -594,6 +607,7 @@ void store_energy(World& world, const std::vector<EnergyPartial>& partial) {
 // a serial one (seen: 4096 disks, 1.13 s against 0.45 s).
 struct alignas(128) ThreadShare {
   ContactList contacts;
+  std::vector<NeighborPair> deferred;  // CollideContext::deferred
   std::size_t count = 0;
   std::exception_ptr error;
   std::size_t error_block = SIZE_MAX;
@@ -608,12 +622,10 @@ inline CollideContext thread_context(World& world, ThreadShare& mine, int team) 
   return make_context(world, mine.contacts);
 }
 
-// Thread t's run of pair blocks; a blow-up is kept with its block for rethrow_first_error.
+// A thread's run of pair blocks [b0, b1); a blow-up is kept with its block for rethrow_first_error.
 template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs, Share kShare>
-void thread_blocks(World& world, CollideContext& ctx, ThreadShare& mine, std::size_t t, int team, std::size_t blocks,
+void thread_blocks(World& world, CollideContext& ctx, ThreadShare& mine, std::size_t b0, std::size_t b1,
                    EnergyPartial* partials) {
-  const std::size_t b0 = blocks * t / static_cast<std::size_t>(team);
-  const std::size_t b1 = blocks * (t + 1) / static_cast<std::size_t>(team);
   for (std::size_t b = b0; b < b1 && !mine.error; ++b) {
     try {
       collide_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, kShare>(world, ctx, b, b + 1, partials);
@@ -627,8 +639,9 @@ void thread_blocks(World& world, CollideContext& ctx, ThreadShare& mine, std::si
 
 // Within the team, after every thread's share: the threads' contacts into world.contacts, in
 // order (the serial list); each thread copies its own part, with no barrier after it.
+// (first_in_place: thread 0 wrote its contacts into world.contacts itself, which the copying keeps.)
 inline void copy_records(World& world, std::vector<ThreadShare>& shares, std::vector<std::size_t>& offset, int team,
-                         std::size_t t, int& team_size) {
+                         std::size_t t, int& team_size, bool first_in_place) {
 #pragma omp barrier
 #pragma omp single
   {
@@ -637,6 +650,7 @@ inline void copy_records(World& world, std::vector<ThreadShare>& shares, std::ve
     if (world.contacts.capacity() < offset[static_cast<std::size_t>(team)]) world.contacts.reserve(2 * offset[static_cast<std::size_t>(team)]);
     world.contacts.resize(offset[static_cast<std::size_t>(team)]);
   }  // (implicit barrier)
+  if (t == 0 && first_in_place) return;
   std::copy(shares[t].contacts.begin(), shares[t].contacts.begin() + static_cast<std::ptrdiff_t>(shares[t].count),
             world.contacts.begin() + static_cast<std::ptrdiff_t>(offset[t]));
 }
@@ -666,32 +680,89 @@ inline void rethrow_first_error(const std::vector<ThreadShare>& shares, int team
 // 1.35x on 4096 ovals numbered at random, where disks were 0.74x and nobbies 1.05x).
 constexpr double kIncomingCost = 3.0, kThreadsPayBelow = 0.75;
 
-// Thread u's pairs: the blocks [blocks u / T, blocks (u+1) / T) (the serial step's energy blocks, so
-// the energy sums keep their rounding); its particles: from the first pair's i up to the next
-// thread's, so that a particle's pairs that come before its owner's share are all in incoming[u].
+// A split's cost: each thread's pairs, its incoming ones counted kIncomingCost times (the slowest
+// thread's sets the step's pace). Thread u takes the pairs [first_pair[u], first_pair[u+1]) and
+// owns the particles from its first pair's i up to the next thread's, so that a particle's pairs
+// that come before its owner's share are all incoming (in_count[u] of them).
+double split_cost(const PairList& list, std::size_t n, const std::vector<std::size_t>& first_pair,
+                  std::vector<std::uint32_t>& own_begin, std::vector<std::size_t>& in_count) {
+  const std::size_t team = first_pair.size() - 1, pairs = list.pairs.size();
+  own_begin.assign(team + 1, static_cast<std::uint32_t>(n));
+  for (std::size_t u = 0; u < team; ++u)
+    own_begin[u] = u == 0 ? 0u : first_pair[u] < pairs ? list.pairs[first_pair[u]].i : static_cast<std::uint32_t>(n);
+  in_count.assign(team, 0);
+  double slowest = 0.0;
+  for (std::size_t u = 0; u < team; ++u) {
+    const std::uint32_t lo = own_begin[u], span = own_begin[u + 1] - lo;
+    std::size_t count = 0;
+    for (std::size_t k = 0; k < first_pair[u]; ++k) {
+      const NeighborPair& pr = list.pairs[k];
+      count += (pr.i - lo < span) | (pr.j - lo < span);
+    }
+    in_count[u] = count;
+    const double share = static_cast<double>(first_pair[u + 1] - first_pair[u]);
+    slowest = std::max(slowest, share + kIncomingCost * static_cast<double>(count));
+  }
+  return slowest;
+}
+
+// Thread u's pairs: a run of whole 512-pair blocks (the serial step's energy blocks, so the energy
+// sums keep their rounding), starting from the even split (blocks u / T) and moving each boundary
+// by up to kSplitShift blocks where that lowers the slowest thread's cost: the later threads have
+// the incoming pairs, so they take fewer of their own (4096 disks numbered in space: thread 0 had
+// waited 10 us a step for thread 1's incoming pairs, a block's worth).
+constexpr std::ptrdiff_t kSplitShift = 3;
+
 void make_split(PairList& list, std::size_t n, int threads, std::size_t blocks, WorldParams::ThreadSplit style) {
   PairList::ThreadSplit& split = list.split;
   const std::size_t pairs = list.pairs.size();
   const auto team = static_cast<std::size_t>(threads);
-  split.first_pair.assign(team + 1, pairs);
-  split.own_begin.assign(team + 1, static_cast<std::uint32_t>(n));
-  for (std::size_t u = 0; u < team; ++u) {
-    split.first_pair[u] = std::min(pairs, kPairBlock * (blocks * u / team));
-    split.own_begin[u] = u == 0 ? 0u : list.pairs[split.first_pair[u]].i;
-  }
-  // Incoming: the earlier pairs (before first_pair[u]) with one of thread u's particles, in order.
+  std::vector<std::size_t> first_block(team + 1, blocks);
+  for (std::size_t u = 0; u < team; ++u) first_block[u] = blocks * u / team;
+  auto first_pairs = [&](const std::vector<std::size_t>& fb) {
+    std::vector<std::size_t> fp(team + 1, pairs);
+    for (std::size_t u = 0; u < team; ++u) fp[u] = std::min(pairs, kPairBlock * fb[u]);
+    return fp;
+  };
+  std::vector<std::size_t> in_count;
+  double best = split_cost(list, n, first_pairs(first_block), split.own_begin, in_count);
+  for (int pass = 0; pass < 2; ++pass)
+    for (std::size_t u = 1; u < team; ++u)
+      for (std::ptrdiff_t d = -kSplitShift; d <= kSplitShift; ++d) {
+        const auto b = static_cast<std::ptrdiff_t>(first_block[u]) + d;
+        if (d == 0 || b <= static_cast<std::ptrdiff_t>(first_block[u - 1]) || b >= static_cast<std::ptrdiff_t>(first_block[u + 1])) continue;
+        std::vector<std::size_t> trial = first_block;
+        trial[u] = static_cast<std::size_t>(b);
+        const double c = split_cost(list, n, first_pairs(trial), split.own_begin, in_count);
+        if (c < best) {
+          best = c;
+          first_block = trial;
+        }
+      }
+  split.first_pair = first_pairs(first_block);
+  const double slowest = split_cost(list, n, split.first_pair, split.own_begin, in_count);
+  // Incoming: the earlier pairs (before first_pair[u]) with one of thread u's particles, in order;
+  // deferred: those of thread u's share that a later thread reads so (ascending, once each).
   split.incoming.resize(team);
-  double slowest = 0.0;
+  split.deferred.assign(team, {});
   for (std::size_t u = 0; u < team; ++u) {
     const std::uint32_t lo = split.own_begin[u], span = split.own_begin[u + 1] - lo;
     std::vector<std::uint32_t>& in = split.incoming[u];
     in.clear();
+    in.reserve(in_count[u]);
+    std::size_t owner = 0;
     for (std::size_t k = 0; k < split.first_pair[u]; ++k) {
       const NeighborPair& pr = list.pairs[k];
-      if (pr.i - lo < span || pr.j - lo < span) in.push_back(static_cast<std::uint32_t>(k));
+      if (pr.i - lo < span || pr.j - lo < span) {
+        in.push_back(static_cast<std::uint32_t>(k));
+        while (k >= split.first_pair[owner + 1]) ++owner;
+        split.deferred[owner].push_back(static_cast<std::uint32_t>(k));
+      }
     }
-    const double share = static_cast<double>(split.first_pair[u + 1] - split.first_pair[u]);
-    slowest = std::max(slowest, share + kIncomingCost * static_cast<double>(in.size()));
+  }
+  for (std::vector<std::uint32_t>& d : split.deferred) {
+    std::sort(d.begin(), d.end());
+    d.erase(std::unique(d.begin(), d.end()), d.end());
   }
   using Style = WorldParams::ThreadSplit;
   split.pays = style == Style::Owners || (style == Style::Auto && slowest <= kThreadsPayBelow * static_cast<double>(pairs));
@@ -751,13 +822,14 @@ void collide_gather(World& world, int threads, std::size_t blocks, std::vector<E
     const int team = omp_get_num_threads();
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     CollideContext ctx = thread_context(world, shares[t], team);
-    thread_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Recorded>(world, ctx, shares[t], t, team, blocks, partials);
+    thread_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Recorded>(
+        world, ctx, shares[t], blocks * t / static_cast<std::size_t>(team), blocks * (t + 1) / static_cast<std::size_t>(team), partials);
     const std::size_t k0 = std::min(n, kParticleBlock * (particle_blocks * t / static_cast<std::size_t>(team)));
     const std::size_t k1 = std::min(n, kParticleBlock * (particle_blocks * (t + 1) / static_cast<std::size_t>(team)));
     std::fill(p.fx.begin() + static_cast<std::ptrdiff_t>(k0), p.fx.begin() + static_cast<std::ptrdiff_t>(k1), 0.0);
     std::fill(p.fy.begin() + static_cast<std::ptrdiff_t>(k0), p.fy.begin() + static_cast<std::ptrdiff_t>(k1), 0.0);
     std::fill(p.tz.begin() + static_cast<std::ptrdiff_t>(k0), p.tz.begin() + static_cast<std::ptrdiff_t>(k1), 0.0);
-    copy_records(world, shares, offset, team, t, team_size);
+    copy_records(world, shares, offset, team, t, team_size, false);
 #pragma omp barrier
     const double* __restrict px = p.x.data();
     const double* __restrict py = p.y.data();
@@ -847,6 +919,7 @@ void collide_impl(World& world, AfterForces after, void* data) {
   EnergyPartial* const partials = partial.data();
   std::vector<std::size_t> offset(static_cast<std::size_t>(threads) + 1, 0);
   int team_size = 1;
+  world.contacts.resize(world.contacts.capacity());  // (thread 0's room; no reallocation, no zeroing)
 #pragma omp parallel num_threads(threads)
   {
     const int team = omp_get_num_threads();
@@ -856,15 +929,33 @@ void collide_impl(World& world, AfterForces after, void* data) {
       std::fill(p.fx.begin() + lo, p.fx.begin() + hi, 0.0);
       std::fill(p.fy.begin() + lo, p.fy.begin() + hi, 0.0);
       std::fill(p.tz.begin() + lo, p.tz.begin() + hi, 0.0);
-      CollideContext ctx = thread_context(world, shares[t], team);
+      // (thread 0 writes its contacts in place: the others' follow them, copied)
+      CollideContext ctx = t == 0 ? make_context(world, world.contacts) : thread_context(world, shares[t], team);
+      if (t == 0) {
+        shares[0].error = nullptr;
+        shares[0].error_block = SIZE_MAX;
+      }
       ctx.own_begin = lo;
       ctx.own_count = hi - lo;
       const std::vector<std::uint32_t>& in = split.incoming[t];
       collide_pairs<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Incoming>(world, ctx, 0, in.size(), in.data());
-#pragma omp barrier
-      // (the incoming pairs' springs are read above and written below, by their owner's thread)
-      thread_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Owned>(world, ctx, shares[t], t, team, blocks, partials);
-      copy_records(world, shares, offset, team, t, team_size);
+      // No barrier: the pairs a later thread reads as incoming keep their old springs in place
+      // while their owner writes the new ones aside (CollideContext::deferred), committed below
+      // once every thread is past its share. (Thread 0 had waited for thread 1's incoming pairs:
+      // 10 us a step, 4096 disks numbered in space.)
+      const std::vector<std::uint32_t>& defer = split.deferred[t];
+      if (shares[t].deferred.size() < defer.size()) shares[t].deferred.resize(defer.size());
+      ctx.defer = defer.data();
+      ctx.defer_count = defer.size();
+      ctx.defer_done = 0;
+      ctx.deferred = shares[t].deferred.data();
+      thread_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Owned>(
+          world, ctx, shares[t], (split.first_pair[t] + kPairBlock - 1) / kPairBlock,
+          (split.first_pair[t + 1] + kPairBlock - 1) / kPairBlock, partials);
+      copy_records(world, shares, offset, team, t, team_size, true);
+      // (every thread is past its share: no one reads the old springs any more)
+      NeighborPair* const pairs = world.pair_list.pairs.data();
+      for (std::size_t k = 0; k < ctx.defer_done; ++k) pairs[defer[k]] = shares[t].deferred[k];
       // Every force is added (copy_records began with a barrier); positions may change now, as the
       // copying reads none.
       if (after && !any_error(shares, team)) after(world, data, static_cast<int>(t), team);

@@ -50,6 +50,7 @@ struct PairList {
     std::vector<std::size_t> first_pair;
     std::vector<std::uint32_t> own_begin;
     std::vector<std::vector<std::uint32_t>> incoming;
+    std::vector<std::vector<std::uint32_t>> deferred;  // thread u's pairs in a later thread's incoming
     bool pays = true;     // threads are faster than one (else the step runs serially)
     bool gather = false;  // ... by the gather over every contact, not by this split (ovals)
     int used = 0;         // the way the last collide took: 0 serial, 1 this split, 2 the gather
