@@ -725,7 +725,11 @@ void make_split(PairList& list, std::size_t n, int threads, std::size_t blocks, 
     return fp;
   };
   std::vector<std::size_t> in_count;
-  double best = split_cost(list, n, first_pairs(first_block), split.own_begin, in_count);
+  // Whether threads pay is judged on the even split, as kThreadsPayBelow was measured (judged on
+  // the balanced one, 4096 disks in 2 x 2 tiles took threads, 0.60 of the pairs, and ran 0.95 times
+  // as fast as one: their incoming pairs, numbered at random in each tile, cost more than 3 pairs).
+  const double even = split_cost(list, n, first_pairs(first_block), split.own_begin, in_count);
+  double best = even;
   for (int pass = 0; pass < 2; ++pass)
     for (std::size_t u = 1; u < team; ++u)
       for (std::ptrdiff_t d = -kSplitShift; d <= kSplitShift; ++d) {
@@ -740,7 +744,7 @@ void make_split(PairList& list, std::size_t n, int threads, std::size_t blocks, 
         }
       }
   split.first_pair = first_pairs(first_block);
-  const double slowest = split_cost(list, n, split.first_pair, split.own_begin, in_count);
+  split_cost(list, n, split.first_pair, split.own_begin, in_count);
   // Incoming: the earlier pairs (before first_pair[u]) with one of thread u's particles, in order;
   // deferred: those of thread u's share that a later thread reads so (ascending, once each).
   split.incoming.resize(team);
@@ -765,7 +769,7 @@ void make_split(PairList& list, std::size_t n, int threads, std::size_t blocks, 
     d.erase(std::unique(d.begin(), d.end()), d.end());
   }
   using Style = WorldParams::ThreadSplit;
-  split.pays = style == Style::Owners || (style == Style::Auto && slowest <= kThreadsPayBelow * static_cast<double>(pairs));
+  split.pays = style == Style::Owners || (style == Style::Auto && even <= kThreadsPayBelow * static_cast<double>(pairs));
   split.gather = style == Style::Gather || (style == Style::Auto && !split.pays && list.all_single_arc);
   if (split.gather) split.pays = true;
   split.style = static_cast<int>(style);
