@@ -7,5 +7,5 @@ target_link_libraries(granbend_engine PUBLIC Eigen3::Eigen PRIVATE SuiteSparse::
 target_compile_options(granbend_engine PRIVATE ${GRANBEND_WARNINGS})
 set_target_properties(granbend_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # integrate.cpp's first pass is branch-free selects: GCC vectorises them only when it may compute
-# both sides (no value changes; the file's header says why).
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/integrate.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+# both sides; no fused multiply-adds in its processor clones (no value changes; the file's header says why).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/integrate.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-ffp-contract=off")

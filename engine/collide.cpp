@@ -613,11 +613,12 @@ struct alignas(128) ThreadShare {
   std::size_t error_block = SIZE_MAX;
 };
 
-// A thread's contact buffer and context: its share of world.contacts' capacity, room to spare.
-inline CollideContext thread_context(World& world, ThreadShare& mine, int team) {
+// A thread's contact buffer and context: its share of world.contacts' capacity (read before the
+// team starts: thread 0 may grow world.contacts meanwhile), room to spare.
+inline CollideContext thread_context(World& world, ThreadShare& mine, int team, std::size_t capacity) {
   mine.error = nullptr;
   mine.error_block = SIZE_MAX;
-  const std::size_t room = world.contacts.capacity() / static_cast<std::size_t>(team) + 64;
+  const std::size_t room = capacity / static_cast<std::size_t>(team) + 64;
   if (mine.contacts.size() < room) mine.contacts.resize(room);
   return make_context(world, mine.contacts);
 }
@@ -708,7 +709,7 @@ double split_cost(const PairList& list, std::size_t n, const std::vector<std::si
 
 // Thread u's pairs: a run of whole 512-pair blocks (the serial step's energy blocks, so the energy
 // sums keep their rounding), starting from the even split (blocks u / T) and moving each boundary
-// by up to kSplitShift blocks where that lowers the slowest thread's cost: the later threads have
+// by up to kSplitShift blocks a pass (two passes) where that lowers the slowest thread's cost: the later threads have
 // the incoming pairs, so they take fewer of their own (4096 disks numbered in space: thread 0 had
 // waited 10 us a step for thread 1's incoming pairs, a block's worth).
 constexpr std::ptrdiff_t kSplitShift = 3;
@@ -821,11 +822,12 @@ void collide_gather(World& world, int threads, std::size_t blocks, std::vector<E
   const std::size_t particle_blocks = (n + kParticleBlock - 1) / kParticleBlock;
   std::vector<std::size_t> offset(static_cast<std::size_t>(threads) + 1, 0);
   int team_size = 1;
+  const std::size_t capacity = world.contacts.capacity();
 #pragma omp parallel num_threads(threads)
   {
     const int team = omp_get_num_threads();
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    CollideContext ctx = thread_context(world, shares[t], team);
+    CollideContext ctx = thread_context(world, shares[t], team, capacity);
     thread_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Recorded>(
         world, ctx, shares[t], blocks * t / static_cast<std::size_t>(team), blocks * (t + 1) / static_cast<std::size_t>(team), partials);
     const std::size_t k0 = std::min(n, kParticleBlock * (particle_blocks * t / static_cast<std::size_t>(team)));
@@ -923,7 +925,8 @@ void collide_impl(World& world, AfterForces after, void* data) {
   EnergyPartial* const partials = partial.data();
   std::vector<std::size_t> offset(static_cast<std::size_t>(threads) + 1, 0);
   int team_size = 1;
-  world.contacts.resize(world.contacts.capacity());  // (thread 0's room; no reallocation, no zeroing)
+  const std::size_t capacity = world.contacts.capacity();
+  world.contacts.resize(capacity);  // (thread 0's room; no reallocation, no zeroing)
 #pragma omp parallel num_threads(threads)
   {
     const int team = omp_get_num_threads();
@@ -934,7 +937,7 @@ void collide_impl(World& world, AfterForces after, void* data) {
       std::fill(p.fy.begin() + lo, p.fy.begin() + hi, 0.0);
       std::fill(p.tz.begin() + lo, p.tz.begin() + hi, 0.0);
       // (thread 0 writes its contacts in place: the others' follow them, copied)
-      CollideContext ctx = t == 0 ? make_context(world, world.contacts) : thread_context(world, shares[t], team);
+      CollideContext ctx = t == 0 ? make_context(world, world.contacts) : thread_context(world, shares[t], team, capacity);
       if (t == 0) {
         shares[0].error = nullptr;
         shares[0].error_block = SIZE_MAX;

@@ -1,7 +1,9 @@
 // The leapfrog step of the particles with damping (integrate.hpp). This file is compiled with
 // -fno-trapping-math (engine/CMakeLists.txt): it lets GCC compute both sides of a select and so
-// vectorise the first pass below; it changes no value (no reassociation, no contraction: only
-// whether a floating-point exception flag could be raised, which nothing reads).
+// vectorise the first pass below; it changes no value, only whether a floating-point exception
+// flag could be raised, which nothing reads. And with -ffp-contract=off: the default build has no
+// FMA, and the AVX2 clone does not enable it, but a build with -march=native could otherwise fuse
+// a * b + c differently in the clones and give other bits on other processors.
 #include "integrate.hpp"
 
 #include <algorithm>
