@@ -576,13 +576,31 @@ CollideContext make_context(World& world, ContactList& out) {
 
 // Runs pair blocks [b0, b1) into ctx, one energy partial per block.
 template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs, Share kShare>
-void collide_blocks(World& world, CollideContext& ctx, std::size_t b0, std::size_t b1, EnergyPartial* partial) {
+__attribute__((always_inline)) inline void collide_blocks_impl(World& world, CollideContext& ctx, std::size_t b0,
+                                                               std::size_t b1, EnergyPartial* partial) {
   const std::size_t pairs = world.pair_list.pairs.size();
   for (std::size_t b = b0; b < b1; ++b) {
     ctx.energy = EnergyPartial{};
     collide_pairs<kEnergy, kAllDisks, kAllFull, kSingleArcs, kShare>(world, ctx, b * kPairBlock, std::min(pairs, (b + 1) * kPairBlock));
     partial[b] = ctx.energy;
   }
+}
+
+// Disks: compiled twice, and the AVX2 code runs where the processor has it (AVX2 without FMA: the
+// same roundings, the same bits). 4096 disks 1.04-1.06x as fast on one thread; the same clone of every
+// shape gave ovals 1.01x and nobbies 0.98x (their prefilter is SSE2 by hand), so only disks take it.
+template <bool kEnergy, Share kShare>
+__attribute__((target_clones("avx2", "default"))) void collide_disk_blocks(World& world, CollideContext& ctx, std::size_t b0,
+                                                                           std::size_t b1, EnergyPartial* partial) {
+  collide_blocks_impl<kEnergy, true, true, false, kShare>(world, ctx, b0, b1, partial);
+}
+
+template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs, Share kShare>
+void collide_blocks(World& world, CollideContext& ctx, std::size_t b0, std::size_t b1, EnergyPartial* partial) {
+  if constexpr (kAllDisks)
+    collide_disk_blocks<kEnergy, kShare>(world, ctx, b0, b1, partial);
+  else
+    collide_blocks_impl<kEnergy, kAllDisks, kAllFull, kSingleArcs, kShare>(world, ctx, b0, b1, partial);
 }
 
 void store_energy(World& world, const std::vector<EnergyPartial>& partial) {
