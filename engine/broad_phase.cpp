@@ -2,6 +2,7 @@
 // shifts in the periodic cell and the contact history carried over.
 #include <algorithm>
 #include <cmath>
+#include <omp.h>
 #include <stdexcept>
 
 #include "world.hpp"
@@ -60,9 +61,12 @@ bool pairs_need_rebuild(const World& world) {
   const int threads = particle_threads(world);
   if (threads > 1) {  // (each thread over its particles in integrate: world.hpp, kParticleBlock)
     const std::size_t blocks = (n + kParticleBlock - 1) / kParticleBlock;
-#pragma omp parallel for schedule(static) num_threads(threads) reduction(max : max_disp2)
-    for (std::size_t b = 0; b < blocks; ++b)
-      max_disp2 = std::max(max_disp2, pair_displacement2(world, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock)));
+#pragma omp parallel num_threads(threads) reduction(max : max_disp2)
+    {
+      const auto [b0, b1] = team_blocks(blocks, static_cast<std::size_t>(omp_get_thread_num()), static_cast<std::size_t>(omp_get_num_threads()));
+      for (std::size_t b = b0; b < b1; ++b)
+        max_disp2 = std::max(max_disp2, pair_displacement2(world, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock)));
+    }
   } else {
     max_disp2 = pair_displacement2(world, 0, n);
   }

@@ -737,7 +737,7 @@ void make_split(PairList& list, std::size_t n, int threads, std::size_t blocks, 
   const std::size_t pairs = list.pairs.size();
   const auto team = static_cast<std::size_t>(threads);
   std::vector<std::size_t> first_block(team + 1, blocks);
-  for (std::size_t u = 0; u < team; ++u) first_block[u] = blocks * u / team;
+  for (std::size_t u = 0; u < team; ++u) first_block[u] = team_blocks(blocks, u, team).first;
   auto first_pairs = [&](const std::vector<std::size_t>& fb) {
     std::vector<std::size_t> fp(team + 1, pairs);
     for (std::size_t u = 0; u < team; ++u) fp[u] = std::min(pairs, kPairBlock * fb[u]);
@@ -846,10 +846,11 @@ void collide_gather(World& world, int threads, std::size_t blocks, std::vector<E
     const int team = omp_get_num_threads();
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     CollideContext ctx = thread_context(world, shares[t], team, capacity);
-    thread_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Recorded>(
-        world, ctx, shares[t], blocks * t / static_cast<std::size_t>(team), blocks * (t + 1) / static_cast<std::size_t>(team), partials);
-    const std::size_t k0 = std::min(n, kParticleBlock * (particle_blocks * t / static_cast<std::size_t>(team)));
-    const std::size_t k1 = std::min(n, kParticleBlock * (particle_blocks * (t + 1) / static_cast<std::size_t>(team)));
+    const auto [b0, b1] = team_blocks(blocks, t, static_cast<std::size_t>(team));
+    thread_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Recorded>(world, ctx, shares[t], b0, b1, partials);
+    // (the particles this thread integrates afterwards, integrate_share: the same team_blocks)
+    const auto [pb0, pb1] = team_blocks(particle_blocks, t, static_cast<std::size_t>(team));
+    const std::size_t k0 = std::min(n, kParticleBlock * pb0), k1 = std::min(n, kParticleBlock * pb1);
     std::fill(p.fx.begin() + static_cast<std::ptrdiff_t>(k0), p.fx.begin() + static_cast<std::ptrdiff_t>(k1), 0.0);
     std::fill(p.fy.begin() + static_cast<std::ptrdiff_t>(k0), p.fy.begin() + static_cast<std::ptrdiff_t>(k1), 0.0);
     std::fill(p.tz.begin() + static_cast<std::ptrdiff_t>(k0), p.tz.begin() + static_cast<std::ptrdiff_t>(k1), 0.0);

@@ -243,8 +243,7 @@ IntegrateJob prepare_integrate(World& world) {
 
 // Thread t of a team of `team`: its run of blocks (the particle stages' split, world.hpp).
 void integrate_share(World& world, const IntegrateJob& job, int t, int team) {
-  const std::size_t b0 = job.blocks * static_cast<std::size_t>(t) / static_cast<std::size_t>(team);
-  const std::size_t b1 = job.blocks * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(team);
+  const auto [b0, b1] = team_blocks(job.blocks, static_cast<std::size_t>(t), static_cast<std::size_t>(team));
   if (world.damping_reference.active)
     leapfrog_style<true>(world, job, b0, b1);
   else

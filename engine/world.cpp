@@ -274,8 +274,11 @@ void update_geometry(World& world) {
   const int threads = particle_threads(world);
   if (threads > 1) {  // (a serial world never enters an OpenMP region: no team set-up per step)
     const std::size_t blocks = (n + kParticleBlock - 1) / kParticleBlock;
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::size_t b = 0; b < blocks; ++b) update_geometry_range(world, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock));
+#pragma omp parallel num_threads(threads)
+    {
+      const auto [b0, b1] = team_blocks(blocks, static_cast<std::size_t>(omp_get_thread_num()), static_cast<std::size_t>(omp_get_num_threads()));
+      for (std::size_t b = b0; b < b1; ++b) update_geometry_range(world, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock));
+    }
   } else {
     update_geometry_range(world, 0, n);
   }
@@ -322,7 +325,7 @@ void pairs_and_geometry_on_team(World& world, int threads) {
 #pragma omp parallel num_threads(threads)
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num()), team = static_cast<std::size_t>(omp_get_num_threads());
-    const std::size_t b0 = blocks * t / team, b1 = blocks * (t + 1) / team;
+    const auto [b0, b1] = team_blocks(blocks, t, team);
     for (std::size_t b = b0; b < b1; ++b) d2[b] = pair_displacement2(world, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock));
 #pragma omp barrier
     double largest = 0.0;
@@ -423,8 +426,11 @@ void check_state(const World& world) {
   };
   const int threads = particle_threads(world);
   if (threads > 1) {
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::size_t b = 0; b < blocks; ++b) block(b);
+#pragma omp parallel num_threads(threads)
+    {
+      const auto [b0, b1] = team_blocks(blocks, static_cast<std::size_t>(omp_get_thread_num()), static_cast<std::size_t>(omp_get_num_threads()));
+      for (std::size_t b = b0; b < b1; ++b) block(b);
+    }
   } else {
     for (std::size_t b = 0; b < blocks; ++b) block(b);
   }

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cell.hpp"
@@ -137,10 +138,16 @@ void step(World& world);
 void run(World& world, std::uint64_t steps);
 
 // Threaded loops over particles (WorldParams::threads) go over blocks of this many, each thread a
-// contiguous run of blocks (OpenMP's static schedule), the same run in every stage: a particle's
-// data then stay in one core's cache from stage to stage. Sums over particles add the blocks'
-// partial sums in block order, on one thread as on many.
+// contiguous run of blocks (team_blocks), the same run in every stage: a particle's data then stay
+// in one core's cache from stage to stage. Sums over particles add the blocks' partial sums in block
+// order, on one thread as on many.
 inline constexpr std::size_t kParticleBlock = 512;
+// Thread t's run [first, second) of `blocks` blocks in a team of `team`: the one split of every
+// threaded stage over particles, and of collide's pair blocks by the gather (which relies on it: a
+// thread integrates, on collide's team, the particles whose forces it gathered).
+inline std::pair<std::size_t, std::size_t> team_blocks(std::size_t blocks, std::size_t t, std::size_t team) {
+  return {blocks * t / team, blocks * (t + 1) / team};
+}
 // (serial too when collide's split of the pairs does not pay: collide.cpp, PairList::ThreadSplit)
 inline int particle_threads(const World& world) {
   const std::size_t n = world.particles.count();
