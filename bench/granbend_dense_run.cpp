@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
   std::size_t n = 4096;
   std::uint64_t steps = 2000, warmup = 0;
   double dt = 0.0, skin = WorldParams{}.skin;
-  bool no_profile = false, sort_spatially = false, shuffle = false;
+  bool no_profile = false, sort_spatially = false, shuffle = false, record_every_step = false;
   int threads = 1;
   app.add_option("--shape", shape, "circle, oval or nobby")->check(CLI::IsMember({"circle", "oval", "nobby"}));
   app.add_option("--n", n, "particle count, 1024 k^2 (1024, 4096, 16384, ...)");
@@ -59,6 +59,9 @@ int main(int argc, char** argv) {
   app.add_option("--skin", skin, "Verlet skin")->check(CLI::PositiveNumber);
   app.add_option("--threads", threads, "threads stepping the one assembly (WorldParams::threads)")->check(CLI::Range(1, 256));
   app.add_flag("--no-profile", no_profile, "turn the per-stage timers off (world.profile_enabled = false)");
+  app.add_flag("--record-every-step", record_every_step,
+               "write the contact records at every timed step (World::contacts_wanted), not only at the last "
+               "one and the energy checks' as the engine's own loops do");
   app.add_flag("--sort-spatially", sort_spatially,
                "diagnostic: renumber the particles in spatial bins before running (after any export; LAMMPS sorts "
                "its atoms so; the generated numbering is random in space)");
@@ -109,7 +112,12 @@ int main(int argc, char** argv) {
 
     const double cpu0 = cpu_seconds();
     const auto t0 = std::chrono::steady_clock::now();
-    run(w, steps);
+    // As advance() (relax.cpp): records for the steps whose contacts are read, here the last one (the
+    // digest's) and the energy checks' (step() records those by itself).
+    w.contacts_wanted = record_every_step;
+    run(w, steps - 1);
+    w.contacts_wanted = true;
+    run(w, 1);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double cpu = cpu_seconds() - cpu0;
 

@@ -52,6 +52,7 @@ struct CollideContext {
   bool damped;
   EnergyPartial energy;  // energy bookkeeping (energy_budget.hpp) of the current block
   double half_inv_kt = 0.0;  // 1/(2 kt), 0 when kt = 0 (no spring, no spring energy)
+  bool record = true;        // write the contact records (World::contacts_wanted)
   // A thread's particles [own_begin, own_begin + own_count): the only ones whose forces it adds.
   std::uint32_t own_begin = 0, own_count = 0;
   // Owned: the pairs of its share that a later thread reads as incoming (ascending), whose new
@@ -341,6 +342,7 @@ template <bool kEnergy, Share kShare>
     ctx.tz[i] -= rix * fy - riy * fx;
   }
   if constexpr (kShare == Share::Incoming) return;  // (its owner's thread records it)
+  if (!ctx.record) return;
   if (ctx.count == ctx.out.size()) ctx.out.resize(std::max<std::size_t>(64, 2 * ctx.out.size()));
   Contact& c = ctx.out[ctx.count++];
   c.i = i;
@@ -659,19 +661,23 @@ void thread_blocks(World& world, CollideContext& ctx, ThreadShare& mine, std::si
 // Within the team, after every thread's share: the threads' contacts into world.contacts, in
 // order (the serial list); each thread copies its own part, with no barrier after it.
 // (first_in_place: thread 0 wrote its contacts into world.contacts itself, which the copying keeps.)
+// (record false: the barrier only, no records.)
 inline void copy_records(World& world, std::vector<ThreadShare>& shares, std::vector<std::size_t>& offset, int team,
-                         std::size_t t, int& team_size, bool first_in_place) {
+                         std::size_t t, int& team_size, bool first_in_place, bool record) {
+  ContactList& out = world.contacts.buffer();
 #pragma omp barrier
 #pragma omp single
   {
     team_size = team;
-    for (int u = 0; u < team; ++u) offset[static_cast<std::size_t>(u) + 1] = offset[static_cast<std::size_t>(u)] + shares[static_cast<std::size_t>(u)].count;
-    if (world.contacts.capacity() < offset[static_cast<std::size_t>(team)]) world.contacts.reserve(2 * offset[static_cast<std::size_t>(team)]);
-    world.contacts.resize(offset[static_cast<std::size_t>(team)]);
+    if (record) {
+      for (int u = 0; u < team; ++u) offset[static_cast<std::size_t>(u) + 1] = offset[static_cast<std::size_t>(u)] + shares[static_cast<std::size_t>(u)].count;
+      if (out.capacity() < offset[static_cast<std::size_t>(team)]) out.reserve(2 * offset[static_cast<std::size_t>(team)]);
+      out.resize(offset[static_cast<std::size_t>(team)]);
+    }
   }  // (implicit barrier)
-  if (t == 0 && first_in_place) return;
+  if (!record || (t == 0 && first_in_place)) return;
   std::copy(shares[t].contacts.begin(), shares[t].contacts.begin() + static_cast<std::ptrdiff_t>(shares[t].count),
-            world.contacts.begin() + static_cast<std::ptrdiff_t>(offset[t]));
+            out.begin() + static_cast<std::ptrdiff_t>(offset[t]));
 }
 
 // Whether a thread of the team failed (after copy_records: every share is done).
@@ -798,24 +804,28 @@ void make_split(PairList& list, std::size_t n, int threads, std::size_t blocks, 
 }
 
 template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs>
-void collide_serial(World& world, std::size_t blocks, std::vector<EnergyPartial>& partial) {
+void collide_serial(World& world, std::size_t blocks, std::vector<EnergyPartial>& partial, bool record) {
   Particles& p = world.particles;
   {
     std::fill(p.fx.begin(), p.fx.end(), 0.0);
     std::fill(p.fy.begin(), p.fy.end(), 0.0);
     std::fill(p.tz.begin(), p.tz.end(), 0.0);
     // The buffer keeps its size between steps; only `count` entries are valid.
-    world.contacts.resize(world.contacts.capacity());
-    CollideContext ctx = make_context(world, world.contacts);
+    ContactList& out = world.contacts.buffer();
+    if (record) out.resize(out.capacity());
+    CollideContext ctx = make_context(world, out);
+    ctx.record = record;
+    world.contacts.set_current(record);  // (a step asked for none has none: reading them throws)
     try {
       collide_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Serial>(world, ctx, 0, blocks, partial.data());
     } catch (...) {
       // A blow-up: keep the contacts of the blocks that finished (the entries past them are
-      // uninitialised, ContactList) for whoever shows the state it stopped at.
-      world.contacts.resize(ctx.count);
+      // uninitialised, ContactList) for whoever shows the state it stopped at (none when the
+      // step was not recording: an empty list, not another step's).
+      if (record) out.resize(ctx.count); else world.contacts.clear();
       throw;
     }
-    world.contacts.resize(ctx.count);  // no reallocation: shrinking keeps the capacity
+    if (record) out.resize(ctx.count);  // no reallocation: shrinking keeps the capacity
     if constexpr (kEnergy) store_energy(world, partial);
   }
 }
@@ -840,7 +850,8 @@ void collide_gather(World& world, int threads, std::size_t blocks, std::vector<E
   const std::size_t particle_blocks = (n + kParticleBlock - 1) / kParticleBlock;
   std::vector<std::size_t> offset(static_cast<std::size_t>(threads) + 1, 0);
   int team_size = 1;
-  const std::size_t capacity = world.contacts.capacity();
+  const std::size_t capacity = world.contacts.buffer().capacity();
+  world.contacts.set_current(true);  // (the gather's forces come from the records: always recorded)
 #pragma omp parallel num_threads(threads)
   {
     const int team = omp_get_num_threads();
@@ -854,7 +865,7 @@ void collide_gather(World& world, int threads, std::size_t blocks, std::vector<E
     std::fill(p.fx.begin() + static_cast<std::ptrdiff_t>(k0), p.fx.begin() + static_cast<std::ptrdiff_t>(k1), 0.0);
     std::fill(p.fy.begin() + static_cast<std::ptrdiff_t>(k0), p.fy.begin() + static_cast<std::ptrdiff_t>(k1), 0.0);
     std::fill(p.tz.begin() + static_cast<std::ptrdiff_t>(k0), p.tz.begin() + static_cast<std::ptrdiff_t>(k1), 0.0);
-    copy_records(world, shares, offset, team, t, team_size, false);
+    copy_records(world, shares, offset, team, t, team_size, false, true);
 #pragma omp barrier
     const double* __restrict px = p.x.data();
     const double* __restrict py = p.y.data();
@@ -862,7 +873,7 @@ void collide_gather(World& world, int threads, std::size_t blocks, std::vector<E
     double* __restrict fy = p.fy.data();
     double* __restrict tz = p.tz.data();
     const double lx = world.cell.lx, ly = world.cell.ly;
-    for (const Contact& c : world.contacts) {
+    for (const Contact& c : world.contacts.buffer()) {
       const bool own_i = c.i >= k0 && c.i < k1, own_j = c.j >= k0 && c.j < k1;
       if (!own_i && !own_j) continue;
       // As apply_contact: the force on j by i and the lever arms from the contact point.
@@ -893,7 +904,7 @@ void collide_gather(World& world, int threads, std::size_t blocks, std::vector<E
 }
 
 template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs>
-void collide_impl(World& world, AfterForces after, void* data) {
+void collide_impl(World& world, AfterForces after, void* data, bool record) {
   Particles& p = world.particles;
   const std::size_t blocks = (world.pair_list.pairs.size() + kPairBlock - 1) / kPairBlock;
   static thread_local std::vector<EnergyPartial> partial;
@@ -906,7 +917,7 @@ void collide_impl(World& world, AfterForces after, void* data) {
                           : 1;
   world.pair_list.split.used = 0;
   if (threads <= 1) {
-    collide_serial<kEnergy, kAllDisks, kAllFull, kSingleArcs>(world, blocks, partial);
+    collide_serial<kEnergy, kAllDisks, kAllFull, kSingleArcs>(world, blocks, partial, record);
     if (after) after(world, data, 0, 1);
     return;
   }
@@ -927,7 +938,7 @@ void collide_impl(World& world, AfterForces after, void* data) {
                        split.own_begin.back() == n);
   if (fresh) make_split(world.pair_list, n, threads, blocks, world.params.thread_split);
   if (!split.pays) {
-    collide_serial<kEnergy, kAllDisks, kAllFull, kSingleArcs>(world, blocks, partial);
+    collide_serial<kEnergy, kAllDisks, kAllFull, kSingleArcs>(world, blocks, partial, record);
     if (after) after(world, data, 0, 1);
     return;
   }
@@ -944,8 +955,10 @@ void collide_impl(World& world, AfterForces after, void* data) {
   EnergyPartial* const partials = partial.data();
   std::vector<std::size_t> offset(static_cast<std::size_t>(threads) + 1, 0);
   int team_size = 1;
-  const std::size_t capacity = world.contacts.capacity();
-  world.contacts.resize(capacity);  // (thread 0's room; no reallocation, no zeroing)
+  ContactList& out = world.contacts.buffer();
+  const std::size_t capacity = out.capacity();
+  if (record) out.resize(capacity);  // (thread 0's room; no reallocation, no zeroing)
+  world.contacts.set_current(record);  // (copy_records writes them, if asked)
 #pragma omp parallel num_threads(threads)
   {
     const int team = omp_get_num_threads();
@@ -956,7 +969,8 @@ void collide_impl(World& world, AfterForces after, void* data) {
       std::fill(p.fy.begin() + lo, p.fy.begin() + hi, 0.0);
       std::fill(p.tz.begin() + lo, p.tz.begin() + hi, 0.0);
       // (thread 0 writes its contacts in place: the others' follow them, copied)
-      CollideContext ctx = t == 0 ? make_context(world, world.contacts) : thread_context(world, shares[t], team, capacity);
+      CollideContext ctx = t == 0 ? make_context(world, out) : thread_context(world, shares[t], team, capacity);
+      ctx.record = record;
       if (t == 0) {
         shares[0].error = nullptr;
         shares[0].error_block = SIZE_MAX;
@@ -978,7 +992,7 @@ void collide_impl(World& world, AfterForces after, void* data) {
       thread_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Owned>(
           world, ctx, shares[t], (split.first_pair[t] + kPairBlock - 1) / kPairBlock,
           (split.first_pair[t + 1] + kPairBlock - 1) / kPairBlock, partials);
-      copy_records(world, shares, offset, team, t, team_size, true);
+      copy_records(world, shares, offset, team, t, team_size, true, record);
       // (every thread is past its share: no one reads the old springs any more)
       NeighborPair* const pairs = world.pair_list.pairs.data();
       for (std::size_t k = 0; k < ctx.defer_done; ++k) pairs[defer[k]] = shares[t].deferred[k];
@@ -989,19 +1003,20 @@ void collide_impl(World& world, AfterForces after, void* data) {
   }
   if (team_size != threads) {  // the runtime gave fewer threads than the split (nothing ran): serially
     split.used = 0;
-    collide_serial<kEnergy, kAllDisks, kAllFull, kSingleArcs>(world, blocks, partial);
+    collide_serial<kEnergy, kAllDisks, kAllFull, kSingleArcs>(world, blocks, partial, record);
     if (after) after(world, data, 0, 1);
     return;
   }
+  if (!record && any_error(shares, team_size)) world.contacts.clear();  // (as collide_serial: none, not another step's)
   rethrow_first_error(shares, team_size);
   if constexpr (kEnergy) store_energy(world, partial);
 }
 
 }  // namespace
 
-void collide(World& world) { collide_then(world, nullptr, nullptr); }
+void collide(World& world) { collide_then(world, nullptr, nullptr, true); }
 
-void collide_then(World& world, AfterForces after, void* data) {
+void collide_then(World& world, AfterForces after, void* data, bool record) {
   // The flags of the last pair-list build hold while it is valid (adding or
   // removing particles invalidates it).
   const PairList& list = world.pair_list;
@@ -1010,13 +1025,13 @@ void collide_then(World& world, AfterForces after, void* data) {
   const bool single_arcs = known && list.all_single_arc;
   const bool e = world.energy.enabled;
   if (all_disks) {
-    if (e) collide_impl<true, true, true, false>(world, after, data); else collide_impl<false, true, true, false>(world, after, data);
+    if (e) collide_impl<true, true, true, false>(world, after, data, record); else collide_impl<false, true, true, false>(world, after, data, record);
   } else if (all_full) {
-    if (e) collide_impl<true, false, true, false>(world, after, data); else collide_impl<false, false, true, false>(world, after, data);
+    if (e) collide_impl<true, false, true, false>(world, after, data, record); else collide_impl<false, false, true, false>(world, after, data, record);
   } else if (single_arcs) {
-    if (e) collide_impl<true, false, false, true>(world, after, data); else collide_impl<false, false, false, true>(world, after, data);
+    if (e) collide_impl<true, false, false, true>(world, after, data, record); else collide_impl<false, false, false, true>(world, after, data, record);
   } else {
-    if (e) collide_impl<true, false, false, false>(world, after, data); else collide_impl<false, false, false, false>(world, after, data);
+    if (e) collide_impl<true, false, false, false>(world, after, data, record); else collide_impl<false, false, false, false>(world, after, data, record);
   }
 }
 

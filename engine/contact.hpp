@@ -2,7 +2,9 @@
 // One active contact of the last force evaluation, as seen by stress sums,
 // energy budgets, rendering and export.
 #include <cstdint>
+#include <cstddef>
 #include <memory>
+#include <stdexcept>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -50,5 +52,52 @@ struct DefaultInitAllocator : A {
 // The contacts of a force evaluation (World::contacts): every field of an entry is written by the
 // narrow phase (collide.cpp, apply_contact).
 using ContactList = std::vector<Contact, DefaultInitAllocator<Contact>>;
+
+// World::contacts: the records of the last force evaluation, when it wrote them. A step writes them
+// only when asked (World::contacts_wanted): they are a sixth of a disk step's time and most steps
+// have no reader. Reading the records of a step that did not write them throws std::logic_error
+// instead of giving another step's contacts. collide writes through buffer().
+class ContactRecords {
+ public:
+  using value_type = Contact;
+  using iterator = ContactList::iterator;
+  using const_iterator = ContactList::const_iterator;
+
+  const_iterator begin() const { return checked().begin(); }
+  const_iterator end() const { return checked().end(); }
+  iterator begin() { return checked_mut().begin(); }
+  iterator end() { return checked_mut().end(); }
+  std::size_t size() const { return checked().size(); }
+  bool empty() const { return checked().empty(); }
+  const Contact& operator[](std::size_t k) const { return checked()[k]; }
+  Contact& operator[](std::size_t k) { return checked_mut()[k]; }
+  // No contacts (and current: an empty state has none to miss).
+  void clear() {
+    list_.clear();
+    current_ = true;
+  }
+  const ContactList& list() const { return checked(); }
+  // Whether the last force evaluation wrote the records.
+  bool current() const { return current_; }
+
+  // For the force evaluation (collide.cpp): the buffer, and whether it now holds this step's records.
+  ContactList& buffer() { return list_; }
+  void set_current(bool current) { current_ = current; }
+
+ private:
+  const ContactList& checked() const {
+    if (!current_)
+      throw std::logic_error(
+          "world.contacts read after a step that did not record them: set World::contacts_wanted before the step "
+          "whose contacts are read");
+    return list_;
+  }
+  ContactList& checked_mut() {
+    checked();
+    return list_;
+  }
+  ContactList list_;
+  bool current_ = true;
+};
 
 }  // namespace granbend

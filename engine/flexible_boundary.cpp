@@ -256,6 +256,20 @@ void step_flexible(World& world, FlexibleBoundary& boundary) {
   step(world);
 }
 
+void advance_flexible(World& world, FlexibleBoundary& boundary, std::uint64_t steps) {
+  const bool wanted = world.contacts_wanted;
+  try {
+    for (std::uint64_t s = 0; s < steps; ++s) {
+      world.contacts_wanted = s + 1 == steps;
+      step_flexible(world, boundary);
+    }
+  } catch (...) {
+    world.contacts_wanted = wanted;
+    throw;
+  }
+  world.contacts_wanted = wanted;
+}
+
 SideReactions side_reactions(const World& world, const FlexibleBoundary& b) {
   const Particles& p = world.particles;
   SideReactions r;

@@ -119,6 +119,10 @@ void refresh_ring(World& world, FlexibleBoundary& boundary);
 // One step with the boundary applied (membrane forces at the current positions), after
 // refresh_ring whenever the pair list has been rebuilt since the ring was made.
 void step_flexible(World& world, FlexibleBoundary& boundary);
+// step_flexible `steps` times, with contact records (World::contacts_wanted) at the last step only,
+// for a caller that reads them after the run (a step that rebuilds its pairs records them anyway:
+// the ring's next refresh reads them).
+void advance_flexible(World& world, FlexibleBoundary& boundary, std::uint64_t steps);
 
 // Restraining reactions on the side particles (Section 2): the force and
 // moment that keep the prescribed motion, i.e. minus the contact and membrane

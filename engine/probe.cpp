@@ -37,7 +37,7 @@ RelaxResult relax_flexible(World& world, FlexibleBoundary& boundary, const Relax
   RelaxResult result;
   while (result.steps < criterion.max_steps) {
     const std::uint64_t chunk = std::min(criterion.check_interval, criterion.max_steps - result.steps);
-    for (std::uint64_t s = 0; s < chunk; ++s) step_flexible(world, boundary);
+    advance_flexible(world, boundary, chunk);
     result.steps += chunk;
     result.measure = measure_equilibrium(world);
     if (observer && !observer(world)) {
@@ -98,7 +98,7 @@ PreparedState prepare_probe_state(World& world, double pressure, const ProbePara
     r.recovered = r.steps >= min_steps && recent.size() == window &&
                   recent_sum / static_cast<double>(window) >= params.reload_ratio * r.start_ratio;
     if (r.recovered || r.steps >= max_steps) break;
-    for (std::uint64_t k = 0; k < every; ++k) step_flexible(world, s.boundary);
+    advance_flexible(world, s.boundary, every);
     r.steps += every;
     r.ratio = ratio_now();
     r.lowest_ratio = std::min(r.lowest_ratio, r.ratio);
@@ -267,7 +267,7 @@ ProbeResult run_relaxed(World& world, FlexibleBoundary& boundary, const Rve& rve
   const double duration = static_cast<double>(params.ramp_steps) * world.dt;
   boundary.eps_rate = r.d_eps / duration;
   boundary.psi_rate = r.d_psi / duration;
-  for (std::uint64_t s = 0; s < params.ramp_steps; ++s) step_flexible(world, boundary);
+  advance_flexible(world, boundary, params.ramp_steps);
   std::array<MacroStress, 2> ramp_change;
   for (int v = 0; v < 2; ++v)
     ramp_change[v] = difference(r.before[v].boundary_sum, rve_stress(world, rve, static_cast<RveBoundary>(v)).boundary_sum);
@@ -374,7 +374,16 @@ ProbeResult run_continued(World& world, FlexibleBoundary& boundary, const Rve& r
       }
     }
     if (s == total) break;
-    step_flexible(world, boundary);
+    // (records for the steps sampled above, and for an observer)
+    const bool wanted = world.contacts_wanted;
+    world.contacts_wanted = (s + 1) % every == 0 || s + 1 == total;
+    try {
+      step_flexible(world, boundary);
+    } catch (...) {
+      world.contacts_wanted = wanted;
+      throw;
+    }
+    world.contacts_wanted = wanted;
   }
   boundary.eps_rate = boundary.psi_rate = 0.0;
   r.steps = world.step_count - step0;

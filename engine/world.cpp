@@ -352,6 +352,7 @@ void pairs_and_geometry_on_team(World& world, int threads) {
 void step(World& world) {
   Profile& prof = world.profile;
   const bool on = world.profile_enabled;
+  const std::uint64_t builds = world.pair_list.builds;
   // Pairs first: a rebuild wraps centres into the cell, and the outline
   // circles must follow them.
   const int threads = particle_threads(world);
@@ -362,8 +363,14 @@ void step(World& world) {
     { StageTimer t(on, prof.update_geometry); update_geometry(world); }
   }
   double state_sum = 0.0;
+  // (the energy budget's start, in integrate, and its check after this step read the records: the
+  // contacts' elastic energy)
+  // (and a step that rebuilt the pairs: the flexible boundary's ring is refreshed from them)
+  const bool record = world.contacts_wanted || world.pair_list.builds != builds ||
+                      (world.energy.enabled &&
+                       (!world.energy.started || (world.step_count + 1) % kEnergyCheckInterval == 0));
   if (world.fire.active) {
-    { StageTimer t(on, prof.collide); collide(world); }
+    { StageTimer t(on, prof.collide); collide_then(world, nullptr, nullptr, record); }
     StageTimer t(on, prof.integrate);
     fire_stage(world);  // a minimiser's velocity update over every force (fire.hpp), then the step
     state_sum = integrate_returning_state(world);
@@ -385,7 +392,7 @@ void step(World& world) {
           integrate_share(w, f.job, thread, team);
           if (timed) f.seconds = std::chrono::duration<double>(Clock::now() - s0).count();
         },
-        &fused);
+        &fused, record);
     const Clock::time_point t1 = on ? Clock::now() : Clock::time_point{};
     state_sum = finish_integrate(world, fused.job);
     if (on) {

@@ -105,7 +105,11 @@ struct World {
   Circles circles;
   Arcs arcs;
   PairList pair_list;
-  ContactList contacts;  // contacts of the last force evaluation
+  ContactRecords contacts;  // contacts of the last force evaluation, if it recorded them
+  // Whether the next step writes world.contacts. A loop that reads them only at some steps (the
+  // servo's stress every kCellControlInterval steps, a check every check_interval) clears it for the
+  // others (advance, relax.cpp); a step records anyway when its own energy check reads them.
+  bool contacts_wanted = true;
   double dt = 0.0;                // set by update_time_step (or by hand)
   double time = 0.0;
   std::uint64_t step_count = 0;
@@ -172,8 +176,10 @@ void collide(World& world);
 // collide, then `after(world, data, t, team)` on each thread t of collide's team as soon as the
 // forces are added (inside collide's parallel region: step() integrates so, without a team of its
 // own; a serial collide calls it once with t = 0, team = 1; not at all when collide throws).
+// record: whether world.contacts get this evaluation's records (collide() always records; the
+// gather records whatever it is asked, its forces come from the records).
 using AfterForces = void (*)(World& world, void* data, int thread, int team);
-void collide_then(World& world, AfterForces after, void* data);
+void collide_then(World& world, AfterForces after, void* data, bool record = true);
 void integrate(World& world);
 void check_state(const World& world);
 

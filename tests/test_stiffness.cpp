@@ -189,7 +189,7 @@ EngineForces engine_forces(World w, const FlexibleBoundary& b, const StiffnessSo
     out.g[3 * k + 1] = p.fy[k] + p.fy_ext[k];
     out.g[3 * k + 2] = p.tz[k] + p.tz_ext[k];
   }
-  out.contacts = w.contacts;
+  out.contacts = w.contacts.list();
   return out;
 }
 

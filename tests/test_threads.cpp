@@ -37,15 +37,20 @@ World packed(ShapeKind kind, PackingNumbering numbering = PackingNumbering::Plac
   return make_isotropic_packing(pp, WorldParams{});
 }
 
-// 400 steps of a biaxial compression (contacts form, slide and open), energy on.
-World run_on(World w, int threads, WorldParams::ThreadSplit split = WorldParams::ThreadSplit::Auto) {
+// 400 steps of a biaxial compression (contacts form, slide and open), energy on; with every_record
+// false the contact records of the last step only (and of the energy checks'), as advance() asks.
+World run_on(World w, int threads, WorldParams::ThreadSplit split = WorldParams::ThreadSplit::Auto,
+             bool every_record = true) {
   w.params.threads = threads;
   w.params.thread_split = split;
   w.params.threads_from_particles = 1024;  // (1200 particles: threads would not pay, but must agree)
   w.energy.enabled = true;
   w.cell.lx_rate = -1e-4 * w.cell.lx;
   w.cell.ly_rate = 5e-5 * w.cell.ly;
-  run(w, 400);
+  w.contacts_wanted = every_record;
+  run(w, 399);
+  w.contacts_wanted = true;
+  run(w, 1);
   return w;
 }
 
@@ -79,7 +84,7 @@ TEST(Threads, StepsAreBitIdenticalOnAnyNumberOfThreads) {
     ASSERT_GT(start.pair_list.pairs.size(), 2u * 512u) << "too few pairs for collide's threads to share";
     const World one = run_on(start, 1, split);
     for (int threads : {2, 3}) {
-      const World many = run_on(start, threads, split);
+      const World many = run_on(start, threads, split, /*every_record=*/threads == 3);
       const bool random = numbering == PackingNumbering::Placement;
       if (split == Split::Auto) {
         EXPECT_EQ(many.pair_list.split.pays, !random || kind == ShapeKind::Oval) << threads << " threads";
