@@ -52,7 +52,6 @@ struct CollideContext {
   bool damped;
   EnergyPartial energy;  // energy bookkeeping (energy_budget.hpp) of the current block
   double half_inv_kt = 0.0;  // 1/(2 kt), 0 when kt = 0 (no spring, no spring energy)
-  bool record = true;        // write the contact records (World::contacts_wanted)
   // A thread's particles [own_begin, own_begin + own_count): the only ones whose forces it adds.
   std::uint32_t own_begin = 0, own_count = 0;
   // Owned: the pairs of its share that a later thread reads as incoming (ascending), whose new
@@ -285,7 +284,7 @@ inline int near_circles(const Circles& c, const Arcs& arcs, std::uint32_t k0, st
 
 // The linear-frictional law for one contact: forces and torques on both
 // particles, the updated tangential spring, and the contact record.
-template <bool kEnergy, Share kShare>
+template <bool kEnergy, Share kShare, bool kRecord>
 [[gnu::always_inline]] inline void apply_contact(CollideContext& ctx, const NeighborPair& pair, const Touch& t, double dx, double dy,
                           double ox, double oy, double& spring) {
   const ContactLaw& law = ctx.law;
@@ -342,7 +341,7 @@ template <bool kEnergy, Share kShare>
     ctx.tz[i] -= rix * fy - riy * fx;
   }
   if constexpr (kShare == Share::Incoming) return;  // (its owner's thread records it)
-  if (!ctx.record) return;
+  if constexpr (!kRecord) return;  // (World::contacts_wanted)
   if (ctx.count == ctx.out.size()) ctx.out.resize(std::max<std::size_t>(64, 2 * ctx.out.size()));
   Contact& c = ctx.out[ctx.count++];
   c.i = i;
@@ -369,7 +368,7 @@ template <bool kEnergy, Share kShare>
 // kShare: see Share; Incoming leaves the pairs' springs as they were (their owner's thread updates them).
 // The pairs [first, last) of the pair list, or with Incoming the pairs index[first, last); energy
 // sums into ctx.
-template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs, Share kShare>
+template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs, Share kShare, bool kRecord>
 void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, std::size_t last,
                    const std::uint32_t* index = nullptr) {
   constexpr bool kWrites = kShare != Share::Incoming;  // springs, records, energy
@@ -419,7 +418,7 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
       const double reach_i = bound[i] - 0.5 * overlap;
       const Touch t{0, 0, nx, ny, overlap, px[i] + nx * reach_i, py[i] + ny * reach_i};
       double spring = pair.slot_count ? pair.slots[0].tangential_spring : 0.0;
-      apply_contact<kE, kShare>(ctx, pair, t, dx, dy, ox, oy, spring);
+      apply_contact<kE, kShare, kRecord>(ctx, pair, t, dx, dy, ox, oy, spring);
       if constexpr (kWrites) {
         pair.slot_count = 1;
         pair.slots[0] = ContactSlot{0, 0, spring};
@@ -535,7 +534,7 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
           spring = old[s].tangential_spring;
           carried |= 1u << s;
         }
-      apply_contact<kE, kShare>(ctx, pair, t, dx, dy, ox, oy, spring);
+      apply_contact<kE, kShare, kRecord>(ctx, pair, t, dx, dy, ox, oy, spring);
       if constexpr (kWrites) pair.slots[k] = ContactSlot{t.gi, t.gj, spring};
     }
     if constexpr (kE)
@@ -577,13 +576,13 @@ CollideContext make_context(World& world, ContactList& out) {
 }
 
 // Runs pair blocks [b0, b1) into ctx, one energy partial per block.
-template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs, Share kShare>
+template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs, Share kShare, bool kRecord>
 __attribute__((always_inline)) inline void collide_blocks_impl(World& world, CollideContext& ctx, std::size_t b0,
                                                                std::size_t b1, EnergyPartial* partial) {
   const std::size_t pairs = world.pair_list.pairs.size();
   for (std::size_t b = b0; b < b1; ++b) {
     ctx.energy = EnergyPartial{};
-    collide_pairs<kEnergy, kAllDisks, kAllFull, kSingleArcs, kShare>(world, ctx, b * kPairBlock, std::min(pairs, (b + 1) * kPairBlock));
+    collide_pairs<kEnergy, kAllDisks, kAllFull, kSingleArcs, kShare, kRecord>(world, ctx, b * kPairBlock, std::min(pairs, (b + 1) * kPairBlock));
     partial[b] = ctx.energy;
   }
 }
@@ -591,18 +590,18 @@ __attribute__((always_inline)) inline void collide_blocks_impl(World& world, Col
 // Disks: compiled twice, and the AVX2 code runs where the processor has it (AVX2 without FMA: the
 // same roundings, the same bits). 4096 disks 1.04-1.06x as fast on one thread; the same clone of every
 // shape gave ovals 1.01x and nobbies 0.98x (their prefilter is SSE2 by hand), so only disks take it.
-template <bool kEnergy, Share kShare>
+template <bool kEnergy, Share kShare, bool kRecord>
 __attribute__((target_clones("avx2", "default"))) void collide_disk_blocks(World& world, CollideContext& ctx, std::size_t b0,
                                                                            std::size_t b1, EnergyPartial* partial) {
-  collide_blocks_impl<kEnergy, true, true, false, kShare>(world, ctx, b0, b1, partial);
+  collide_blocks_impl<kEnergy, true, true, false, kShare, kRecord>(world, ctx, b0, b1, partial);
 }
 
-template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs, Share kShare>
+template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs, Share kShare, bool kRecord>
 void collide_blocks(World& world, CollideContext& ctx, std::size_t b0, std::size_t b1, EnergyPartial* partial) {
   if constexpr (kAllDisks)
-    collide_disk_blocks<kEnergy, kShare>(world, ctx, b0, b1, partial);
+    collide_disk_blocks<kEnergy, kShare, kRecord>(world, ctx, b0, b1, partial);
   else
-    collide_blocks_impl<kEnergy, kAllDisks, kAllFull, kSingleArcs, kShare>(world, ctx, b0, b1, partial);
+    collide_blocks_impl<kEnergy, kAllDisks, kAllFull, kSingleArcs, kShare, kRecord>(world, ctx, b0, b1, partial);
 }
 
 void store_energy(World& world, const std::vector<EnergyPartial>& partial) {
@@ -644,12 +643,12 @@ inline CollideContext thread_context(World& world, ThreadShare& mine, int team, 
 }
 
 // A thread's run of pair blocks [b0, b1); a blow-up is kept with its block for rethrow_first_error.
-template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs, Share kShare>
+template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs, Share kShare, bool kRecord>
 void thread_blocks(World& world, CollideContext& ctx, ThreadShare& mine, std::size_t b0, std::size_t b1,
                    EnergyPartial* partials) {
   for (std::size_t b = b0; b < b1 && !mine.error; ++b) {
     try {
-      collide_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, kShare>(world, ctx, b, b + 1, partials);
+      collide_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, kShare, kRecord>(world, ctx, b, b + 1, partials);
     } catch (...) {
       mine.error = std::current_exception();
       mine.error_block = b;
@@ -814,10 +813,12 @@ void collide_serial(World& world, std::size_t blocks, std::vector<EnergyPartial>
     ContactList& out = world.contacts.buffer();
     if (record) out.resize(out.capacity());
     CollideContext ctx = make_context(world, out);
-    ctx.record = record;
     world.contacts.set_current(record);  // (a step asked for none has none: reading them throws)
     try {
-      collide_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Serial>(world, ctx, 0, blocks, partial.data());
+      if (record)
+        collide_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Serial, true>(world, ctx, 0, blocks, partial.data());
+      else
+        collide_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Serial, false>(world, ctx, 0, blocks, partial.data());
     } catch (...) {
       // A blow-up: keep the contacts of the blocks that finished (the entries past them are
       // uninitialised, ContactList) for whoever shows the state it stopped at (none when the
@@ -858,7 +859,7 @@ void collide_gather(World& world, int threads, std::size_t blocks, std::vector<E
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     CollideContext ctx = thread_context(world, shares[t], team, capacity);
     const auto [b0, b1] = team_blocks(blocks, t, static_cast<std::size_t>(team));
-    thread_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Recorded>(world, ctx, shares[t], b0, b1, partials);
+    thread_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Recorded, true>(world, ctx, shares[t], b0, b1, partials);
     // (the particles this thread integrates afterwards, integrate_share: the same team_blocks)
     const auto [pb0, pb1] = team_blocks(particle_blocks, t, static_cast<std::size_t>(team));
     const std::size_t k0 = std::min(n, kParticleBlock * pb0), k1 = std::min(n, kParticleBlock * pb1);
@@ -970,7 +971,6 @@ void collide_impl(World& world, AfterForces after, void* data, bool record) {
       std::fill(p.tz.begin() + lo, p.tz.begin() + hi, 0.0);
       // (thread 0 writes its contacts in place: the others' follow them, copied)
       CollideContext ctx = t == 0 ? make_context(world, out) : thread_context(world, shares[t], team, capacity);
-      ctx.record = record;
       if (t == 0) {
         shares[0].error = nullptr;
         shares[0].error_block = SIZE_MAX;
@@ -978,7 +978,7 @@ void collide_impl(World& world, AfterForces after, void* data, bool record) {
       ctx.own_begin = lo;
       ctx.own_count = hi - lo;
       const std::vector<std::uint32_t>& in = split.incoming[t];
-      collide_pairs<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Incoming>(world, ctx, 0, in.size(), in.data());
+      collide_pairs<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Incoming, false>(world, ctx, 0, in.size(), in.data());
       // No barrier: the pairs a later thread reads as incoming keep their old springs in place
       // while their owner writes the new ones aside (CollideContext::deferred), committed below
       // once every thread is past its share. (Thread 0 had waited for thread 1's incoming pairs:
@@ -989,7 +989,12 @@ void collide_impl(World& world, AfterForces after, void* data, bool record) {
       ctx.defer_count = defer.size();
       ctx.defer_done = 0;
       ctx.deferred = shares[t].deferred.data();
-      thread_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Owned>(
+      if (record)
+        thread_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Owned, true>(
+          world, ctx, shares[t], (split.first_pair[t] + kPairBlock - 1) / kPairBlock,
+          (split.first_pair[t + 1] + kPairBlock - 1) / kPairBlock, partials);
+      else
+        thread_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Owned, false>(
           world, ctx, shares[t], (split.first_pair[t] + kPairBlock - 1) / kPairBlock,
           (split.first_pair[t + 1] + kPairBlock - 1) / kPairBlock, partials);
       copy_records(world, shares, offset, team, t, team_size, true, record);
