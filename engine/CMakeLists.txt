@@ -9,3 +9,6 @@ set_target_properties(granbend_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # integrate.cpp's first pass is branch-free selects: GCC vectorises them only when it may compute
 # both sides; no fused multiply-adds in its processor clones (no value changes; the file's header says why).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/integrate.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-ffp-contract=off")
+# The membrane's strips (flexible_boundary.cpp, reach_strips) likewise, and their square root vectorises
+# only without errno (the argument is never negative; no value changes).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/flexible_boundary.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno;-ffp-contract=off")

@@ -55,6 +55,29 @@ void set_ring(const World& world, FlexibleBoundary& b, std::vector<std::uint32_t
   for (const Contact& c : world.contacts) b.load_bearing[c.i] = b.load_bearing[c.j] = 1;
 }
 
+// Strips [lo, hi] under the circle (xk, yk, r) of particle k: each strip's height h of the circle
+// at the strip's centre, and the circle as the strip's winner where h beats the strip's reach. The
+// loop is branch-free so that GCC vectorises it (AVX2 where the processor has it, without FMA, and
+// the file compiled with -ffp-contract=off: each strip's value is the scalar expression's, bit for
+// bit; -fno-math-errno lets the square root vectorise, max(0, .) keeps its argument >= 0). The
+// membrane's strips were 15 % of a 256-circle member's time.
+// (winner in 64 bits, the width of the doubles' lanes)
+__attribute__((target_clones("avx2", "default"))) void reach_strips(double* __restrict reach,
+                                                                    std::uint64_t* __restrict winner, std::size_t lo,
+                                                                    std::size_t end, double x0, double w, double xk,
+                                                                    double yk, double r, std::uint64_t k) {
+  const double r2 = r * r;
+  // (a 32-bit index: its conversion to double vectorises without AVX-512; strips are far fewer)
+  for (auto j = static_cast<std::int32_t>(lo); j < static_cast<std::int32_t>(end); ++j) {
+    const double dx = x0 + (static_cast<double>(j) + 0.5) * w - xk;
+    const double a = r2 - dx * dx;
+    const double h = yk + std::sqrt(a > 0.0 ? a : 0.0);
+    const bool wins = h > reach[j];
+    reach[j] = wins ? h : reach[j];
+    winner[j] = wins ? k : winner[j];
+  }
+}
+
 }  // namespace
 
 void refresh_ring(World& world, FlexibleBoundary& b) {
@@ -183,13 +206,13 @@ void apply_flexible_boundary(World& world, const FlexibleBoundary& b) {
   auto touching = [&](std::uint32_t k) { return b.load_bearing.empty() || b.load_bearing[k] != 0; };
   const std::uint32_t tl = extreme(b.left, 1.0), bl = extreme(b.left, -1.0);
   const std::uint32_t tr = extreme(b.right, 1.0), br = extreme(b.right, -1.0);
-  constexpr std::uint32_t kNone = UINT32_MAX;
+  constexpr std::uint64_t kNone = UINT64_MAX;
   auto press = [&](double x0, double x1, double sign) {  // sign -1: the top (reaching highest)
     if (!(x1 > x0) || !(b.strip_width > 0.0)) return;
     const auto strips = static_cast<std::size_t>(std::ceil((x1 - x0) / b.strip_width));
     const double w = (x1 - x0) / static_cast<double>(strips);
     std::vector<double> reach(strips, -1e300);
-    std::vector<std::uint32_t> winner(strips, kNone);
+    std::vector<std::uint64_t> winner(strips, kNone);
     for (std::uint32_t k : b.chain) {
       if (!touching(k)) continue;
       if ((p.y[k] < b.origin.y()) != (sign > 0.0)) continue;  // the top's strips are the upper half's to reach
@@ -197,15 +220,9 @@ void apply_flexible_boundary(World& world, const FlexibleBoundary& b) {
       // Strips whose centres x0 + (j + 1/2) w lie within the circle's shadow.
       const double lo = std::max(0.0, std::ceil((xk - r - x0) / w - 0.5));
       const double hi = std::min(static_cast<double>(strips) - 1.0, std::floor((xk + r - x0) / w - 0.5));
-      for (double jd = lo; jd <= hi; jd += 1.0) {
-        const auto j = static_cast<std::size_t>(jd);
-        const double dx = x0 + (jd + 0.5) * w - xk;
-        const double h = yk + std::sqrt(std::max(0.0, r * r - dx * dx));
-        if (h > reach[j]) {
-          reach[j] = h;
-          winner[j] = k;
-        }
-      }
+      if (hi >= lo)
+        reach_strips(reach.data(), winner.data(), static_cast<std::size_t>(lo), static_cast<std::size_t>(hi) + 1, x0, w, xk,
+                     yk, r, k);
     }
     // A strip that no ring particle reaches (a gap between two of them) is bridged: its share goes
     // to the nearest reached strip's particle, the left one at equal distance. The nearest reached
@@ -214,12 +231,24 @@ void apply_flexible_boundary(World& world, const FlexibleBoundary& b) {
     // (The loads are added in strip order, as before, so that the sums round the same.)
     std::vector<std::size_t> right_reached(strips, SIZE_MAX);
     for (std::size_t j = strips, next = SIZE_MAX; j-- > 0;) right_reached[j] = next = winner[j] != kNone ? j : next;
+    // (A run of strips with one particle is added in a register, the same additions in the same
+    // order: through memory each waited for the last one's store, half of this function's time.)
+    const double load = sign * b.pressure * w;
+    std::uint64_t target = kNone;
+    double sum = 0.0;
     for (std::size_t j = 0, left = SIZE_MAX; j < strips; ++j) {
       if (winner[j] != kNone) left = j;
       const std::size_t right = right_reached[j];
       const std::size_t from = left != SIZE_MAX && (right == SIZE_MAX || j - left <= right - j) ? left : right;
-      if (from != SIZE_MAX) p.fy_ext[winner[from]] += sign * b.pressure * w;
+      if (from == SIZE_MAX) continue;
+      if (winner[from] != target) {
+        if (target != kNone) p.fy_ext[target] = sum;
+        target = winner[from];
+        sum = p.fy_ext[target];
+      }
+      sum += load;
     }
+    if (target != kNone) p.fy_ext[target] = sum;
   };
   press(p.x[tl], p.x[tr], -1.0);
   press(p.x[bl], p.x[br], 1.0);
