@@ -286,17 +286,11 @@ void step_flexible(World& world, FlexibleBoundary& boundary) {
 }
 
 void advance_flexible(World& world, FlexibleBoundary& boundary, std::uint64_t steps) {
-  const bool wanted = world.contacts_wanted;
-  try {
-    for (std::uint64_t s = 0; s < steps; ++s) {
-      world.contacts_wanted = s + 1 == steps;
-      step_flexible(world, boundary);
-    }
-  } catch (...) {
-    world.contacts_wanted = wanted;
-    throw;
+  const ContactsWantedScope restore(world);
+  for (std::uint64_t s = 0; s < steps; ++s) {
+    world.contacts_wanted = s + 1 == steps;
+    step_flexible(world, boundary);
   }
-  world.contacts_wanted = wanted;
 }
 
 SideReactions side_reactions(const World& world, const FlexibleBoundary& b) {

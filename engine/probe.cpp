@@ -375,15 +375,9 @@ ProbeResult run_continued(World& world, FlexibleBoundary& boundary, const Rve& r
     }
     if (s == total) break;
     // (records for the steps sampled above, and for an observer)
-    const bool wanted = world.contacts_wanted;
+    const ContactsWantedScope restore(world);
     world.contacts_wanted = (s + 1) % every == 0 || s + 1 == total;
-    try {
-      step_flexible(world, boundary);
-    } catch (...) {
-      world.contacts_wanted = wanted;
-      throw;
-    }
-    world.contacts_wanted = wanted;
+    step_flexible(world, boundary);
   }
   boundary.eps_rate = boundary.psi_rate = 0.0;
   r.steps = world.step_count - step0;

@@ -9,7 +9,7 @@ void advance(World& world, std::uint64_t steps, CellControl* control) {
                                  control->y.mode == AxisControl::Mode::Stress);
   // Contact records only for the steps whose contacts are read: the servo's, and the last one
   // (its caller's checks). The state is the same bits either way.
-  const bool wanted = world.contacts_wanted;
+  const ContactsWantedScope restore(world);
   for (std::uint64_t s = 0; s < steps; ++s) {
     // Strain-rate axes are updated every step; the servo's stress sum only
     // every kCellControlInterval steps.
@@ -17,14 +17,8 @@ void advance(World& world, std::uint64_t steps, CellControl* control) {
       apply_cell_control(world, *control, servo ? cell_stress(world) : Mat2::Zero(),
                          servo ? static_cast<double>(kCellControlInterval) : 1.0);
     world.contacts_wanted = s + 1 == steps || (servo && (world.step_count + 1) % kCellControlInterval == 0);
-    try {
-      step(world);
-    } catch (...) {
-      world.contacts_wanted = wanted;
-      throw;
-    }
+    step(world);
   }
-  world.contacts_wanted = wanted;
 }
 
 RelaxResult relax(World& world, const RelaxCriterion& criterion, CellControl* control, const StepObserver& observer) {

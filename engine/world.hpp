@@ -120,6 +120,17 @@ struct World {
   FireState fire;                 // a FIRE minimisation in progress (fire.hpp), else inactive
 };
 
+// Restores World::contacts_wanted when it goes out of scope (a loop that sets it per step, also when
+// a step throws).
+struct ContactsWantedScope {
+  explicit ContactsWantedScope(World& w) : world(w), saved(w.contacts_wanted) {}
+  ~ContactsWantedScope() { world.contacts_wanted = saved; }
+  ContactsWantedScope(const ContactsWantedScope&) = delete;
+  ContactsWantedScope& operator=(const ContactsWantedScope&) = delete;
+  World& world;
+  bool saved;
+};
+
 // Validates parameters; throws std::invalid_argument naming the bad one.
 void check_params(const WorldParams& params);
 
