@@ -165,7 +165,7 @@ Preset parse_preset(const std::string& text, const std::string& source) {
   JsonObject prr = pr.object("relax");
   p.probe.relax.force_ratio = prr.number("force_ratio", 1e-5, 0.0, 1.0, false);
   p.probe.relax.moment_ratio = prr.number("moment_ratio", 1e-5, 0.0, 1.0, false);
-  p.probe.relax.max_steps = static_cast<std::uint64_t>(prr.integer("max_steps", 2'000'000, 1, 1'000'000'000'000));
+  p.probe.relax.max_steps = static_cast<std::uint64_t>(prr.integer("max_steps", static_cast<std::int64_t>(kProbeRelaxMaxSteps), 1, 1'000'000'000'000));
   p.probe.relax.check_interval = static_cast<std::uint64_t>(prr.integer("check_interval", 50, 1, 1'000'000));
   prr.finish();
   JsonObject prc = pr.object("continued");
