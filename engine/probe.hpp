@@ -54,7 +54,7 @@ struct ProbeParams {
   std::uint64_t ramp_steps = 2000;
   // Relaxed (and the conversion before it): a relaxation still above its ratios after
   // kProbeRelaxMaxSteps steps is given up (a probe then flagged not_relaxed). Of the 4382 that
-  // converged in the kept ensembles, 99 % within 83 000 steps and 5 beyond 200 000; the 78 that
+  // converged in the kept ensembles, 99 % within 37 050 steps and 5 beyond 200 000; the 78 that
   // never did ran to the former 2e6 (docs/benchmarks.md, "Relaxations that never converge").
   RelaxCriterion relax = probe_relax_criterion();
   // Continued: |d eps_11 / dt| (the experiment sets the initial loading's, at the state); the
