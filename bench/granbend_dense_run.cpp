@@ -48,6 +48,7 @@ int main(int argc, char** argv) {
   double dt = 0.0, skin = WorldParams{}.skin;
   bool no_profile = false, sort_spatially = false, shuffle = false, record_every_step = false;
   int threads = 1;
+  std::uint64_t record_every = 0;
   app.add_option("--shape", shape, "circle, oval or nobby")->check(CLI::IsMember({"circle", "oval", "nobby"}));
   app.add_option("--n", n, "particle count, 1024 k^2 (1024, 4096, 16384, ...)");
   app.add_option("--steps", steps, "timed steps")->check(CLI::PositiveNumber);
@@ -62,6 +63,9 @@ int main(int argc, char** argv) {
   app.add_flag("--record-every-step", record_every_step,
                "write the contact records at every timed step (World::contacts_wanted), not only at the last "
                "one and the energy checks' as the engine's own loops do");
+  app.add_option("--record-every", record_every,
+                 "write the contact records at every N-th timed step and the last (the loading's servo reads "
+                 "them every kCellControlInterval = 5 steps); 0: the last only");
   app.add_flag("--sort-spatially", sort_spatially,
                "diagnostic: renumber the particles in spatial bins before running (after any export; LAMMPS sorts "
                "its atoms so; the generated numbering is random in space)");
@@ -114,8 +118,16 @@ int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     // As advance() (relax.cpp): records for the steps whose contacts are read, here the last one (the
     // digest's) and the energy checks' (step() records those by itself).
-    w.contacts_wanted = record_every_step;
-    run(w, steps - 1);
+    if (record_every_step) record_every = 1;
+    if (record_every == 0) {
+      w.contacts_wanted = false;
+      run(w, steps - 1);
+    } else {
+      for (std::uint64_t k = 0; k + 1 < steps; ++k) {
+        w.contacts_wanted = k % record_every == 0;
+        run(w, 1);
+      }
+    }
     w.contacts_wanted = true;
     run(w, 1);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

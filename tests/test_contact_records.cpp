@@ -72,7 +72,7 @@ TEST(ContactRecords, ThreadsNotAskedForThemWriteNone) {
   // from the records).
   PackingParams pp;
   pp.count = 1100;  // (threads need two particle blocks of 512)
-  pp.shape.kind = ShapeKind::Oval;
+  pp.shape.kind = ShapeKind::Circle;  // (shaped particles record every step: below)
   pp.seed = 3;
   pp.compression_rate = 2e-2;
   pp.relax.max_steps = 1000;
@@ -125,7 +125,7 @@ TEST(ContactRecords, ServoedAdvanceReadsOnlyRecordedSteps) {
   // advance() asks for records at the servo's steps and its last one: the servo's stress and the
   // caller's checks read current records (a missed one would throw), and the state is that of a
   // run that recorded every step.
-  const World start = small_packing(ShapeKind::Oval);
+  const World start = small_packing(ShapeKind::Circle);  // (disks: the ones that skip records)
   CellControl a{stress_axis(-2e-3, 1e-3), stress_axis(-2e-3, 1e-3)}, b = a;
   World every = start, skipping = start;
   for (std::uint64_t s = 0; s < 203; ++s) {  // advance's own schedule, one step at a time, every step recorded
@@ -153,4 +153,18 @@ TEST(ContactRecords, FlexibleRunsRecordTheirLastStepAndTheRingsRefreshes) {
   EXPECT_TRUE(w.contacts.current());
   EXPECT_TRUE(same_state(w, ref));
   EXPECT_EQ(b.chain, c.chain);
+}
+
+TEST(ContactRecords, ShapedParticlesRecordEveryStep) {
+  // Disks skip the records of a step not asked for them; ovals and nobbies write them anyway (two
+  // copies of their pair loop run in turn cost more than the records: collide.cpp).
+  for (ShapeKind kind : {ShapeKind::Circle, ShapeKind::Oval, ShapeKind::Nobby}) {
+    World w = small_packing(kind, true);
+    w.energy.enabled = false;
+    w.contacts_wanted = false;
+    step(w);
+    step(w);
+    EXPECT_EQ(w.contacts.current(), kind != ShapeKind::Circle) << "shape " << static_cast<int>(kind);
+    if (kind != ShapeKind::Circle) EXPECT_GT(w.contacts.size(), 200u);  // (a jammed packing of 200)
+  }
 }

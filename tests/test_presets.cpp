@@ -197,6 +197,22 @@ TEST(Headless, BendPresetGivesModuliWithErrorBars) {
   EXPECT_EQ(shell(env + "bash " + scripts + "restore_results.sh --preset " + preset + " '" + restored.string() + "' nothing_kept"), 2);
 }
 
+// The relaxed style's relaxations give up at one cap, the same in the engine, the parser and the
+// schema: a cap of 2e6 let the 78 relaxations that never converge take 41 % of an ensemble's time
+// (docs/benchmarks.md, "Relaxations that never end").
+TEST(Preset, RelaxedProbesGiveUpAtOneCap) {
+  const Preset p = parse_preset("{}", "s.json");
+  EXPECT_EQ(p.probe.relax.max_steps, kProbeRelaxMaxSteps);
+  EXPECT_EQ(p.flexible_relax.max_steps, kProbeRelaxMaxSteps);  // the conversion's relaxation
+  EXPECT_EQ(ProbeParams{}.relax.max_steps, kProbeRelaxMaxSteps);
+  EXPECT_LT(kProbeRelaxMaxSteps, p.packing.relax.max_steps);  // the packing's own cap is not this one
+  std::ifstream in(fs::path(GRANBEND_SOURCE_DIR) / "presets" / "schema.json");
+  const nlohmann::json schema = nlohmann::json::parse(in);
+  EXPECT_EQ(schema["properties"]["probes"]["properties"]["relax"]["properties"]["max_steps"]["default"].get<std::uint64_t>(),
+            kProbeRelaxMaxSteps);
+  EXPECT_EQ(parse_preset(R"({"probes": {"relax": {"max_steps": 7}}})", "s.json").flexible_relax.max_steps, 7u);
+}
+
 // The schema (presets/schema.json) and the parser know the same keys: every
 // property of the schema is accepted with its default, and a key the schema
 // does not list is rejected at its path.
