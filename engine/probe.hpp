@@ -39,11 +39,6 @@ enum class ProbeStyle { Relaxed, Continued, Stiffness };
 const char* to_string(ProbeStyle style);
 
 inline constexpr std::uint64_t kProbeRelaxMaxSteps = 200'000;
-inline RelaxCriterion probe_relax_criterion() {
-  RelaxCriterion c;
-  c.max_steps = kProbeRelaxMaxSteps;
-  return c;
-}
 
 struct ProbeParams {
   ProbeStyle style = ProbeStyle::Relaxed;
@@ -55,8 +50,8 @@ struct ProbeParams {
   // Relaxed (and the conversion before it): a relaxation still above its ratios after
   // kProbeRelaxMaxSteps steps is given up (a probe then flagged not_relaxed). Of the 4382 that
   // converged in the kept ensembles, 99 % within 37 050 steps and 5 beyond 200 000; the 78 that
-  // never did ran to the former 2e6 (docs/benchmarks.md, "Relaxations that never converge").
-  RelaxCriterion relax = probe_relax_criterion();
+  // never did ran to the former 2e6 (docs/benchmarks.md, "Relaxations that never end").
+  RelaxCriterion relax{.max_steps = kProbeRelaxMaxSteps};
   // Continued: |d eps_11 / dt| (the experiment sets the initial loading's, at the state); the
   // reloading after the conversion: the loading continues under the flexible boundaries for at
   // least min_reload_strain (the conversion's shock), then until the RVE's stress ratio, averaged
