@@ -251,6 +251,14 @@ struct StageTimer {
 void update_geometry_range(World& world, std::size_t first, std::size_t last) {
   Particles& p = world.particles;
   Circles& c = world.circles;
+  // Disks numbered as their circles (the last pair-list build's flags, valid as in collide_then):
+  // the circles' centres are the particles', copied (the test below cost 32 instructions a disk).
+  const PairList& list = world.pair_list;
+  if (list.valid && list.disks_in_order && list.x_built.size() == p.count() && c.wx.size() == p.count()) {
+    std::copy(p.x.begin() + first, p.x.begin() + last, c.wx.begin() + first);
+    std::copy(p.y.begin() + first, p.y.begin() + last, c.wy.begin() + first);
+    return;
+  }
   for (std::size_t i = first; i < last; ++i) {
     // Circles have one circle at their centre: no rotation-dependent geometry.
     if (p.circle_count[i] == 1 && c.bx[p.circle_begin[i]] == 0.0 && c.by[p.circle_begin[i]] == 0.0) {
