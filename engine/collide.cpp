@@ -575,6 +575,190 @@ CollideContext make_context(World& world, ContactList& out) {
   return ctx;
 }
 
+// Disks, two pairs at a time in SSE2 (x86-64's baseline; the serial step without records, the
+// loop that the disks' steps run; kRecord: with the contact records). Each of apply_contact's scalar expressions is one packed
+// instruction, in the same order: no fused multiply-adds, IEEE square roots and divisions, and the
+// min, max and selects written so that NaNs and signed zeros come out as std::min, std::max and
+// the branches of collide_pairs give them. Each pair's forces, spring and energy are then added
+// in the pairs' order with collide_pairs' expressions: the same bits as collide_pairs<kAllDisks>.
+// A masked term is +0.0, which leaves a sum as it was (a sum that starts at +0.0 never becomes
+// -0.0 in round-to-nearest).
+template <bool kEnergy, bool kDamped, bool kRecord>
+__attribute__((target_clones("avx2", "default"))) void collide_disk_pairs_paired(World& world, CollideContext& shared_ctx,
+                                                                              std::size_t first, std::size_t last) {
+  CollideContext ctx = shared_ctx;  // (a local copy, as collide_pairs: its sums stay in registers)
+  const ContactLaw& law = ctx.law;
+  const __m128d kn = _mm_set1_pd(law.kn), kt = _mm_set1_pd(law.kt), mu = _mm_set1_pd(law.mu);
+  const __m128d dt = _mm_set1_pd(ctx.dt), erx = _mm_set1_pd(ctx.erx), ery = _mm_set1_pd(ctx.ery);
+  const __m128d two_zeta_n = _mm_set1_pd(2.0 * law.normal_damping_ratio);
+  const __m128d minus_two_zeta_t = _mm_set1_pd(-2.0 * law.tangential_damping_ratio);
+  const __m128d half_inv_kt = _mm_set1_pd(ctx.half_inv_kt), half = _mm_set1_pd(0.5), zero = _mm_setzero_pd();
+  const __m128d lx = _mm_set1_pd(world.cell.lx), ly = _mm_set1_pd(world.cell.ly);
+  const __m128d limit_factor = _mm_set1_pd(world.params.overlap_limit), sign = _mm_set1_pd(-0.0);
+  const double* __restrict bound = world.particles.bound_radius.data();
+  const double* __restrict x = ctx.x;
+  const double* __restrict y = ctx.y;
+  const double* __restrict vx = ctx.vx;
+  const double* __restrict vy = ctx.vy;
+  const double* __restrict w = ctx.w;
+  const double* __restrict mass = ctx.mass;
+  double* __restrict fx_out = ctx.fx;
+  double* __restrict fy_out = ctx.fy;
+  double* __restrict tz_out = ctx.tz;
+  NeighborPair* const base = world.pair_list.pairs.data();
+  const auto gather = [](const double* a, std::uint32_t u0, std::uint32_t u1) {
+    return _mm_loadh_pd(_mm_load_sd(a + u0), a + u1);
+  };
+  const auto lane1 = [](__m128d v) { return _mm_cvtsd_f64(_mm_unpackhi_pd(v, v)); };
+  const auto sel = [](__m128d mask, __m128d a, __m128d b) { return _mm_or_pd(_mm_and_pd(mask, a), _mm_andnot_pd(mask, b)); };
+  const auto spring_of = [](const NeighborPair& pair) { return pair.slot_count ? pair.slots[0].tangential_spring : 0.0; };
+  std::size_t q = first;
+  for (; q + 1 < last; q += 2) {
+    NeighborPair& pair0 = base[q];
+    NeighborPair& pair1 = base[q + 1];
+    const std::uint32_t i0 = pair0.i, i1 = pair1.i, j0 = pair0.j, j1 = pair1.j;
+    const __m128d xi = gather(x, i0, i1), xj = gather(x, j0, j1), yi = gather(y, i0, i1), yj = gather(y, j0, j1);
+    const __m128d bi = gather(bound, i0, i1), bj = gather(bound, j0, j1);
+    const __m128d ox = _mm_mul_pd(_mm_set_pd(pair1.shift_x, pair0.shift_x), lx);
+    const __m128d oy = _mm_mul_pd(_mm_set_pd(pair1.shift_y, pair0.shift_y), ly);
+    const __m128d xjo = _mm_add_pd(xj, ox), yjo = _mm_add_pd(yj, oy);
+    const __m128d dx = _mm_sub_pd(xjo, xi), dy = _mm_sub_pd(yjo, yi);
+    const __m128d reach = _mm_add_pd(bi, bj);
+    const __m128d d2 = _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy));
+    const __m128d touch = _mm_cmpnge_pd(d2, _mm_mul_pd(reach, reach));  // !(d2 >= reach^2)
+    const int touches = _mm_movemask_pd(touch);
+    if (touches == 0) {  // (both apart: collide_pairs' first test, no more)
+      if (pair0.slot_count) forget_slots<kEnergy>(ctx, pair0);
+      if (pair1.slot_count) forget_slots<kEnergy>(ctx, pair1);
+      continue;
+    }
+    const __m128d dist = _mm_sqrt_pd(d2);
+    const __m128d overlap = _mm_sub_pd(reach, dist);
+    const __m128d rmin = _mm_min_pd(bj, bi);  // std::min(bi, bj) = bj < bi ? bj : bi
+    const int blows = touches & _mm_movemask_pd(_mm_cmpgt_pd(overlap, _mm_mul_pd(limit_factor, rmin)));
+    const __m128d nx = _mm_div_pd(dx, dist), ny = _mm_div_pd(dy, dist);
+    const __m128d reach_i = _mm_sub_pd(bi, _mm_mul_pd(half, overlap));
+    const __m128d cx = _mm_add_pd(xi, _mm_mul_pd(nx, reach_i)), cy = _mm_add_pd(yi, _mm_mul_pd(ny, reach_i));
+    // apply_contact's expressions, one by one.
+    const __m128d rix = _mm_sub_pd(cx, xi), riy = _mm_sub_pd(cy, yi);
+    const __m128d rjx = _mm_sub_pd(cx, xjo), rjy = _mm_sub_pd(cy, yjo);
+    const __m128d vxi = gather(vx, i0, i1), vxj = gather(vx, j0, j1), vyi = gather(vy, i0, i1), vyj = gather(vy, j0, j1);
+    const __m128d wi = gather(w, i0, i1), wj = gather(w, j0, j1);
+    const __m128d vrx = _mm_add_pd(_mm_sub_pd(_mm_sub_pd(vxj, _mm_mul_pd(wj, rjy)), _mm_sub_pd(vxi, _mm_mul_pd(wi, riy))),
+                                   _mm_mul_pd(erx, dx));
+    const __m128d vry = _mm_add_pd(_mm_sub_pd(_mm_add_pd(vyj, _mm_mul_pd(wj, rjx)), _mm_add_pd(vyi, _mm_mul_pd(wi, rix))),
+                                   _mm_mul_pd(ery, dy));
+    const __m128d tx = _mm_xor_pd(ny, sign), ty = nx;
+    const __m128d vn = _mm_add_pd(_mm_mul_pd(vrx, nx), _mm_mul_pd(vry, ny));
+    const __m128d vt = _mm_add_pd(_mm_mul_pd(vrx, tx), _mm_mul_pd(vry, ty));
+    const __m128d fn_spring = _mm_mul_pd(kn, overlap);
+    __m128d fn = fn_spring, ft_damp = zero;
+    if constexpr (kDamped) {
+      const __m128d mi = gather(mass, i0, i1), mj = gather(mass, j0, j1);
+      const __m128d m_eff = _mm_div_pd(_mm_mul_pd(mi, mj), _mm_add_pd(mi, mj));
+      fn = _mm_sub_pd(fn, _mm_mul_pd(_mm_mul_pd(two_zeta_n, _mm_sqrt_pd(_mm_mul_pd(m_eff, kn))), vn));
+      ft_damp = _mm_mul_pd(_mm_mul_pd(minus_two_zeta_t, _mm_sqrt_pd(_mm_mul_pd(m_eff, kt))), vt);
+    }
+    fn = _mm_max_pd(zero, fn);  // std::max(fn, 0.0) = fn < 0 ? 0 : fn
+    const __m128d spring_old = _mm_set_pd(spring_of(pair1), spring_of(pair0));
+    const __m128d spring_trial = _mm_sub_pd(spring_old, _mm_mul_pd(_mm_mul_pd(kt, vt), dt));
+    const __m128d ft_trial = _mm_add_pd(spring_trial, ft_damp);
+    const __m128d limit = _mm_mul_pd(mu, fn);
+    const __m128d sliding = _mm_cmpgt_pd(_mm_andnot_pd(sign, ft_trial), limit);  // |ft| > mu fn
+    const __m128d capped = _mm_or_pd(_mm_andnot_pd(sign, limit), _mm_and_pd(sign, ft_trial));  // copysign(limit, ft)
+    const __m128d ft = sel(sliding, capped, ft_trial);
+    const __m128d fx = _mm_add_pd(_mm_mul_pd(fn, nx), _mm_mul_pd(ft, tx));
+    const __m128d fy = _mm_add_pd(_mm_mul_pd(fn, ny), _mm_mul_pd(ft, ty));
+    const __m128d spring = sel(sliding, ft, spring_trial);
+    const __m128d torque_j = _mm_sub_pd(_mm_mul_pd(rjx, fy), _mm_mul_pd(rjy, fx));
+    const __m128d torque_i = _mm_sub_pd(_mm_mul_pd(rix, fy), _mm_mul_pd(riy, fx));
+    __m128d friction = zero, fl_x = zero, fl_y = zero, dashpot_t = zero, dashpot_n = zero;
+    if constexpr (kEnergy) {
+      fl_x = _mm_mul_pd(fx, dx);
+      fl_y = _mm_mul_pd(fy, dy);
+      friction = _mm_and_pd(sliding, _mm_mul_pd(_mm_mul_pd(half_inv_kt, _mm_sub_pd(spring_trial, ft)), _mm_add_pd(spring_old, ft)));
+      if constexpr (kDamped) {
+        dashpot_t = _mm_andnot_pd(sliding, _mm_mul_pd(_mm_mul_pd(ft_damp, vt), dt));
+        dashpot_n = _mm_mul_pd(_mm_mul_pd(_mm_sub_pd(fn, fn_spring), vn), dt);
+      }
+    }
+    // The two pairs in order, each as collide_pairs finishes it.
+    struct Lanes {
+      alignas(16) double cx[2], cy[2], nx[2], ny[2], dx[2], dy[2], overlap[2], fn[2], ft[2];
+      int sliding;
+    } rec;
+    if constexpr (kRecord) {
+      _mm_store_pd(rec.cx, cx);
+      _mm_store_pd(rec.cy, cy);
+      _mm_store_pd(rec.nx, nx);
+      _mm_store_pd(rec.ny, ny);
+      _mm_store_pd(rec.dx, dx);
+      _mm_store_pd(rec.dy, dy);
+      _mm_store_pd(rec.overlap, overlap);
+      _mm_store_pd(rec.fn, fn);
+      _mm_store_pd(rec.ft, ft);
+      rec.sliding = _mm_movemask_pd(sliding);
+    }
+    const auto finish = [&](NeighborPair& pair, int lane, double fx1, double fy1, double tj1, double ti1, double spring1,
+                            double friction1, double fl_x1, double fl_y1, double dashpot_t1, double dashpot_n1) {
+      const std::uint32_t i = pair.i, j = pair.j;
+      if (blows >> lane & 1) {
+        alignas(16) double o[2], r[2];
+        _mm_store_pd(o, overlap);
+        _mm_store_pd(r, rmin);
+        overlap_blowup(world, i, j, o[lane], r[lane]);
+      }
+      if (!(touches >> lane & 1)) {
+        if (pair.slot_count) forget_slots<kEnergy>(ctx, pair);
+        return;
+      }
+      if constexpr (kEnergy) {
+        ctx.energy.friction += friction1;
+        if constexpr (kDamped) {
+          ctx.energy.dashpot -= dashpot_t1;
+          ctx.energy.dashpot -= dashpot_n1;
+        }
+        ctx.energy.sum_fl_x += fl_x1;
+        ctx.energy.sum_fl_y += fl_y1;
+      }
+      fx_out[j] += fx1;
+      fy_out[j] += fy1;
+      tz_out[j] += tj1;
+      fx_out[i] -= fx1;
+      fy_out[i] -= fy1;
+      tz_out[i] -= ti1;
+      pair.slot_count = 1;
+      pair.slots[0] = ContactSlot{0, 0, spring1};
+      if constexpr (kRecord) {  // (apply_contact's record)
+        if (ctx.count == ctx.out.size()) ctx.out.resize(std::max<std::size_t>(64, 2 * ctx.out.size()));
+        Contact& c = ctx.out[ctx.count++];
+        c.i = i;
+        c.j = j;
+        c.shift_x = pair.shift_x;
+        c.shift_y = pair.shift_y;
+        c.group_i = 0;
+        c.group_j = 0;
+        c.point = {rec.cx[lane], rec.cy[lane]};
+        c.normal = {rec.nx[lane], rec.ny[lane]};
+        c.branch = {rec.dx[lane], rec.dy[lane]};
+        c.overlap = rec.overlap[lane];
+        c.fn = rec.fn[lane];
+        c.ft = rec.ft[lane];
+        c.sliding = (rec.sliding >> lane & 1) != 0;
+      }
+    };
+    finish(pair0, 0, _mm_cvtsd_f64(fx), _mm_cvtsd_f64(fy), _mm_cvtsd_f64(torque_j), _mm_cvtsd_f64(torque_i),
+           _mm_cvtsd_f64(spring), _mm_cvtsd_f64(friction), _mm_cvtsd_f64(fl_x), _mm_cvtsd_f64(fl_y),
+           _mm_cvtsd_f64(dashpot_t), _mm_cvtsd_f64(dashpot_n));
+    finish(pair1, 1, lane1(fx), lane1(fy), lane1(torque_j), lane1(torque_i), lane1(spring), lane1(friction), lane1(fl_x),
+           lane1(fl_y), lane1(dashpot_t), lane1(dashpot_n));
+  }
+  shared_ctx.energy = ctx.energy;
+  shared_ctx.count = ctx.count;
+  if (q < last)  // (an odd block's last pair)
+    collide_pairs<kEnergy, true, true, false, Share::Serial, kRecord>(world, shared_ctx, q, last);
+}
+
 // Runs pair blocks [b0, b1) into ctx, one energy partial per block.
 template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs, Share kShare, bool kRecord>
 __attribute__((always_inline)) inline void collide_blocks_impl(World& world, CollideContext& ctx, std::size_t b0,
@@ -582,7 +766,14 @@ __attribute__((always_inline)) inline void collide_blocks_impl(World& world, Col
   const std::size_t pairs = world.pair_list.pairs.size();
   for (std::size_t b = b0; b < b1; ++b) {
     ctx.energy = EnergyPartial{};
-    collide_pairs<kEnergy, kAllDisks, kAllFull, kSingleArcs, kShare, kRecord>(world, ctx, b * kPairBlock, std::min(pairs, (b + 1) * kPairBlock));
+    if constexpr (kAllDisks && kShare == Share::Serial) {
+      if (ctx.damped)
+        collide_disk_pairs_paired<kEnergy, true, kRecord>(world, ctx, b * kPairBlock, std::min(pairs, (b + 1) * kPairBlock));
+      else
+        collide_disk_pairs_paired<kEnergy, false, kRecord>(world, ctx, b * kPairBlock, std::min(pairs, (b + 1) * kPairBlock));
+    } else {
+      collide_pairs<kEnergy, kAllDisks, kAllFull, kSingleArcs, kShare, kRecord>(world, ctx, b * kPairBlock, std::min(pairs, (b + 1) * kPairBlock));
+    }
     partial[b] = ctx.energy;
   }
 }

@@ -64,8 +64,9 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
 }
 
 void expect_fast_equals_general(ShapeKind kind, bool expect_disks, bool expect_full, bool expect_single_arc,
-                                std::optional<ShapeKind> other = std::nullopt) {
+                                std::optional<ShapeKind> other = std::nullopt, double dashpot_ratio = 0.0) {
   World fast = compressed_gas(kind, 5, other);
+  fast.params.law.normal_damping_ratio = fast.params.law.tangential_damping_ratio = dashpot_ratio;
   World general = fast;
   std::size_t contacts = 0;
   for (int k = 0; k < 8000; ++k) {
@@ -99,14 +100,34 @@ void expect_fast_equals_general(ShapeKind kind, bool expect_disks, bool expect_f
     EXPECT_EQ(fast.contacts[c].j, general.contacts[c].j);
     EXPECT_EQ(std::memcmp(&fast.contacts[c].fn, &general.contacts[c].fn, sizeof(double)), 0);
     EXPECT_EQ(std::memcmp(&fast.contacts[c].ft, &general.contacts[c].ft, sizeof(double)), 0);
+    // (the whole record: the disks' paired loop writes its own, collide_disk_pairs_paired)
+    const Contact& f = fast.contacts[c];
+    const Contact& g = general.contacts[c];
+    const double fv[] = {f.point.x(), f.point.y(), f.normal.x(), f.normal.y(), f.branch.x(), f.branch.y(), f.overlap};
+    const double gv[] = {g.point.x(), g.point.y(), g.normal.x(), g.normal.y(), g.branch.x(), g.branch.y(), g.overlap};
+    EXPECT_EQ(std::memcmp(fv, gv, sizeof fv), 0) << "contact " << c;
+    EXPECT_EQ(f.sliding, g.sliding);
+    EXPECT_EQ(f.shift_x, g.shift_x);
+    EXPECT_EQ(f.shift_y, g.shift_y);
+    EXPECT_EQ(f.group_i, g.group_i);
+    EXPECT_EQ(f.group_j, g.group_j);
   }
   EXPECT_EQ(std::memcmp(&fast.energy.friction, &general.energy.friction, sizeof(double)), 0);
   EXPECT_EQ(std::memcmp(&fast.energy.body_damping, &general.energy.body_damping, sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(&fast.energy.contact_damping, &general.energy.contact_damping, sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(&fast.energy.opened, &general.energy.opened, sizeof(double)), 0);
+  EXPECT_TRUE(fast.energy.enabled);
+  if (dashpot_ratio > 0.0) EXPECT_GT(fast.energy.contact_damping, 0.0);
 }
 }  // namespace
 
 TEST(CollideFastPaths, DisksOnlyGiveTheGeneralPathsBits) {
   expect_fast_equals_general(ShapeKind::Circle, true, true, false);
+}
+
+// The dashpots' terms (collide_disk_pairs_paired's kDamped).
+TEST(CollideFastPaths, DisksWithContactDashpotsGiveTheGeneralPathsBits) {
+  expect_fast_equals_general(ShapeKind::Circle, true, true, false, std::nullopt, 0.3);
 }
 
 TEST(CollideFastPaths, FullCirclesOnlyGiveTheGeneralPathsBits) {
