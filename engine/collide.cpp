@@ -576,14 +576,15 @@ CollideContext make_context(World& world, ContactList& out) {
 }
 
 // Disks, two pairs at a time in SSE2 (x86-64's baseline; the serial step without records, the
-// loop that the disks' steps run; kRecord: with the contact records). Each of apply_contact's scalar expressions is one packed
+// loop that the disks' steps run; kRecord: with the contact records; Owned: a thread's share, see
+// Share and collide_pairs). Each of apply_contact's scalar expressions is one packed
 // instruction, in the same order: no fused multiply-adds, IEEE square roots and divisions, and the
 // min, max and selects written so that NaNs and signed zeros come out as std::min, std::max and
 // the branches of collide_pairs give them. Each pair's forces, spring and energy are then added
 // in the pairs' order with collide_pairs' expressions: the same bits as collide_pairs<kAllDisks>.
 // A masked term is +0.0, which leaves a sum as it was (a sum that starts at +0.0 never becomes
 // -0.0 in round-to-nearest).
-template <bool kEnergy, bool kDamped, bool kRecord>
+template <bool kEnergy, bool kDamped, bool kRecord, Share kShare>
 __attribute__((target_clones("avx2", "default"))) void collide_disk_pairs_paired(World& world, CollideContext& shared_ctx,
                                                                               std::size_t first, std::size_t last) {
   CollideContext ctx = shared_ctx;  // (a local copy, as collide_pairs: its sums stay in registers)
@@ -613,9 +614,23 @@ __attribute__((target_clones("avx2", "default"))) void collide_disk_pairs_paired
   const auto sel = [](__m128d mask, __m128d a, __m128d b) { return _mm_or_pd(_mm_and_pd(mask, a), _mm_andnot_pd(mask, b)); };
   const auto spring_of = [](const NeighborPair& pair) { return pair.slot_count ? pair.slots[0].tangential_spring : 0.0; };
   std::size_t q = first;
+  static_assert(kShare == Share::Serial || kShare == Share::Owned);
   for (; q + 1 < last; q += 2) {
-    NeighborPair& pair0 = base[q];
-    NeighborPair& pair1 = base[q + 1];
+    NeighborPair* at0 = base + q;
+    NeighborPair* at1 = base + q + 1;
+    if constexpr (kShare == Share::Owned) {
+      // (as collide_pairs: a pair that a later thread reads as incoming gets its new spring in a copy)
+      const auto deferred_copy = [&ctx](NeighborPair* at, std::size_t k) {
+        if (!(ctx.defer_done < ctx.defer_count && ctx.defer[ctx.defer_done] == k)) return at;
+        NeighborPair& copy = ctx.deferred[ctx.defer_done++];
+        copy = *at;
+        return &copy;
+      };
+      at0 = deferred_copy(at0, q);
+      at1 = deferred_copy(at1, q + 1);
+    }
+    NeighborPair& pair0 = *at0;
+    NeighborPair& pair1 = *at1;
     const std::uint32_t i0 = pair0.i, i1 = pair1.i, j0 = pair0.j, j1 = pair1.j;
     const __m128d xi = gather(x, i0, i1), xj = gather(x, j0, j1), yi = gather(y, i0, i1), yj = gather(y, j0, j1);
     const __m128d bi = gather(bound, i0, i1), bj = gather(bound, j0, j1);
@@ -721,12 +736,16 @@ __attribute__((target_clones("avx2", "default"))) void collide_disk_pairs_paired
         ctx.energy.sum_fl_x += fl_x1;
         ctx.energy.sum_fl_y += fl_y1;
       }
-      fx_out[j] += fx1;
-      fy_out[j] += fy1;
-      tz_out[j] += tj1;
-      fx_out[i] -= fx1;
-      fy_out[i] -= fy1;
-      tz_out[i] -= ti1;
+      if (kShare == Share::Serial || owns(ctx, j)) {
+        fx_out[j] += fx1;
+        fy_out[j] += fy1;
+        tz_out[j] += tj1;
+      }
+      if (kShare == Share::Serial || owns(ctx, i)) {
+        fx_out[i] -= fx1;
+        fy_out[i] -= fy1;
+        tz_out[i] -= ti1;
+      }
       pair.slot_count = 1;
       pair.slots[0] = ContactSlot{0, 0, spring1};
       if constexpr (kRecord) {  // (apply_contact's record)
@@ -755,8 +774,9 @@ __attribute__((target_clones("avx2", "default"))) void collide_disk_pairs_paired
   }
   shared_ctx.energy = ctx.energy;
   shared_ctx.count = ctx.count;
+  shared_ctx.defer_done = ctx.defer_done;
   if (q < last)  // (an odd block's last pair)
-    collide_pairs<kEnergy, true, true, false, Share::Serial, kRecord>(world, shared_ctx, q, last);
+    collide_pairs<kEnergy, true, true, false, kShare, kRecord>(world, shared_ctx, q, last);
 }
 
 // Runs pair blocks [b0, b1) into ctx, one energy partial per block.
@@ -766,11 +786,11 @@ __attribute__((always_inline)) inline void collide_blocks_impl(World& world, Col
   const std::size_t pairs = world.pair_list.pairs.size();
   for (std::size_t b = b0; b < b1; ++b) {
     ctx.energy = EnergyPartial{};
-    if constexpr (kAllDisks && kShare == Share::Serial) {
+    if constexpr (kAllDisks && (kShare == Share::Serial || kShare == Share::Owned)) {
       if (ctx.damped)
-        collide_disk_pairs_paired<kEnergy, true, kRecord>(world, ctx, b * kPairBlock, std::min(pairs, (b + 1) * kPairBlock));
+        collide_disk_pairs_paired<kEnergy, true, kRecord, kShare>(world, ctx, b * kPairBlock, std::min(pairs, (b + 1) * kPairBlock));
       else
-        collide_disk_pairs_paired<kEnergy, false, kRecord>(world, ctx, b * kPairBlock, std::min(pairs, (b + 1) * kPairBlock));
+        collide_disk_pairs_paired<kEnergy, false, kRecord, kShare>(world, ctx, b * kPairBlock, std::min(pairs, (b + 1) * kPairBlock));
     } else {
       collide_pairs<kEnergy, kAllDisks, kAllFull, kSingleArcs, kShare, kRecord>(world, ctx, b * kPairBlock, std::min(pairs, (b + 1) * kPairBlock));
     }
