@@ -282,6 +282,27 @@ inline int near_circles(const Circles& c, const Arcs& arcs, std::uint32_t k0, st
   throw NumericalBlowup(world.step_count, i, msg.str());
 }
 
+// A contact's record (World::contacts), in the buffer that collide grows by hand.
+[[gnu::always_inline]] inline void record_contact(CollideContext& ctx, const NeighborPair& pair, std::int16_t gi,
+                                                  std::int16_t gj, double px, double py, double nx, double ny,
+                                                  double overlap, double dx, double dy, double fn, double ft, bool sliding) {
+  if (ctx.count == ctx.out.size()) ctx.out.resize(std::max<std::size_t>(64, 2 * ctx.out.size()));
+  Contact& c = ctx.out[ctx.count++];
+  c.i = pair.i;
+  c.j = pair.j;
+  c.shift_x = pair.shift_x;
+  c.shift_y = pair.shift_y;
+  c.group_i = gi;
+  c.group_j = gj;
+  c.point = {px, py};
+  c.normal = {nx, ny};
+  c.branch = {dx, dy};
+  c.overlap = overlap;
+  c.fn = fn;
+  c.ft = ft;
+  c.sliding = sliding;
+}
+
 // The linear-frictional law for one contact: forces and torques on both
 // particles, the updated tangential spring, and the contact record.
 template <bool kEnergy, Share kShare, bool kRecord>
@@ -342,21 +363,7 @@ template <bool kEnergy, Share kShare, bool kRecord>
   }
   if constexpr (kShare == Share::Incoming) return;  // (its owner's thread records it)
   if constexpr (!kRecord) return;  // (World::contacts_wanted)
-  if (ctx.count == ctx.out.size()) ctx.out.resize(std::max<std::size_t>(64, 2 * ctx.out.size()));
-  Contact& c = ctx.out[ctx.count++];
-  c.i = i;
-  c.j = j;
-  c.shift_x = pair.shift_x;
-  c.shift_y = pair.shift_y;
-  c.group_i = t.gi;
-  c.group_j = t.gj;
-  c.point = {t.px, t.py};
-  c.normal = {t.nx, t.ny};
-  c.branch = {dx, dy};
-  c.overlap = t.overlap;
-  c.fn = fn;
-  c.ft = ft;
-  c.sliding = sliding;
+  record_contact(ctx, pair, t.gi, t.gj, t.px, t.py, t.nx, t.ny, t.overlap, dx, dy, fn, ft, sliding);
 }
 
 // kAllDisks: every particle is a disk (one circle at its centre); kAllFull:
@@ -748,22 +755,9 @@ __attribute__((target_clones("avx2", "default"))) void collide_disk_pairs_paired
       }
       pair.slot_count = 1;
       pair.slots[0] = ContactSlot{0, 0, spring1};
-      if constexpr (kRecord) {  // (apply_contact's record)
-        if (ctx.count == ctx.out.size()) ctx.out.resize(std::max<std::size_t>(64, 2 * ctx.out.size()));
-        Contact& c = ctx.out[ctx.count++];
-        c.i = i;
-        c.j = j;
-        c.shift_x = pair.shift_x;
-        c.shift_y = pair.shift_y;
-        c.group_i = 0;
-        c.group_j = 0;
-        c.point = {rec.cx[lane], rec.cy[lane]};
-        c.normal = {rec.nx[lane], rec.ny[lane]};
-        c.branch = {rec.dx[lane], rec.dy[lane]};
-        c.overlap = rec.overlap[lane];
-        c.fn = rec.fn[lane];
-        c.ft = rec.ft[lane];
-        c.sliding = (rec.sliding >> lane & 1) != 0;
+      if constexpr (kRecord) {
+        record_contact(ctx, pair, 0, 0, rec.cx[lane], rec.cy[lane], rec.nx[lane], rec.ny[lane], rec.overlap[lane],
+                       rec.dx[lane], rec.dy[lane], rec.fn[lane], rec.ft[lane], (rec.sliding >> lane & 1) != 0);
       }
     };
     finish(pair0, 0, _mm_cvtsd_f64(fx), _mm_cvtsd_f64(fy), _mm_cvtsd_f64(torque_j), _mm_cvtsd_f64(torque_i),
