@@ -582,12 +582,12 @@ CollideContext make_context(World& world, ContactList& out) {
   return ctx;
 }
 
-// Disks, two pairs at a time in SSE2 (x86-64's baseline; the serial step without records, the
-// loop that the disks' steps run; kRecord: with the contact records; Owned: a thread's share, see
-// Share and collide_pairs). Each of apply_contact's scalar expressions is one packed
-// instruction, in the same order: no fused multiply-adds, IEEE square roots and divisions, and the
-// min, max and selects written so that NaNs and signed zeros come out as std::min, std::max and
-// the branches of collide_pairs give them. Each pair's forces, spring and energy are then added
+// Disks, two pairs at a time in SSE2 (x86-64's baseline): the serial step's pairs and a thread's
+// own share (Owned; its incoming pairs stay with collide_pairs), kRecord with the contact records;
+// 4096 disks 0.89x (docs/benchmarks.md, "two pairs at a time"). Each of apply_contact's scalar
+// expressions is one packed instruction, in the same order: no fused multiply-adds, IEEE square
+// roots and divisions, and the min, max and selects written so that NaNs and signed zeros come out
+// as std::min, std::max and the branches of collide_pairs give them. Each pair's forces, spring and energy are then added
 // in the pairs' order with collide_pairs' expressions: the same bits as collide_pairs<kAllDisks>.
 // A masked term is +0.0, which leaves a sum as it was (a sum that starts at +0.0 never becomes
 // -0.0 in round-to-nearest).
