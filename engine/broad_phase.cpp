@@ -33,13 +33,19 @@ double pair_displacement2(const World& world, std::size_t first, std::size_t las
   const Cell& cell = world.cell;
   const double ax = cell.periodic ? cell.lx / list.lx_built : 1.0;
   const double ay = cell.periodic ? cell.ly / list.ly_built : 1.0;
-  double m = 0.0;
-  for (std::size_t i = first; i < last; ++i) {
+  // Four running maxima, not one: the largest of the same numbers (a NaN is passed over either way,
+  // as std::max(m, NaN) = m), without one chain of dependent comparisons through the loop.
+  const auto d2 = [&](std::size_t i) {
     const double dx = p.x[i] - list.x_built[i] * ax;
     const double dy = p.y[i] - list.y_built[i] * ay;
-    m = std::max(m, dx * dx + dy * dy);
-  }
-  return m;
+    return dx * dx + dy * dy;
+  };
+  double m[4] = {0.0, 0.0, 0.0, 0.0};
+  std::size_t i = first;
+  for (; i + 4 <= last; i += 4)
+    for (int k = 0; k < 4; ++k) m[k] = std::max(m[k], d2(i + static_cast<std::size_t>(k)));
+  for (; i < last; ++i) m[0] = std::max(m[0], d2(i));
+  return std::max(std::max(m[0], m[1]), std::max(m[2], m[3]));
 }
 
 bool pairs_need_rebuild_for(const World& world, double max_disp2) {

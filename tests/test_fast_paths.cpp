@@ -143,3 +143,40 @@ TEST(CollideFastPaths, FullCirclesOfMixedShapesGiveTheGeneralPathsBits) {
 TEST(CollideFastPaths, SingleArcsGiveTheGeneralPathsBits) {
   expect_fast_equals_general(ShapeKind::Oval, false, false, true);
 }
+
+// The pair list's rebuild test takes the largest squared displacement since the build (four running
+// maxima, pair_displacement2): the same number as one pass over every particle of the range, wherever
+// the largest sits (each of the four lanes, the tail) and in a deforming cell.
+TEST(PairList, LargestDisplacementIsTheLargestOfEveryParticle) {
+  World w = compressed_gas(ShapeKind::Circle, 7);
+  rebuild_pairs(w);
+  w.cell.lx *= 1.001;  // (the build's positions are mapped affinely to the cell of now)
+  w.cell.ly *= 0.999;
+  Random rng(11);
+  Particles& p = w.particles;
+  const std::size_t n = p.count();
+  for (std::size_t i = 0; i < n; ++i) {
+    p.x[i] += rng.uniform(-1e-3, 1e-3);
+    p.y[i] += rng.uniform(-1e-3, 1e-3);
+  }
+  const auto one_pass = [&](std::size_t first, std::size_t last) {
+    const double ax = w.cell.lx / w.pair_list.lx_built, ay = w.cell.ly / w.pair_list.ly_built;
+    double m = 0.0;
+    for (std::size_t i = first; i < last; ++i) {
+      const double dx = p.x[i] - w.pair_list.x_built[i] * ax, dy = p.y[i] - w.pair_list.y_built[i] * ay;
+      m = std::max(m, dx * dx + dy * dy);
+    }
+    return m;
+  };
+  for (std::size_t far = 0; far < 11; ++far) {  // the far particle at each position of [3, 14)
+    const double keep = p.x[3 + far];
+    p.x[3 + far] += 0.05;
+    for (std::size_t last : {std::size_t{14}, std::size_t{17}, n}) {
+      const double got = pair_displacement2(w, 3, last), want = one_pass(3, last);
+      EXPECT_EQ(std::memcmp(&got, &want, sizeof got), 0) << "far " << far << ", last " << last;
+      EXPECT_EQ(want, one_pass(3 + far, 4 + far));  // (the far one is the largest: it sits where asked)
+    }
+    p.x[3 + far] = keep;
+  }
+  EXPECT_EQ(pair_displacement2(w, 5, 5), 0.0);  // (an empty range)
+}
