@@ -220,11 +220,10 @@ void rebuild_pairs(World& world) {
   list.ly_built = cell.ly;
   list.skin = skin;
   list.range = range;
-  list.all_disks = list.all_full = list.all_single_arc = list.disks_in_order = true;
+  list.all_disks = list.all_full = list.all_single_arc = true;
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t k0 = p.circle_begin[i];
     if (!(p.circle_count[i] == 1 && world.circles.bx[k0] == 0.0 && world.circles.by[k0] == 0.0)) list.all_disks = false;
-    if (k0 != i) list.disks_in_order = false;
     for (std::uint32_t k = k0; k < k0 + p.circle_count[i]; ++k) {
       const std::uint32_t a = world.circles.arc_begin[k];
       if (!(world.arcs.cos_half[a] < -1.0)) list.all_full = false;
@@ -232,7 +231,6 @@ void rebuild_pairs(World& world) {
       if (!(world.circles.arc_count[k] == 1 && world.arcs.cos_half[a] >= 1e-6)) list.all_single_arc = false;
     }
   }
-  list.disks_in_order = list.disks_in_order && list.all_disks;
   ++list.builds;
   list.valid = true;
 }

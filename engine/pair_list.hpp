@@ -39,8 +39,6 @@ struct PairList {
   // full circle (disks and nobbies: no arc limits its contacts); every outline
   // circle carries one arc of half-angle below 90 degrees (ovals).
   bool all_disks = false, all_full = false, all_single_arc = false;
-  // ... and every particle i's outline circle is circle i (update_geometry copies the centres).
-  bool disks_in_order = false;
   // collide's split of this build among threads (collide.cpp): thread u takes the pairs
   // [first_pair[u], first_pair[u+1]) and adds the forces of the particles [own_begin[u],
   // own_begin[u+1]), also those from incoming[u], the earlier pairs that touch them (in order).

@@ -251,10 +251,11 @@ struct StageTimer {
 void update_geometry_range(World& world, std::size_t first, std::size_t last) {
   Particles& p = world.particles;
   Circles& c = world.circles;
-  // Disks numbered as their circles (the last pair-list build's flags, valid as in collide_then):
-  // the circles' centres are the particles', copied (the test below cost 32 instructions a disk).
+  // Disks only (the last pair-list build's flag, valid as in collide_then): the circles' centres are
+  // the particles', copied (the test below cost 32 instructions a disk). add_particle and
+  // remove_particles append each particle's circles in particle order, so disk i owns circle i.
   const PairList& list = world.pair_list;
-  if (list.valid && list.disks_in_order && list.x_built.size() == p.count() && c.wx.size() == p.count()) {
+  if (list.valid && list.all_disks && list.x_built.size() == p.count()) {
     std::copy(p.x.begin() + first, p.x.begin() + last, c.wx.begin() + first);
     std::copy(p.y.begin() + first, p.y.begin() + last, c.wy.begin() + first);
     return;

@@ -1,7 +1,7 @@
 // collide's fast paths (a world of disks only, a world of full circles only, a
 // world of circles with one arc each: pair_list.all_disks / all_full /
 // all_single_arc) skip tests whose outcome they know, and update_geometry copies
-// the centres of disks numbered as their circles (disks_in_order); they must give
+// the centres of a world of disks; they must give
 // bit for bit the state of the general path.
 #include <gtest/gtest.h>
 
@@ -50,7 +50,7 @@ World compressed_gas(ShapeKind kind, std::uint64_t seed, std::optional<ShapeKind
 // step(), with the fast-path flags of the pair list cleared before collide.
 void general_step(World& w) {
   update_pairs(w);
-  w.pair_list.all_disks = w.pair_list.all_full = w.pair_list.all_single_arc = w.pair_list.disks_in_order = false;
+  w.pair_list.all_disks = w.pair_list.all_full = w.pair_list.all_single_arc = false;
   update_geometry(w);
   collide(w);
   integrate(w);
@@ -81,7 +81,8 @@ void expect_fast_equals_general(ShapeKind kind, bool expect_disks, bool expect_f
   EXPECT_EQ(fast.pair_list.all_disks, expect_disks);
   EXPECT_EQ(fast.pair_list.all_full, expect_full);
   EXPECT_EQ(fast.pair_list.all_single_arc, expect_single_arc);
-  EXPECT_EQ(fast.pair_list.disks_in_order, expect_disks);  // (update_geometry's copy of the centres)
+  if (expect_disks)  // (update_geometry copies the centres: disk i owns circle i)
+    for (std::size_t i = 0; i < fast.particles.count(); ++i) EXPECT_EQ(fast.particles.circle_begin[i], i);
   EXPECT_TRUE(same_bits(fast.circles.wx, general.circles.wx));
   EXPECT_TRUE(same_bits(fast.circles.wy, general.circles.wy));
   const Particles& a = fast.particles;
