@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
   std::uint64_t steps = 2000, warmup = 0;
   double dt = 0.0, skin = WorldParams{}.skin;
   bool no_profile = false, sort_spatially = false, shuffle = false, record_every_step = false;
-  int threads = 1;
+  int threads = 1, disk_lanes = 0;
   std::uint64_t record_every = 0;
   app.add_option("--shape", shape, "circle, oval or nobby")->check(CLI::IsMember({"circle", "oval", "nobby"}));
   app.add_option("--n", n, "particle count, 1024 k^2 (1024, 4096, 16384, ...)");
@@ -59,6 +59,10 @@ int main(int argc, char** argv) {
   app.add_option("--dt", dt, "time step (default: the engine's, 0.1 sqrt(m_min / k))");
   app.add_option("--skin", skin, "Verlet skin")->check(CLI::PositiveNumber);
   app.add_option("--threads", threads, "threads stepping the one assembly (WorldParams::threads)")->check(CLI::Range(1, 256));
+  app.add_option("--disk-lanes", disk_lanes,
+                 "disk pairs computed at once (WorldParams::disk_pair_lanes): 2 (SSE2), 4 (AVX2 where the "
+                 "processor has it), 0 the engine's choice")
+      ->check(CLI::IsMember({0, 2, 4}));
   app.add_flag("--no-profile", no_profile, "turn the per-stage timers off (world.profile_enabled = false)");
   app.add_flag("--record-every-step", record_every_step,
                "write the contact records at every timed step (World::contacts_wanted), not only at the last "
@@ -103,6 +107,9 @@ int main(int argc, char** argv) {
     }
     if (dt > 0.0) w.dt = dt;
     w.params.threads = threads;
+    w.params.disk_pair_lanes = disk_lanes == 2   ? WorldParams::DiskPairLanes::Two
+                               : disk_lanes == 4 ? WorldParams::DiskPairLanes::Four
+                                                 : WorldParams::DiskPairLanes::Auto;
     w.profile_enabled = !no_profile;
 
     // Setup (untimed, as in LAMMPS): build the pair list, evaluate forces once.

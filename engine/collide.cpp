@@ -10,7 +10,7 @@
 #include <omp.h>
 
 #if defined(__SSE2__)
-#include <emmintrin.h>
+#include <immintrin.h>
 #endif
 
 #include "world.hpp"
@@ -582,6 +582,64 @@ CollideContext make_context(World& world, ContactList& out) {
   return ctx;
 }
 
+// One disk pair of a packed block (collide_disk_pairs_paired, _quad), finished as collide_pairs
+// finishes it, in the pairs' order: its energy terms, forces, spring and record. `rec` holds the
+// block's lanes when kRecord.
+template <int kLanes>
+struct DiskLaneRecord {
+  alignas(32) double cx[kLanes], cy[kLanes], nx[kLanes], ny[kLanes], dx[kLanes], dy[kLanes], overlap[kLanes],
+      fn[kLanes], ft[kLanes];
+  int sliding;
+};
+
+template <bool kEnergy, bool kDamped, bool kRecord, Share kShare, int kLanes>
+[[gnu::always_inline]] inline void finish_disk_pair(CollideContext& ctx, NeighborPair& pair, bool touches,
+                                                    const DiskLaneRecord<kLanes>& rec, int lane, double fx1, double fy1,
+                                                    double tj1, double ti1, double spring1, double friction1,
+                                                    double fl_x1, double fl_y1, double dashpot_t1, double dashpot_n1) {
+  const std::uint32_t i = pair.i, j = pair.j;
+  if (!touches) {
+    if (pair.slot_count) forget_slots<kEnergy>(ctx, pair);
+    return;
+  }
+  if constexpr (kEnergy) {
+    ctx.energy.friction += friction1;
+    if constexpr (kDamped) {
+      ctx.energy.dashpot -= dashpot_t1;
+      ctx.energy.dashpot -= dashpot_n1;
+    }
+    ctx.energy.sum_fl_x += fl_x1;
+    ctx.energy.sum_fl_y += fl_y1;
+  }
+  if (kShare == Share::Serial || owns(ctx, j)) {
+    ctx.fx[j] += fx1;
+    ctx.fy[j] += fy1;
+    ctx.tz[j] += tj1;
+  }
+  if (kShare == Share::Serial || owns(ctx, i)) {
+    ctx.fx[i] -= fx1;
+    ctx.fy[i] -= fy1;
+    ctx.tz[i] -= ti1;
+  }
+  pair.slot_count = 1;
+  pair.slots[0] = ContactSlot{0, 0, spring1};
+  if constexpr (kRecord) {
+    record_contact(ctx, pair, 0, 0, rec.cx[lane], rec.cy[lane], rec.nx[lane], rec.ny[lane], rec.overlap[lane],
+                   rec.dx[lane], rec.dy[lane], rec.fn[lane], rec.ft[lane], (rec.sliding >> lane & 1) != 0);
+  }
+}
+
+// Owned: a pair of the share that a later thread reads as incoming gets its new spring in a copy
+// (as collide_pairs).
+[[gnu::always_inline]] inline NeighborPair* deferred_copy(CollideContext& ctx, NeighborPair* at, std::size_t k) {
+  if (!(ctx.defer_done < ctx.defer_count && ctx.defer[ctx.defer_done] == k)) return at;
+  NeighborPair& copy = ctx.deferred[ctx.defer_done++];
+  copy = *at;
+  return &copy;
+}
+
+inline double spring_of(const NeighborPair& pair) { return pair.slot_count ? pair.slots[0].tangential_spring : 0.0; }
+
 // Disks, two pairs at a time in SSE2 (x86-64's baseline): the serial step's pairs and a thread's
 // own share (Owned; its incoming pairs stay with collide_pairs), kRecord with the contact records;
 // 4096 disks 0.89x (docs/benchmarks.md, "two pairs at a time"). Each of apply_contact's scalar
@@ -610,31 +668,20 @@ __attribute__((target_clones("avx2", "default"))) void collide_disk_pairs_paired
   const double* __restrict vy = ctx.vy;
   const double* __restrict w = ctx.w;
   const double* __restrict mass = ctx.mass;
-  double* __restrict fx_out = ctx.fx;
-  double* __restrict fy_out = ctx.fy;
-  double* __restrict tz_out = ctx.tz;
   NeighborPair* const base = world.pair_list.pairs.data();
   const auto gather = [](const double* a, std::uint32_t u0, std::uint32_t u1) {
     return _mm_loadh_pd(_mm_load_sd(a + u0), a + u1);
   };
   const auto lane1 = [](__m128d v) { return _mm_cvtsd_f64(_mm_unpackhi_pd(v, v)); };
   const auto sel = [](__m128d mask, __m128d a, __m128d b) { return _mm_or_pd(_mm_and_pd(mask, a), _mm_andnot_pd(mask, b)); };
-  const auto spring_of = [](const NeighborPair& pair) { return pair.slot_count ? pair.slots[0].tangential_spring : 0.0; };
   std::size_t q = first;
   static_assert(kShare == Share::Serial || kShare == Share::Owned);
   for (; q + 1 < last; q += 2) {
     NeighborPair* at0 = base + q;
     NeighborPair* at1 = base + q + 1;
     if constexpr (kShare == Share::Owned) {
-      // (as collide_pairs: a pair that a later thread reads as incoming gets its new spring in a copy)
-      const auto deferred_copy = [&ctx](NeighborPair* at, std::size_t k) {
-        if (!(ctx.defer_done < ctx.defer_count && ctx.defer[ctx.defer_done] == k)) return at;
-        NeighborPair& copy = ctx.deferred[ctx.defer_done++];
-        copy = *at;
-        return &copy;
-      };
-      at0 = deferred_copy(at0, q);
-      at1 = deferred_copy(at1, q + 1);
+      at0 = deferred_copy(ctx, at0, q);
+      at1 = deferred_copy(ctx, at1, q + 1);
     }
     NeighborPair& pair0 = *at0;
     NeighborPair& pair1 = *at1;
@@ -657,7 +704,15 @@ __attribute__((target_clones("avx2", "default"))) void collide_disk_pairs_paired
     const __m128d dist = _mm_sqrt_pd(d2);
     const __m128d overlap = _mm_sub_pd(reach, dist);
     const __m128d rmin = _mm_min_pd(bj, bi);  // std::min(bi, bj) = bj < bi ? bj : bi
-    const int blows = touches & _mm_movemask_pd(_mm_cmpgt_pd(overlap, _mm_mul_pd(limit_factor, rmin)));
+    if (const int blows = touches & _mm_movemask_pd(_mm_cmpgt_pd(overlap, _mm_mul_pd(limit_factor, rmin)))) {
+      // (the first in the pairs' order, as collide_pairs would name; the state is abandoned)
+      alignas(16) double o[2], r[2];
+      _mm_store_pd(o, overlap);
+      _mm_store_pd(r, rmin);
+      const int lane = blows & 1 ? 0 : 1;
+      const NeighborPair& blown = lane ? pair1 : pair0;
+      overlap_blowup(world, blown.i, blown.j, o[lane], r[lane]);
+    }
     const __m128d nx = _mm_div_pd(dx, dist), ny = _mm_div_pd(dy, dist);
     const __m128d reach_i = _mm_sub_pd(bi, _mm_mul_pd(half, overlap));
     const __m128d cx = _mm_add_pd(xi, _mm_mul_pd(nx, reach_i)), cy = _mm_add_pd(yi, _mm_mul_pd(ny, reach_i));
@@ -705,10 +760,7 @@ __attribute__((target_clones("avx2", "default"))) void collide_disk_pairs_paired
       }
     }
     // The two pairs in order, each as collide_pairs finishes it.
-    struct Lanes {
-      alignas(16) double cx[2], cy[2], nx[2], ny[2], dx[2], dy[2], overlap[2], fn[2], ft[2];
-      int sliding;
-    } rec;
+    DiskLaneRecord<2> rec;
     if constexpr (kRecord) {
       _mm_store_pd(rec.cx, cx);
       _mm_store_pd(rec.cy, cy);
@@ -721,56 +773,175 @@ __attribute__((target_clones("avx2", "default"))) void collide_disk_pairs_paired
       _mm_store_pd(rec.ft, ft);
       rec.sliding = _mm_movemask_pd(sliding);
     }
-    const auto finish = [&](NeighborPair& pair, int lane, double fx1, double fy1, double tj1, double ti1, double spring1,
-                            double friction1, double fl_x1, double fl_y1, double dashpot_t1, double dashpot_n1) {
-      const std::uint32_t i = pair.i, j = pair.j;
-      if (blows >> lane & 1) {
-        alignas(16) double o[2], r[2];
-        _mm_store_pd(o, overlap);
-        _mm_store_pd(r, rmin);
-        overlap_blowup(world, i, j, o[lane], r[lane]);
-      }
-      if (!(touches >> lane & 1)) {
-        if (pair.slot_count) forget_slots<kEnergy>(ctx, pair);
-        return;
-      }
-      if constexpr (kEnergy) {
-        ctx.energy.friction += friction1;
-        if constexpr (kDamped) {
-          ctx.energy.dashpot -= dashpot_t1;
-          ctx.energy.dashpot -= dashpot_n1;
-        }
-        ctx.energy.sum_fl_x += fl_x1;
-        ctx.energy.sum_fl_y += fl_y1;
-      }
-      if (kShare == Share::Serial || owns(ctx, j)) {
-        fx_out[j] += fx1;
-        fy_out[j] += fy1;
-        tz_out[j] += tj1;
-      }
-      if (kShare == Share::Serial || owns(ctx, i)) {
-        fx_out[i] -= fx1;
-        fy_out[i] -= fy1;
-        tz_out[i] -= ti1;
-      }
-      pair.slot_count = 1;
-      pair.slots[0] = ContactSlot{0, 0, spring1};
-      if constexpr (kRecord) {
-        record_contact(ctx, pair, 0, 0, rec.cx[lane], rec.cy[lane], rec.nx[lane], rec.ny[lane], rec.overlap[lane],
-                       rec.dx[lane], rec.dy[lane], rec.fn[lane], rec.ft[lane], (rec.sliding >> lane & 1) != 0);
-      }
-    };
-    finish(pair0, 0, _mm_cvtsd_f64(fx), _mm_cvtsd_f64(fy), _mm_cvtsd_f64(torque_j), _mm_cvtsd_f64(torque_i),
-           _mm_cvtsd_f64(spring), _mm_cvtsd_f64(friction), _mm_cvtsd_f64(fl_x), _mm_cvtsd_f64(fl_y),
-           _mm_cvtsd_f64(dashpot_t), _mm_cvtsd_f64(dashpot_n));
-    finish(pair1, 1, lane1(fx), lane1(fy), lane1(torque_j), lane1(torque_i), lane1(spring), lane1(friction), lane1(fl_x),
-           lane1(fl_y), lane1(dashpot_t), lane1(dashpot_n));
+    finish_disk_pair<kEnergy, kDamped, kRecord, kShare>(
+        ctx, pair0, touches & 1, rec, 0, _mm_cvtsd_f64(fx), _mm_cvtsd_f64(fy), _mm_cvtsd_f64(torque_j),
+        _mm_cvtsd_f64(torque_i), _mm_cvtsd_f64(spring), _mm_cvtsd_f64(friction), _mm_cvtsd_f64(fl_x),
+        _mm_cvtsd_f64(fl_y), _mm_cvtsd_f64(dashpot_t), _mm_cvtsd_f64(dashpot_n));
+    finish_disk_pair<kEnergy, kDamped, kRecord, kShare>(ctx, pair1, touches & 2, rec, 1, lane1(fx), lane1(fy),
+                                                        lane1(torque_j), lane1(torque_i), lane1(spring),
+                                                        lane1(friction), lane1(fl_x), lane1(fl_y), lane1(dashpot_t),
+                                                        lane1(dashpot_n));
   }
   shared_ctx.energy = ctx.energy;
   shared_ctx.count = ctx.count;
   shared_ctx.defer_done = ctx.defer_done;
   if (q < last)  // (an odd block's last pair)
     collide_pairs<kEnergy, true, true, false, kShare, kRecord>(world, shared_ctx, q, last);
+}
+
+// Disks, four pairs at a time in AVX2 where the processor has it (Params::disk_pair_lanes): the paired
+// loop's expressions, instruction for instruction, on four lanes instead of two (AVX2 without FMA:
+// the same roundings, the same bits); the last 0-3 pairs of a block go to the paired loop.
+#pragma GCC push_options
+#pragma GCC target("avx2")
+[[gnu::always_inline]] inline __m256d gather4(const double* a, const std::uint32_t* k) {
+  return _mm256_set_pd(a[k[3]], a[k[2]], a[k[1]], a[k[0]]);
+}
+[[gnu::always_inline]] inline __m256d select4(__m256d mask, __m256d a, __m256d b) {
+  return _mm256_or_pd(_mm256_and_pd(mask, a), _mm256_andnot_pd(mask, b));
+}
+template <bool kEnergy, bool kDamped, bool kRecord, Share kShare>
+void collide_disk_pairs_quad(World& world, CollideContext& shared_ctx, std::size_t first, std::size_t last) {
+  CollideContext ctx = shared_ctx;
+  const ContactLaw& law = ctx.law;
+  const __m256d kn = _mm256_set1_pd(law.kn), kt = _mm256_set1_pd(law.kt), mu = _mm256_set1_pd(law.mu);
+  const __m256d dt = _mm256_set1_pd(ctx.dt), erx = _mm256_set1_pd(ctx.erx), ery = _mm256_set1_pd(ctx.ery);
+  const __m256d two_zeta_n = _mm256_set1_pd(2.0 * law.normal_damping_ratio);
+  const __m256d minus_two_zeta_t = _mm256_set1_pd(-2.0 * law.tangential_damping_ratio);
+  const __m256d half_inv_kt = _mm256_set1_pd(ctx.half_inv_kt), half = _mm256_set1_pd(0.5), zero = _mm256_setzero_pd();
+  const __m256d lx = _mm256_set1_pd(world.cell.lx), ly = _mm256_set1_pd(world.cell.ly);
+  const __m256d limit_factor = _mm256_set1_pd(world.params.overlap_limit), sign = _mm256_set1_pd(-0.0);
+  const double* __restrict bound = world.particles.bound_radius.data();
+  const double* __restrict x = ctx.x;
+  const double* __restrict y = ctx.y;
+  const double* __restrict vx = ctx.vx;
+  const double* __restrict vy = ctx.vy;
+  const double* __restrict w = ctx.w;
+  const double* __restrict mass = ctx.mass;
+  NeighborPair* const base = world.pair_list.pairs.data();
+  std::size_t q = first;
+  static_assert(kShare == Share::Serial || kShare == Share::Owned);
+  for (; q + 3 < last; q += 4) {
+    NeighborPair* at[4] = {base + q, base + q + 1, base + q + 2, base + q + 3};
+    if constexpr (kShare == Share::Owned)
+      for (int k = 0; k < 4; ++k) at[k] = deferred_copy(ctx, at[k], q + k);
+    const std::uint32_t i0 = at[0]->i, i1 = at[1]->i, i2 = at[2]->i, i3 = at[3]->i;
+    const std::uint32_t j0 = at[0]->j, j1 = at[1]->j, j2 = at[2]->j, j3 = at[3]->j;
+    const std::uint32_t ii[4] = {i0, i1, i2, i3}, jj[4] = {j0, j1, j2, j3};
+    const __m256d xi = gather4(x, ii), xj = gather4(x, jj), yi = gather4(y, ii), yj = gather4(y, jj);
+    const __m256d bi = gather4(bound, ii), bj = gather4(bound, jj);
+    const __m256d ox = _mm256_mul_pd(_mm256_set_pd(at[3]->shift_x, at[2]->shift_x, at[1]->shift_x, at[0]->shift_x), lx);
+    const __m256d oy = _mm256_mul_pd(_mm256_set_pd(at[3]->shift_y, at[2]->shift_y, at[1]->shift_y, at[0]->shift_y), ly);
+    const __m256d xjo = _mm256_add_pd(xj, ox), yjo = _mm256_add_pd(yj, oy);
+    const __m256d dx = _mm256_sub_pd(xjo, xi), dy = _mm256_sub_pd(yjo, yi);
+    const __m256d reach = _mm256_add_pd(bi, bj);
+    const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+    const __m256d touch = _mm256_cmp_pd(d2, _mm256_mul_pd(reach, reach), _CMP_NGE_UQ);  // !(d2 >= reach^2)
+    const int touches = _mm256_movemask_pd(touch);
+    if (touches == 0) {  // (all four apart)
+      for (int k = 0; k < 4; ++k)
+        if (at[k]->slot_count) forget_slots<kEnergy>(ctx, *at[k]);
+      continue;
+    }
+    const __m256d dist = _mm256_sqrt_pd(d2);
+    const __m256d overlap = _mm256_sub_pd(reach, dist);
+    const __m256d rmin = _mm256_min_pd(bj, bi);  // std::min(bi, bj) = bj < bi ? bj : bi
+    if (const int blows =
+            touches & _mm256_movemask_pd(_mm256_cmp_pd(overlap, _mm256_mul_pd(limit_factor, rmin), _CMP_GT_OQ))) {
+      // (the first in the pairs' order, as collide_pairs would name; the state is abandoned)
+      alignas(32) double o[4], r[4];
+      _mm256_store_pd(o, overlap);
+      _mm256_store_pd(r, rmin);
+      const int lane = __builtin_ctz(static_cast<unsigned>(blows));
+      overlap_blowup(world, at[lane]->i, at[lane]->j, o[lane], r[lane]);
+    }
+    const __m256d nx = _mm256_div_pd(dx, dist), ny = _mm256_div_pd(dy, dist);
+    const __m256d reach_i = _mm256_sub_pd(bi, _mm256_mul_pd(half, overlap));
+    const __m256d cx = _mm256_add_pd(xi, _mm256_mul_pd(nx, reach_i)), cy = _mm256_add_pd(yi, _mm256_mul_pd(ny, reach_i));
+    const __m256d rix = _mm256_sub_pd(cx, xi), riy = _mm256_sub_pd(cy, yi);
+    const __m256d rjx = _mm256_sub_pd(cx, xjo), rjy = _mm256_sub_pd(cy, yjo);
+    const __m256d vxi = gather4(vx, ii), vxj = gather4(vx, jj), vyi = gather4(vy, ii), vyj = gather4(vy, jj);
+    const __m256d wi = gather4(w, ii), wj = gather4(w, jj);
+    const __m256d vrx = _mm256_add_pd(
+        _mm256_sub_pd(_mm256_sub_pd(vxj, _mm256_mul_pd(wj, rjy)), _mm256_sub_pd(vxi, _mm256_mul_pd(wi, riy))),
+        _mm256_mul_pd(erx, dx));
+    const __m256d vry = _mm256_add_pd(
+        _mm256_sub_pd(_mm256_add_pd(vyj, _mm256_mul_pd(wj, rjx)), _mm256_add_pd(vyi, _mm256_mul_pd(wi, rix))),
+        _mm256_mul_pd(ery, dy));
+    const __m256d tx = _mm256_xor_pd(ny, sign), ty = nx;
+    const __m256d vn = _mm256_add_pd(_mm256_mul_pd(vrx, nx), _mm256_mul_pd(vry, ny));
+    const __m256d vt = _mm256_add_pd(_mm256_mul_pd(vrx, tx), _mm256_mul_pd(vry, ty));
+    const __m256d fn_spring = _mm256_mul_pd(kn, overlap);
+    __m256d fn = fn_spring, ft_damp = zero;
+    if constexpr (kDamped) {
+      const __m256d mi = gather4(mass, ii), mj = gather4(mass, jj);
+      const __m256d m_eff = _mm256_div_pd(_mm256_mul_pd(mi, mj), _mm256_add_pd(mi, mj));
+      fn = _mm256_sub_pd(fn, _mm256_mul_pd(_mm256_mul_pd(two_zeta_n, _mm256_sqrt_pd(_mm256_mul_pd(m_eff, kn))), vn));
+      ft_damp = _mm256_mul_pd(_mm256_mul_pd(minus_two_zeta_t, _mm256_sqrt_pd(_mm256_mul_pd(m_eff, kt))), vt);
+    }
+    fn = _mm256_max_pd(zero, fn);  // std::max(fn, 0.0) = fn < 0 ? 0 : fn
+    const __m256d spring_old = _mm256_set_pd(spring_of(*at[3]), spring_of(*at[2]), spring_of(*at[1]), spring_of(*at[0]));
+    const __m256d spring_trial = _mm256_sub_pd(spring_old, _mm256_mul_pd(_mm256_mul_pd(kt, vt), dt));
+    const __m256d ft_trial = _mm256_add_pd(spring_trial, ft_damp);
+    const __m256d limit = _mm256_mul_pd(mu, fn);
+    const __m256d sliding = _mm256_cmp_pd(_mm256_andnot_pd(sign, ft_trial), limit, _CMP_GT_OQ);  // |ft| > mu fn
+    const __m256d capped = _mm256_or_pd(_mm256_andnot_pd(sign, limit), _mm256_and_pd(sign, ft_trial));  // copysign
+    const __m256d ft = select4(sliding, capped, ft_trial);
+    const __m256d fx = _mm256_add_pd(_mm256_mul_pd(fn, nx), _mm256_mul_pd(ft, tx));
+    const __m256d fy = _mm256_add_pd(_mm256_mul_pd(fn, ny), _mm256_mul_pd(ft, ty));
+    const __m256d spring = select4(sliding, ft, spring_trial);
+    const __m256d torque_j = _mm256_sub_pd(_mm256_mul_pd(rjx, fy), _mm256_mul_pd(rjy, fx));
+    const __m256d torque_i = _mm256_sub_pd(_mm256_mul_pd(rix, fy), _mm256_mul_pd(riy, fx));
+    struct Out {
+      alignas(32) double fx[4], fy[4], tj[4], ti[4], spring[4], friction[4], fl_x[4], fl_y[4], dashpot_t[4],
+          dashpot_n[4];
+    } out;
+    _mm256_store_pd(out.fx, fx);
+    _mm256_store_pd(out.fy, fy);
+    _mm256_store_pd(out.tj, torque_j);
+    _mm256_store_pd(out.ti, torque_i);
+    _mm256_store_pd(out.spring, spring);
+    if constexpr (kEnergy) {
+      _mm256_store_pd(out.fl_x, _mm256_mul_pd(fx, dx));
+      _mm256_store_pd(out.fl_y, _mm256_mul_pd(fy, dy));
+      _mm256_store_pd(out.friction,
+                      _mm256_and_pd(sliding, _mm256_mul_pd(_mm256_mul_pd(half_inv_kt, _mm256_sub_pd(spring_trial, ft)),
+                                                           _mm256_add_pd(spring_old, ft))));
+      if constexpr (kDamped) {
+        _mm256_store_pd(out.dashpot_t, _mm256_andnot_pd(sliding, _mm256_mul_pd(_mm256_mul_pd(ft_damp, vt), dt)));
+        _mm256_store_pd(out.dashpot_n, _mm256_mul_pd(_mm256_mul_pd(_mm256_sub_pd(fn, fn_spring), vn), dt));
+      }
+    }
+    DiskLaneRecord<4> rec;
+    if constexpr (kRecord) {
+      _mm256_store_pd(rec.cx, cx);
+      _mm256_store_pd(rec.cy, cy);
+      _mm256_store_pd(rec.nx, nx);
+      _mm256_store_pd(rec.ny, ny);
+      _mm256_store_pd(rec.dx, dx);
+      _mm256_store_pd(rec.dy, dy);
+      _mm256_store_pd(rec.overlap, overlap);
+      _mm256_store_pd(rec.fn, fn);
+      _mm256_store_pd(rec.ft, ft);
+      rec.sliding = _mm256_movemask_pd(sliding);
+    }
+    for (int k = 0; k < 4; ++k)
+      finish_disk_pair<kEnergy, kDamped, kRecord, kShare>(
+          ctx, *at[k], touches >> k & 1, rec, k, out.fx[k], out.fy[k], out.tj[k], out.ti[k], out.spring[k],
+          kEnergy ? out.friction[k] : 0.0, kEnergy ? out.fl_x[k] : 0.0, kEnergy ? out.fl_y[k] : 0.0,
+          kEnergy && kDamped ? out.dashpot_t[k] : 0.0, kEnergy && kDamped ? out.dashpot_n[k] : 0.0);
+  }
+  shared_ctx.energy = ctx.energy;
+  shared_ctx.count = ctx.count;
+  shared_ctx.defer_done = ctx.defer_done;
+  if (q < last)  // (a block's last 1-3 pairs)
+    collide_disk_pairs_paired<kEnergy, kDamped, kRecord, kShare>(world, shared_ctx, q, last);
+}
+#pragma GCC pop_options
+
+inline bool four_disk_lanes(const WorldParams& params) {
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  return avx2 && params.disk_pair_lanes != WorldParams::DiskPairLanes::Two;
 }
 
 // Runs pair blocks [b0, b1) into ctx, one energy partial per block.
@@ -781,10 +952,17 @@ __attribute__((always_inline)) inline void collide_blocks_impl(World& world, Col
   for (std::size_t b = b0; b < b1; ++b) {
     ctx.energy = EnergyPartial{};
     if constexpr (kAllDisks && (kShare == Share::Serial || kShare == Share::Owned)) {
-      if (ctx.damped)
-        collide_disk_pairs_paired<kEnergy, true, kRecord, kShare>(world, ctx, b * kPairBlock, std::min(pairs, (b + 1) * kPairBlock));
-      else
-        collide_disk_pairs_paired<kEnergy, false, kRecord, kShare>(world, ctx, b * kPairBlock, std::min(pairs, (b + 1) * kPairBlock));
+      const std::size_t first = b * kPairBlock, last = std::min(pairs, (b + 1) * kPairBlock);
+      if (four_disk_lanes(world.params)) {
+        if (ctx.damped)
+          collide_disk_pairs_quad<kEnergy, true, kRecord, kShare>(world, ctx, first, last);
+        else
+          collide_disk_pairs_quad<kEnergy, false, kRecord, kShare>(world, ctx, first, last);
+      } else if (ctx.damped) {
+        collide_disk_pairs_paired<kEnergy, true, kRecord, kShare>(world, ctx, first, last);
+      } else {
+        collide_disk_pairs_paired<kEnergy, false, kRecord, kShare>(world, ctx, first, last);
+      }
     } else {
       collide_pairs<kEnergy, kAllDisks, kAllFull, kSingleArcs, kShare, kRecord>(world, ctx, b * kPairBlock, std::min(pairs, (b + 1) * kPairBlock));
     }

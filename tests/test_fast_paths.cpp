@@ -64,9 +64,11 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
 }
 
 void expect_fast_equals_general(ShapeKind kind, bool expect_disks, bool expect_full, bool expect_single_arc,
-                                std::optional<ShapeKind> other = std::nullopt, double dashpot_ratio = 0.0) {
+                                std::optional<ShapeKind> other = std::nullopt, double dashpot_ratio = 0.0,
+                                WorldParams::DiskPairLanes lanes = WorldParams::DiskPairLanes::Auto) {
   World fast = compressed_gas(kind, 5, other);
   fast.params.law.normal_damping_ratio = fast.params.law.tangential_damping_ratio = dashpot_ratio;
+  fast.params.disk_pair_lanes = lanes;
   World general = fast;
   std::size_t contacts = 0;
   for (int k = 0; k < 8000; ++k) {
@@ -122,13 +124,16 @@ void expect_fast_equals_general(ShapeKind kind, bool expect_disks, bool expect_f
 }
 }  // namespace
 
+// Disks two pairs at a time (SSE2) and four (AVX2, where the processor has it; else two again).
 TEST(CollideFastPaths, DisksOnlyGiveTheGeneralPathsBits) {
-  expect_fast_equals_general(ShapeKind::Circle, true, true, false);
+  for (auto lanes : {WorldParams::DiskPairLanes::Two, WorldParams::DiskPairLanes::Four})
+    expect_fast_equals_general(ShapeKind::Circle, true, true, false, std::nullopt, 0.0, lanes);
 }
 
-// The dashpots' terms (collide_disk_pairs_paired's kDamped).
+// The dashpots' terms (the packed loops' kDamped).
 TEST(CollideFastPaths, DisksWithContactDashpotsGiveTheGeneralPathsBits) {
-  expect_fast_equals_general(ShapeKind::Circle, true, true, false, std::nullopt, 0.3);
+  for (auto lanes : {WorldParams::DiskPairLanes::Two, WorldParams::DiskPairLanes::Four})
+    expect_fast_equals_general(ShapeKind::Circle, true, true, false, std::nullopt, 0.3, lanes);
 }
 
 TEST(CollideFastPaths, FullCirclesOnlyGiveTheGeneralPathsBits) {

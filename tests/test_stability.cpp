@@ -273,39 +273,43 @@ TEST(Stability, HeadlessBlowUpExitsWithCode3AndNoNaN) {
 }
 
 // An overlap beyond overlap_limit between two disks is reported before its forces act, naming its
-// pair, in either lane of the disks' paired loop (the first and second of two pairs) and in the
-// odd pair it leaves to collide_pairs.
+// pair, in every lane of the disks' packed loops (four pairs at a time, two, and the odd pair left
+// to collide_pairs), and the first in the pairs' order when two pairs are too deep.
 TEST(Stability, DiskOverlapBeyondTheLimitNamesItsPair) {
-  for (std::uint32_t deep = 0; deep < 3; ++deep) {
-    World w;
-    w.params.damping = DampingStyle::None;
-    w.cell.periodic = true;
-    w.cell.lx = w.cell.ly = 16.0;
-    ShapeSpec disk;
-    disk.kind = ShapeKind::Circle;
-    const int shape = add_shape(w, disk);
-    // Four disks of diameter 1 in a row: neighbours overlap by 0.02 (below 0.25 * 0.5), the pair
-    // (deep, deep + 1) by 0.4.
-    double x = 0.0;
-    for (std::uint32_t k = 0; k < 4; ++k) {
-      add_particle(w, shape, 1.0, {x, 0.0}, 0.0);
-      x += k == deep ? 0.6 : 0.98;
+  using Lanes = WorldParams::DiskPairLanes;
+  for (Lanes lanes : {Lanes::Two, Lanes::Four})
+    for (std::uint32_t deep = 0; deep < 6; ++deep) {
+      World w;
+      w.params.damping = DampingStyle::None;
+      w.params.disk_pair_lanes = lanes;
+      w.cell.periodic = true;
+      w.cell.lx = w.cell.ly = 16.0;
+      ShapeSpec disk;
+      disk.kind = ShapeKind::Circle;
+      const int shape = add_shape(w, disk);
+      // Six disks of diameter 1 in a row: neighbours overlap by 0.02 (below 0.25 * 0.5), the pair
+      // (first, first + 1) by 0.4; deep = 5 makes pairs 1 and 3 too deep.
+      const std::uint32_t first = deep == 5 ? 1 : deep;
+      double x = 0.0;
+      for (std::uint32_t k = 0; k < 6; ++k) {
+        add_particle(w, shape, 1.0, {x, 0.0}, 0.0);
+        x += k == first || (deep == 5 && k == 3) ? 0.6 : 0.98;
+      }
+      update_time_step(w);
+      ASSERT_NEAR(w.params.overlap_limit, 0.25, 1e-12);
+      Outcome o;
+      try {
+        step(w);
+      } catch (const NumericalBlowup& e) {
+        o = {true, e.step, e.particle, e.what()};
+      }
+      ASSERT_TRUE(o.blew_up) << "deep pair " << deep;
+      EXPECT_EQ(o.particle, static_cast<std::int64_t>(first));
+      EXPECT_NE(o.what.find("overlap 0.4"), std::string::npos) << o.what;
+      EXPECT_NE(o.what.find("between particles " + std::to_string(first) + " and " + std::to_string(first + 1)),
+                std::string::npos)
+          << o.what;
+      EXPECT_EQ(w.pair_list.pairs.size(), 5u);  // four in the packed loop (or two and two), one after
+      EXPECT_TRUE(w.pair_list.all_disks);
     }
-    update_time_step(w);
-    ASSERT_NEAR(w.params.overlap_limit, 0.25, 1e-12);
-    Outcome o;
-    try {
-      step(w);
-    } catch (const NumericalBlowup& e) {
-      o = {true, e.step, e.particle, e.what()};
-    }
-    ASSERT_TRUE(o.blew_up) << "deep pair " << deep;
-    EXPECT_EQ(o.particle, static_cast<std::int64_t>(deep));
-    EXPECT_NE(o.what.find("overlap 0.4"), std::string::npos) << o.what;
-    EXPECT_NE(o.what.find("between particles " + std::to_string(deep) + " and " + std::to_string(deep + 1)),
-              std::string::npos)
-      << o.what;
-    EXPECT_EQ(w.pair_list.pairs.size(), 3u);  // (0,1), (1,2), (2,3): two in the paired loop, one after
-    EXPECT_TRUE(w.pair_list.all_disks);
-  }
 }

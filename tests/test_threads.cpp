@@ -40,9 +40,10 @@ World packed(ShapeKind kind, PackingNumbering numbering = PackingNumbering::Plac
 // 400 steps of a biaxial compression (contacts form, slide and open), energy on; with every_record
 // false the contact records of the last step only (and of the energy checks'), as advance() asks.
 World run_on(World w, int threads, WorldParams::ThreadSplit split = WorldParams::ThreadSplit::Auto,
-             bool every_record = true) {
+             bool every_record = true, WorldParams::DiskPairLanes lanes = WorldParams::DiskPairLanes::Auto) {
   w.params.threads = threads;
   w.params.thread_split = split;
+  w.params.disk_pair_lanes = lanes;
   w.params.threads_from_particles = 1024;  // (1200 particles: threads would not pay, but must agree)
   w.energy.enabled = true;
   w.cell.lx_rate = -1e-4 * w.cell.lx;
@@ -62,12 +63,15 @@ TEST(Threads, StepsAreBitIdenticalOnAnyNumberOfThreads) {
   // about 40 % do, the split does not pay: ovals take the gather over every contact, other shapes
   // step serially.
   // Forced, each way runs every shape numbered at random too (the owners' split then has many
-  // incoming pairs, also of a thread's first particle with later threads' ones).
+  // incoming pairs, also of a thread's first particle with later threads' ones). Disks run four
+  // pairs at a time where the processor has AVX2, and two at a time in two more cases.
   using Split = WorldParams::ThreadSplit;
+  using Lanes = WorldParams::DiskPairLanes;
   struct Case {
     ShapeKind kind;
     PackingNumbering numbering;
     Split split;
+    Lanes lanes = Lanes::Auto;
   };
   std::vector<Case> cases;
   for (ShapeKind kind : {ShapeKind::Circle, ShapeKind::Oval, ShapeKind::Nobby}) {
@@ -76,15 +80,17 @@ TEST(Threads, StepsAreBitIdenticalOnAnyNumberOfThreads) {
     cases.push_back({kind, PackingNumbering::Placement, Split::Owners});
     cases.push_back({kind, PackingNumbering::Placement, Split::Gather});
   }
+  cases.push_back({ShapeKind::Circle, PackingNumbering::Spatial, Split::Auto, Lanes::Two});
+  cases.push_back({ShapeKind::Circle, PackingNumbering::Placement, Split::Owners, Lanes::Two});
   std::map<std::pair<ShapeKind, PackingNumbering>, World> packings;
-  for (const auto& [kind, numbering, split] : cases) {
+  for (const auto& [kind, numbering, split, lanes] : cases) {
     auto found = packings.find({kind, numbering});
     if (found == packings.end()) found = packings.emplace(std::pair{kind, numbering}, packed(kind, numbering)).first;
     const World& start = found->second;
     ASSERT_GT(start.pair_list.pairs.size(), 2u * 512u) << "too few pairs for collide's threads to share";
-    const World one = run_on(start, 1, split);
+    const World one = run_on(start, 1, split, true, lanes);
     for (int threads : {2, 3}) {
-      const World many = run_on(start, threads, split, /*every_record=*/threads == 3);
+      const World many = run_on(start, threads, split, /*every_record=*/threads == 3, lanes);
       const bool random = numbering == PackingNumbering::Placement;
       if (split == Split::Auto) {
         EXPECT_EQ(many.pair_list.split.pays, !random || kind == ShapeKind::Oval) << threads << " threads";
