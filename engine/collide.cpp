@@ -789,9 +789,11 @@ __attribute__((target_clones("avx2", "default"))) void collide_disk_pairs_paired
     collide_pairs<kEnergy, true, true, false, kShare, kRecord>(world, shared_ctx, q, last);
 }
 
-// Disks, four pairs at a time in AVX2 where the processor has it (Params::disk_pair_lanes): the paired
-// loop's expressions, instruction for instruction, on four lanes instead of two (AVX2 without FMA:
-// the same roundings, the same bits); the last 0-3 pairs of a block go to the paired loop.
+// Disks, four pairs at a time in AVX2 where the processor has it (WorldParams::disk_pair_lanes): the
+// paired loop's expressions, instruction for instruction, on four lanes instead of two (AVX2 without
+// FMA: the same roundings, the same bits); the last 0-3 pairs of a block go to the paired loop. 4096
+// disks 0.82x of two lanes, about as many instructions: the divisions and roots go four at a time
+// (docs/benchmarks.md, "four pairs at a time").
 #pragma GCC push_options
 #pragma GCC target("avx2")
 [[gnu::always_inline]] inline __m256d gather4(const double* a, const std::uint32_t* k) {
