@@ -827,9 +827,7 @@ void collide_disk_pairs_quad(World& world, CollideContext& shared_ctx, std::size
     NeighborPair* at[4] = {base + q, base + q + 1, base + q + 2, base + q + 3};
     if constexpr (kShare == Share::Owned)
       for (int k = 0; k < 4; ++k) at[k] = deferred_copy(ctx, at[k], q + k);
-    const std::uint32_t i0 = at[0]->i, i1 = at[1]->i, i2 = at[2]->i, i3 = at[3]->i;
-    const std::uint32_t j0 = at[0]->j, j1 = at[1]->j, j2 = at[2]->j, j3 = at[3]->j;
-    const std::uint32_t ii[4] = {i0, i1, i2, i3}, jj[4] = {j0, j1, j2, j3};
+    const std::uint32_t ii[4] = {at[0]->i, at[1]->i, at[2]->i, at[3]->i}, jj[4] = {at[0]->j, at[1]->j, at[2]->j, at[3]->j};
     const __m256d xi = gather4(x, ii), xj = gather4(x, jj), yi = gather4(y, ii), yj = gather4(y, jj);
     const __m256d bi = gather4(bound, ii), bj = gather4(bound, jj);
     const __m256d ox = _mm256_mul_pd(_mm256_set_pd(at[3]->shift_x, at[2]->shift_x, at[1]->shift_x, at[0]->shift_x), lx);
