@@ -436,17 +436,9 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
     const std::uint32_t ci0 = p.circle_begin[i], cj0 = p.circle_begin[j];
     Touch touch[kMaxContactsPerPair];
     int touches = 0;
-    // The contact test of outline circles ci (of i) and cj (of j); a touch goes into `touch`.
-    auto consider = [&](std::uint32_t ci, std::uint32_t cj) {
-      const double ex = c.wx[cj] + ox - c.wx[ci], ey = c.wy[cj] + oy - c.wy[ci];
-      const double rsum = c.radius[ci] + c.radius[cj];
-      const double e2 = ex * ex + ey * ey;
-      // A genuine touch of two convex arcs has each circle's centre outside
-      // the other circle (its overlap is below the smaller radius). Without
-      // this, the big side circles of an elongated oval (r2 > 2b) can "touch"
-      // through the far sides of two neighbours with an overlap of 4b.
-      const double rmax = std::max(c.radius[ci], c.radius[cj]);
-      if (e2 >= rsum * rsum || e2 <= rmax * rmax) return;
+    // The contact test of outline circles ci (of i) and cj (of j) past its distance test (below, in
+    // `consider`), from that test's centre-to-centre vector e and sum of radii; a touch goes into `touch`.
+    auto consider_near = [&](std::uint32_t ci, std::uint32_t cj, double ex, double ey, double e2, double rsum) {
       const double dist = std::sqrt(e2);
       const double nx = ex / dist, ny = ey / dist;
       // Convex pieces touch with each one's interior on its own side of the
@@ -486,6 +478,18 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
         touch[touches++] = t;
       }
     };
+    auto consider = [&](std::uint32_t ci, std::uint32_t cj) {
+      const double ex = c.wx[cj] + ox - c.wx[ci], ey = c.wy[cj] + oy - c.wy[ci];
+      const double rsum = c.radius[ci] + c.radius[cj];
+      const double e2 = ex * ex + ey * ey;
+      // A genuine touch of two convex arcs has each circle's centre outside
+      // the other circle (its overlap is below the smaller radius). Without
+      // this, the big side circles of an elongated oval (r2 > 2b) can "touch"
+      // through the far sides of two neighbours with an overlap of 4b.
+      const double rmax = std::max(c.radius[ci], c.radius[cj]);
+      if (e2 >= rsum * rsum || e2 <= rmax * rmax) return;
+      consider_near(ci, cj, ex, ey, e2, rsum);
+    };
     // Only the circles that can reach the other body's bounding circle.
     std::uint32_t near_i[kMaxCirclesPerShape], near_j[kMaxCirclesPerShape];
     const int ni = kSingleArcs ? near_single_arc_circles(c, arcs, ci0, p.circle_count[i], p.cos_theta[i], p.sin_theta[i],
@@ -498,8 +502,9 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
     }
     if constexpr (kSingleArcs) {
       // j's prefilter only for the circles that pass the circle-pair distance test with one of
-      // i's (the test `consider` begins with, in its expressions): the same calls of `consider`
-      // in the same order, at about half of j's prefilter tests.
+      // i's (the test `consider` begins with, in its expressions): the same contact tests
+      // (consider_near, given this test's numbers) in the same order, at about half of j's
+      // prefilter tests.
       unsigned known_j = 0, near_bits_j = 0;
       const std::uint32_t count_j = p.circle_count[j];
       for (int a = 0; a < ni; ++a) {
@@ -518,7 +523,7 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
                                                                          px[i] - ox, py[i] - oy, bound[i], &one))
                            << b;
           }
-          if (near_bits_j >> b & 1u) consider(ci, cj);
+          if (near_bits_j >> b & 1u) consider_near(ci, cj, ex, ey, e2, rsum);
         }
       }
     } else {

@@ -248,6 +248,37 @@ struct StageTimer {
 };
 }  // namespace
 
+namespace {
+
+// update_geometry_range's loop, its columns as parameters: GCC honours __restrict there, so that a
+// circle's stores do not make it load the particle's position and orientation again (through
+// std::vector, every store of a double may alias them, as far as the compiler knows).
+void place_circles(std::size_t first, std::size_t last, const double* __restrict x, const double* __restrict y,
+                   const double* __restrict theta, const std::uint32_t* __restrict circle_begin,
+                   const std::uint32_t* __restrict circle_count, const double* __restrict bx,
+                   const double* __restrict by, double* __restrict cos_theta, double* __restrict sin_theta,
+                   double* __restrict wx, double* __restrict wy) {
+  for (std::size_t i = first; i < last; ++i) {
+    const std::uint32_t k0 = circle_begin[i], end = k0 + circle_count[i];
+    // Circles have one circle at their centre: no rotation-dependent geometry.
+    if (circle_count[i] == 1 && bx[k0] == 0.0 && by[k0] == 0.0) {
+      wx[k0] = x[i];
+      wy[k0] = y[i];
+      continue;
+    }
+    const double cs = std::cos(theta[i]), sn = std::sin(theta[i]);
+    cos_theta[i] = cs;
+    sin_theta[i] = sn;
+    const double xi = x[i], yi = y[i];
+    for (std::uint32_t k = k0; k < end; ++k) {
+      wx[k] = xi + cs * bx[k] - sn * by[k];
+      wy[k] = yi + sn * bx[k] + cs * by[k];
+    }
+  }
+}
+
+}  // namespace
+
 void update_geometry_range(World& world, std::size_t first, std::size_t last) {
   Particles& p = world.particles;
   Circles& c = world.circles;
@@ -260,22 +291,8 @@ void update_geometry_range(World& world, std::size_t first, std::size_t last) {
     std::copy(p.y.begin() + first, p.y.begin() + last, c.wy.begin() + first);
     return;
   }
-  for (std::size_t i = first; i < last; ++i) {
-    // Circles have one circle at their centre: no rotation-dependent geometry.
-    if (p.circle_count[i] == 1 && c.bx[p.circle_begin[i]] == 0.0 && c.by[p.circle_begin[i]] == 0.0) {
-      c.wx[p.circle_begin[i]] = p.x[i];
-      c.wy[p.circle_begin[i]] = p.y[i];
-      continue;
-    }
-    const double cs = std::cos(p.theta[i]), sn = std::sin(p.theta[i]);
-    p.cos_theta[i] = cs;
-    p.sin_theta[i] = sn;
-    const std::uint32_t end = p.circle_begin[i] + p.circle_count[i];
-    for (std::uint32_t k = p.circle_begin[i]; k < end; ++k) {
-      c.wx[k] = p.x[i] + cs * c.bx[k] - sn * c.by[k];
-      c.wy[k] = p.y[i] + sn * c.bx[k] + cs * c.by[k];
-    }
-  }
+  place_circles(first, last, p.x.data(), p.y.data(), p.theta.data(), p.circle_begin.data(), p.circle_count.data(),
+                c.bx.data(), c.by.data(), p.cos_theta.data(), p.sin_theta.data(), c.wx.data(), c.wy.data());
 }
 
 void update_geometry(World& world) {
