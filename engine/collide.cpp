@@ -597,7 +597,7 @@ struct DiskLaneRecord {
   int sliding;
 };
 
-template <bool kEnergy, bool kDamped, bool kRecord, Share kShare, int kLanes>
+template <bool kEnergy, bool kDamped, bool kRecord, Share kShare, int kLanes, bool kAddI = true>
 [[gnu::always_inline]] inline void finish_disk_pair(CollideContext& ctx, NeighborPair& pair, bool touches,
                                                     const DiskLaneRecord<kLanes>& rec, int lane, double fx1, double fy1,
                                                     double tj1, double ti1, double spring1, double friction1,
@@ -621,7 +621,7 @@ template <bool kEnergy, bool kDamped, bool kRecord, Share kShare, int kLanes>
     ctx.fy[j] += fy1;
     ctx.tz[j] += tj1;
   }
-  if (kShare == Share::Serial || owns(ctx, i)) {
+  if (kAddI && (kShare == Share::Serial || owns(ctx, i))) {
     ctx.fx[i] -= fx1;
     ctx.fy[i] -= fy1;
     ctx.tz[i] -= ti1;
@@ -826,6 +826,19 @@ void collide_disk_pairs_quad(World& world, CollideContext& shared_ctx, std::size
   const double* __restrict w = ctx.w;
   const double* __restrict mass = ctx.mass;
   NeighborPair* const base = world.pair_list.pairs.data();
+  // Particle i's force and torque summed in registers over its run of pairs, in the pairs' order:
+  // the list is sorted by (i, j) with i < j, so no pair of the run adds to i as its j, and the sums
+  // are those of finish_disk_pair's `ctx.fx[i] -= ...` without a store and a load per pair.
+  std::uint32_t run_i = UINT32_MAX;
+  bool run_owned = false;
+  double run_fx = 0.0, run_fy = 0.0, run_tz = 0.0;
+  const auto end_run = [&] {
+    if (run_owned) {
+      ctx.fx[run_i] = run_fx;
+      ctx.fy[run_i] = run_fy;
+      ctx.tz[run_i] = run_tz;
+    }
+  };
   std::size_t q = first;
   static_assert(kShare == Share::Serial || kShare == Share::Owned);
   for (; q + 3 < last; q += 4) {
@@ -930,12 +943,30 @@ void collide_disk_pairs_quad(World& world, CollideContext& shared_ctx, std::size
       _mm256_store_pd(rec.ft, ft);
       rec.sliding = _mm256_movemask_pd(sliding);
     }
-    for (int k = 0; k < 4; ++k)
-      finish_disk_pair<kEnergy, kDamped, kRecord, kShare>(
+    for (int k = 0; k < 4; ++k) {
+      finish_disk_pair<kEnergy, kDamped, kRecord, kShare, 4, false>(
           ctx, *at[k], touches >> k & 1, rec, k, out.fx[k], out.fy[k], out.tj[k], out.ti[k], out.spring[k],
           kEnergy ? out.friction[k] : 0.0, kEnergy ? out.fl_x[k] : 0.0, kEnergy ? out.fl_y[k] : 0.0,
           kEnergy && kDamped ? out.dashpot_t[k] : 0.0, kEnergy && kDamped ? out.dashpot_n[k] : 0.0);
+      if (!(touches >> k & 1)) continue;
+      if (const std::uint32_t i = ii[k]; i != run_i) {
+        end_run();
+        run_i = i;
+        run_owned = kShare == Share::Serial || owns(ctx, i);
+        if (run_owned) {
+          run_fx = ctx.fx[i];
+          run_fy = ctx.fy[i];
+          run_tz = ctx.tz[i];
+        }
+      }
+      if (run_owned) {
+        run_fx -= out.fx[k];
+        run_fy -= out.fy[k];
+        run_tz -= out.ti[k];
+      }
+    }
   }
+  end_run();  // (the block's last run, before the paired loop takes its last pairs)
   shared_ctx.energy = ctx.energy;
   shared_ctx.count = ctx.count;
   shared_ctx.defer_done = ctx.defer_done;
