@@ -841,11 +841,33 @@ void collide_disk_pairs_quad(World& world, CollideContext& shared_ctx, std::size
   };
   std::size_t q = first;
   static_assert(kShare == Share::Serial || kShare == Share::Owned);
-  for (; q + 3 < last; q += 4) {
-    NeighborPair* at[4] = {base + q, base + q + 1, base + q + 2, base + q + 3};
+  // A block of four pairs: computed (`compute`, which writes nothing but the deferred copies and
+  // throws at a blow-up) and then finished in order (`finish`). Two blocks are computed before the
+  // first is finished, so that the second's square roots and divisions overlap the first's instead of
+  // waiting behind its finishing (the loop is bound by their latency); the pairs are still finished,
+  // and a blow-up still named, in the list's order.
+  struct QuadOut {
+    alignas(32) double fx[4], fy[4], tj[4], ti[4], spring[4], friction[4], fl_x[4], fl_y[4], dashpot_t[4],
+        dashpot_n[4];
+  };
+  struct Quad {
+    NeighborPair* at[4];
+    std::uint32_t ii[4], jj[4];
+    int touches;
+    QuadOut out;
+    DiskLaneRecord<4> rec;
+  };
+  const auto compute = [&](std::size_t q0, Quad& quad) __attribute__((always_inline)) {
+    NeighborPair** const at = quad.at;
+    for (int k = 0; k < 4; ++k) at[k] = base + q0 + k;
     if constexpr (kShare == Share::Owned)
-      for (int k = 0; k < 4; ++k) at[k] = deferred_copy(ctx, at[k], q + k);
-    const std::uint32_t ii[4] = {at[0]->i, at[1]->i, at[2]->i, at[3]->i}, jj[4] = {at[0]->j, at[1]->j, at[2]->j, at[3]->j};
+      for (int k = 0; k < 4; ++k) at[k] = deferred_copy(ctx, at[k], q0 + k);
+    std::uint32_t* const ii = quad.ii;
+    std::uint32_t* const jj = quad.jj;
+    for (int k = 0; k < 4; ++k) {
+      ii[k] = at[k]->i;
+      jj[k] = at[k]->j;
+    }
     const __m256d xi = gather4(x, ii), xj = gather4(x, jj), yi = gather4(y, ii), yj = gather4(y, jj);
     const __m256d bi = gather4(bound, ii), bj = gather4(bound, jj);
     const __m256d ox = _mm256_mul_pd(_mm256_set_pd(at[3]->shift_x, at[2]->shift_x, at[1]->shift_x, at[0]->shift_x), lx);
@@ -855,12 +877,8 @@ void collide_disk_pairs_quad(World& world, CollideContext& shared_ctx, std::size
     const __m256d reach = _mm256_add_pd(bi, bj);
     const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
     const __m256d touch = _mm256_cmp_pd(d2, _mm256_mul_pd(reach, reach), _CMP_NGE_UQ);  // !(d2 >= reach^2)
-    const int touches = _mm256_movemask_pd(touch);
-    if (touches == 0) {  // (all four apart)
-      for (int k = 0; k < 4; ++k)
-        if (at[k]->slot_count) forget_slots<kEnergy>(ctx, *at[k]);
-      continue;
-    }
+    const int touches = quad.touches = _mm256_movemask_pd(touch);
+    if (touches == 0) return;  // (all four apart)
     const __m256d dist = _mm256_sqrt_pd(d2);
     const __m256d overlap = _mm256_sub_pd(reach, dist);
     const __m256d rmin = _mm256_min_pd(bj, bi);  // std::min(bi, bj) = bj < bi ? bj : bi
@@ -910,10 +928,7 @@ void collide_disk_pairs_quad(World& world, CollideContext& shared_ctx, std::size
     const __m256d spring = select4(sliding, ft, spring_trial);
     const __m256d torque_j = _mm256_sub_pd(_mm256_mul_pd(rjx, fy), _mm256_mul_pd(rjy, fx));
     const __m256d torque_i = _mm256_sub_pd(_mm256_mul_pd(rix, fy), _mm256_mul_pd(riy, fx));
-    struct Out {
-      alignas(32) double fx[4], fy[4], tj[4], ti[4], spring[4], friction[4], fl_x[4], fl_y[4], dashpot_t[4],
-          dashpot_n[4];
-    } out;
+    QuadOut& out = quad.out;
     _mm256_store_pd(out.fx, fx);
     _mm256_store_pd(out.fy, fy);
     _mm256_store_pd(out.tj, torque_j);
@@ -930,7 +945,7 @@ void collide_disk_pairs_quad(World& world, CollideContext& shared_ctx, std::size
         _mm256_store_pd(out.dashpot_n, _mm256_mul_pd(_mm256_mul_pd(_mm256_sub_pd(fn, fn_spring), vn), dt));
       }
     }
-    DiskLaneRecord<4> rec;
+    DiskLaneRecord<4>& rec = quad.rec;
     if constexpr (kRecord) {
       _mm256_store_pd(rec.cx, cx);
       _mm256_store_pd(rec.cy, cy);
@@ -943,13 +958,24 @@ void collide_disk_pairs_quad(World& world, CollideContext& shared_ctx, std::size
       _mm256_store_pd(rec.ft, ft);
       rec.sliding = _mm256_movemask_pd(sliding);
     }
+  };
+  const auto finish = [&](Quad& quad) __attribute__((always_inline)) {
+    const int touches = quad.touches;
+    NeighborPair* const* const at = quad.at;
+    const QuadOut& out = quad.out;
+    const DiskLaneRecord<4>& rec = quad.rec;
+    if (touches == 0) {
+      for (int k = 0; k < 4; ++k)
+        if (at[k]->slot_count) forget_slots<kEnergy>(ctx, *at[k]);
+      return;
+    }
     for (int k = 0; k < 4; ++k) {
       finish_disk_pair<kEnergy, kDamped, kRecord, kShare, 4, false>(
           ctx, *at[k], touches >> k & 1, rec, k, out.fx[k], out.fy[k], out.tj[k], out.ti[k], out.spring[k],
           kEnergy ? out.friction[k] : 0.0, kEnergy ? out.fl_x[k] : 0.0, kEnergy ? out.fl_y[k] : 0.0,
           kEnergy && kDamped ? out.dashpot_t[k] : 0.0, kEnergy && kDamped ? out.dashpot_n[k] : 0.0);
       if (!(touches >> k & 1)) continue;
-      if (const std::uint32_t i = ii[k]; i != run_i) {
+      if (const std::uint32_t i = quad.ii[k]; i != run_i) {
         end_run();
         run_i = i;
         run_owned = kShare == Share::Serial || owns(ctx, i);
@@ -965,6 +991,18 @@ void collide_disk_pairs_quad(World& world, CollideContext& shared_ctx, std::size
         run_tz -= out.ti[k];
       }
     }
+  };
+  for (; q + 7 < last; q += 8) {
+    Quad first_quad, second_quad;
+    compute(q, first_quad);
+    compute(q + 4, second_quad);
+    finish(first_quad);  // (in the list's order)
+    finish(second_quad);
+  }
+  for (; q + 3 < last; q += 4) {
+    Quad quad;
+    compute(q, quad);
+    finish(quad);
   }
   end_run();  // (the block's last run, before the paired loop takes its last pairs)
   shared_ctx.energy = ctx.energy;
