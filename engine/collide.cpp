@@ -999,10 +999,11 @@ void collide_disk_pairs_quad(World& world, CollideContext& shared_ctx, std::size
     finish(first_quad);  // (in the list's order)
     finish(second_quad);
   }
-  for (; q + 3 < last; q += 4) {
+  if (q + 3 < last) {  // (one more block of four at most)
     Quad quad;
     compute(q, quad);
     finish(quad);
+    q += 4;
   }
   end_run();  // (the block's last run, before the paired loop takes its last pairs)
   shared_ctx.energy = ctx.energy;

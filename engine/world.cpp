@@ -246,9 +246,6 @@ struct StageTimer {
     if (on) slot += std::chrono::duration<double>(Clock::now() - t0).count();
   }
 };
-}  // namespace
-
-namespace {
 
 // update_geometry_range's loop, its columns as parameters: GCC honours __restrict there, so that a
 // circle's stores do not make it load the particle's position and orientation again (through
