@@ -221,16 +221,25 @@ void rebuild_pairs(World& world) {
   list.skin = skin;
   list.range = range;
   list.all_disks = list.all_full = list.all_single_arc = true;
+  double radius_ratio = 1.0;  // the largest ratio of two outline circles' radii within a body
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t k0 = p.circle_begin[i];
     if (!(p.circle_count[i] == 1 && world.circles.bx[k0] == 0.0 && world.circles.by[k0] == 0.0)) list.all_disks = false;
+    double r_lo = world.circles.radius[k0], r_hi = r_lo;
     for (std::uint32_t k = k0; k < k0 + p.circle_count[i]; ++k) {
       const std::uint32_t a = world.circles.arc_begin[k];
       if (!(world.arcs.cos_half[a] < -1.0)) list.all_full = false;
       // (collide's cone prefilter needs cos_half well above its 1e-9 slack)
       if (!(world.circles.arc_count[k] == 1 && world.arcs.cos_half[a] >= 1e-6)) list.all_single_arc = false;
+      r_lo = std::min(r_lo, world.circles.radius[k]);
+      r_hi = std::max(r_hi, world.circles.radius[k]);
     }
+    radius_ratio = std::max(radius_ratio, r_hi / r_lo);
   }
+  // collide.cpp's argument for the hints holds when (1/4 + overlap_limit) R / 2 < 1 (the ovals of
+  // aspect 1.3: R = 1.94, overlap_limit 1/4).
+  list.single_arc_hints =
+      list.all_single_arc && (0.25 + world.params.overlap_limit) * radius_ratio < 2.0;
   ++list.builds;
   list.valid = true;
 }

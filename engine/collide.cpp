@@ -21,6 +21,7 @@ namespace {
 
 struct Touch {
   std::int16_t gi, gj;
+  std::uint8_t ci, cj;  // the touching outline circles, offsets within each body's (ContactSlot's hint)
   double nx, ny;     // unit normal from i's circle to j's circle
   double overlap;
   double px, py;     // contact point (midway between the two surfaces)
@@ -178,11 +179,16 @@ inline bool circle_is_near(const Circles& c, const Arcs& arcs, std::uint32_t k, 
   return circle_faces(c, arcs, k, cs, sn, bx, by, rb);
 }
 
-// on_arc for a circle with one arc: the same arithmetic without the loop.
+// on_arc for a circle with one arc: the same arithmetic without the loop. With `inside`, the
+// direction must lie inside the arc by kHintMargin (in the cosine) instead of within its slack.
+inline constexpr double kHintMargin = 1e-6;
+template <bool kInside = false>
 inline bool on_single_arc(const Arcs& arcs, std::uint32_t a, double cs, double sn, double nx, double ny) {
   const double bx = cs * nx + sn * ny, by = -sn * nx + cs * ny;
   constexpr double kSlack = 1e-9;
-  return bx * arcs.mid_x[a] + by * arcs.mid_y[a] >= arcs.cos_half[a] - kSlack;
+  const double v = bx * arcs.mid_x[a] + by * arcs.mid_y[a];
+  if constexpr (kInside) return v >= arcs.cos_half[a] + kHintMargin;
+  return v >= arcs.cos_half[a] - kSlack;
 }
 
 // near_circles for bodies whose every circle carries one arc with cos_half > 0 (ovals):
@@ -395,6 +401,8 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
   const double* __restrict bound = p.bound_radius.data();
   const double lx = cell.lx, ly = cell.ly;
   NeighborPair* const base = world.pair_list.pairs.data();  // (hoisted: a slot count's byte store may alias the vector)
+  [[maybe_unused]] const bool hints = world.pair_list.single_arc_hints;
+  [[maybe_unused]] const double hint_depth = std::min(0.25, overlap_limit);  // (deeper: the search, which reports a blow-up)
   for (std::size_t q = first; q != last; ++q) {
     NeighborPair* at = base + (kShare == Share::Incoming ? index[q] : q);
     if constexpr (kShare == Share::Owned)
@@ -423,12 +431,12 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
       if (kWrites && overlap > overlap_limit * rmin) overlap_blowup(world, i, j, overlap, rmin);  // (Incoming: its owner's check)
       const double nx = dx / dist, ny = dy / dist;
       const double reach_i = bound[i] - 0.5 * overlap;
-      const Touch t{0, 0, nx, ny, overlap, px[i] + nx * reach_i, py[i] + ny * reach_i};
+      const Touch t{0, 0, 0, 0, nx, ny, overlap, px[i] + nx * reach_i, py[i] + ny * reach_i};
       double spring = pair.slot_count ? pair.slots[0].tangential_spring : 0.0;
       apply_contact<kE, kShare, kRecord>(ctx, pair, t, dx, dy, ox, oy, spring);
       if constexpr (kWrites) {
         pair.slot_count = 1;
-        pair.slots[0] = ContactSlot{0, 0, spring};
+        pair.slots[0] = ContactSlot{0, 0, 0, 0, spring};
       }
       continue;
     }
@@ -466,7 +474,8 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
         overlap_blowup(world, i, j, overlap, std::min(c.radius[ci], c.radius[cj]));
       const auto gi = static_cast<std::int16_t>(c.group[ci]), gj = static_cast<std::int16_t>(c.group[cj]);
       const double reach_i = c.radius[ci] - 0.5 * overlap;
-      const Touch t{gi, gj, nx, ny, overlap, c.wx[ci] + nx * reach_i, c.wy[ci] + ny * reach_i};
+      const Touch t{gi, gj, static_cast<std::uint8_t>(ci - ci0), static_cast<std::uint8_t>(cj - cj0), nx, ny, overlap,
+                    c.wx[ci] + nx * reach_i, c.wy[ci] + ny * reach_i};
       // One contact per pair of history groups: keep the deepest (a convex
       // oval's arcs share a group, and only one of them truly touches).
       int same = -1;
@@ -490,47 +499,91 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
       if (e2 >= rsum * rsum || e2 <= rmax * rmax) return;
       consider_near(ci, cj, ex, ey, e2, rsum);
     };
-    // Only the circles that can reach the other body's bounding circle.
-    std::uint32_t near_i[kMaxCirclesPerShape], near_j[kMaxCirclesPerShape];
-    const int ni = kSingleArcs ? near_single_arc_circles(c, arcs, ci0, p.circle_count[i], p.cos_theta[i], p.sin_theta[i],
-                                                         px[j] + ox, py[j] + oy, bound[j], near_i)
-                               : near_circles<kAllFull>(c, arcs, ci0, p.circle_count[i], p.cos_theta[i], p.sin_theta[i],
-                                                        px[j] + ox, py[j] + oy, bound[j], near_i);
-    if (ni == 0) {
-      if (kWrites && pair.slot_count) forget_slots<kE>(ctx, pair);
-      continue;
-    }
+    // A contact that persists between ovals: last step's two circles, when they still touch well
+    // inside both arcs (kHintMargin) and by at most a quarter of the smaller radius, are the only
+    // touch the search below would find, so the search is skipped, with the same bits. Why only:
+    // with a valid touch of circles k, l the pair's relative position p lies on the inner normal of
+    // the Minkowski difference M = A - B at the point of normal angle phi, at depth delta < r_k + r_l;
+    // M is convex with radii of curvature rho >= rho_min = r_min(A) + r_min(B). Two inner normals at
+    // angles phi_1, phi_2 less than 90 degrees apart meet at a depth that is an average of rho over
+    // [phi_1, phi_2] (support function h, h'' + h = rho), so at least rho_min; at 90 degrees or more
+    // their foot points are a chord of at least sqrt(2) rho_min apart. A second touch would need
+    // depths of at least rho_min, or two summing to sqrt(2) rho_min, where the first is at most
+    // r_min / 4 and any other the search accepts without a blow-up at most overlap_limit r_min,
+    // r_min <= (R / 2) rho_min with R the largest ratio of a body's circles' radii
+    // (pair_list.single_arc_hints: (1/4 + overlap_limit) R / 2 < 1). The margin keeps the touch off
+    // the junctions of arcs, where the slack of the arc test accepts two neighbouring pairs.
+    bool persisting = false;
     if constexpr (kSingleArcs) {
-      // j's prefilter only for the circles that pass the circle-pair distance test with one of
-      // i's (the test `consider` begins with, in its expressions): the same contact tests
-      // (consider_near, given this test's numbers) in the same order, at about half of j's
-      // prefilter tests.
-      unsigned known_j = 0, near_bits_j = 0;
-      const std::uint32_t count_j = p.circle_count[j];
-      for (int a = 0; a < ni; ++a) {
-        const std::uint32_t ci = near_i[a];
-        for (std::uint32_t b = 0; b < count_j; ++b) {
-          const std::uint32_t cj = cj0 + b;
-          const double ex = c.wx[cj] + ox - c.wx[ci], ey = c.wy[cj] + oy - c.wy[ci];
-          const double rsum = c.radius[ci] + c.radius[cj];
-          const double e2 = ex * ex + ey * ey;
-          const double rmax = std::max(c.radius[ci], c.radius[cj]);
-          if (e2 >= rsum * rsum || e2 <= rmax * rmax) continue;
-          if (!(known_j >> b & 1u)) {
-            known_j |= 1u << b;
-            std::uint32_t one;
-            near_bits_j |= static_cast<unsigned>(near_single_arc_circles(c, arcs, cj, 1, p.cos_theta[j], p.sin_theta[j],
-                                                                         px[i] - ox, py[i] - oy, bound[i], &one))
-                           << b;
+      const ContactSlot& last_slot = pair.slots[0];
+      if (hints && pair.slot_count == 1 && last_slot.circle_i < p.circle_count[i] &&
+          last_slot.circle_j < p.circle_count[j]) {
+        const std::uint32_t ci = ci0 + last_slot.circle_i, cj = cj0 + last_slot.circle_j;
+        // (consider's and consider_near's expressions, in their order)
+        const double ex = c.wx[cj] + ox - c.wx[ci], ey = c.wy[cj] + oy - c.wy[ci];
+        const double rsum = c.radius[ci] + c.radius[cj];
+        const double e2 = ex * ex + ey * ey;
+        const double rmin = std::min(c.radius[ci], c.radius[cj]), rmax = std::max(c.radius[ci], c.radius[cj]);
+        if (e2 < rsum * rsum && e2 > rmax * rmax) {
+          const double dist = std::sqrt(e2);
+          const double nx = ex / dist, ny = ey / dist;
+          const double overlap = rsum - dist;
+          if (dx * nx + dy * ny > 0.0 && overlap <= hint_depth * rmin &&
+              on_single_arc<true>(arcs, c.arc_begin[ci], p.cos_theta[i], p.sin_theta[i], nx, ny) &&
+              on_single_arc<true>(arcs, c.arc_begin[cj], p.cos_theta[j], p.sin_theta[j], -nx, -ny)) {
+            const double reach_ci = c.radius[ci] - 0.5 * overlap;
+            touch[0] = Touch{static_cast<std::int16_t>(c.group[ci]), static_cast<std::int16_t>(c.group[cj]),
+                             last_slot.circle_i, last_slot.circle_j, nx, ny, overlap,
+                             c.wx[ci] + nx * reach_ci, c.wy[ci] + ny * reach_ci};
+            touches = 1;
+            persisting = true;
           }
-          if (near_bits_j >> b & 1u) consider_near(ci, cj, ex, ey, e2, rsum);
         }
       }
-    } else {
-      const int nj = near_circles<kAllFull>(c, arcs, cj0, p.circle_count[j], p.cos_theta[j], p.sin_theta[j],
-                                            px[i] - ox, py[i] - oy, bound[i], near_j);
-      for (int a = 0; a < ni; ++a)
-        for (int b = 0; b < nj; ++b) consider(near_i[a], near_j[b]);
+    }
+    if (!persisting) {
+      // Only the circles that can reach the other body's bounding circle.
+      std::uint32_t near_i[kMaxCirclesPerShape], near_j[kMaxCirclesPerShape];
+      const int ni = kSingleArcs ? near_single_arc_circles(c, arcs, ci0, p.circle_count[i], p.cos_theta[i], p.sin_theta[i],
+                                                           px[j] + ox, py[j] + oy, bound[j], near_i)
+                                 : near_circles<kAllFull>(c, arcs, ci0, p.circle_count[i], p.cos_theta[i], p.sin_theta[i],
+                                                          px[j] + ox, py[j] + oy, bound[j], near_i);
+      if (ni == 0) {
+        if (kWrites && pair.slot_count) forget_slots<kE>(ctx, pair);
+        continue;
+      }
+      if constexpr (kSingleArcs) {
+        // j's prefilter only for the circles that pass the circle-pair distance test with one of
+        // i's (the test `consider` begins with, in its expressions): the same contact tests
+        // (consider_near, given this test's numbers) in the same order, at about half of j's
+        // prefilter tests.
+        unsigned known_j = 0, near_bits_j = 0;
+        const std::uint32_t count_j = p.circle_count[j];
+        for (int a = 0; a < ni; ++a) {
+          const std::uint32_t ci = near_i[a];
+          for (std::uint32_t b = 0; b < count_j; ++b) {
+            const std::uint32_t cj = cj0 + b;
+            const double ex = c.wx[cj] + ox - c.wx[ci], ey = c.wy[cj] + oy - c.wy[ci];
+            const double rsum = c.radius[ci] + c.radius[cj];
+            const double e2 = ex * ex + ey * ey;
+            const double rmax = std::max(c.radius[ci], c.radius[cj]);
+            if (e2 >= rsum * rsum || e2 <= rmax * rmax) continue;
+            if (!(known_j >> b & 1u)) {
+              known_j |= 1u << b;
+              std::uint32_t one;
+              near_bits_j |= static_cast<unsigned>(near_single_arc_circles(c, arcs, cj, 1, p.cos_theta[j], p.sin_theta[j],
+                                                                           px[i] - ox, py[i] - oy, bound[i], &one))
+                             << b;
+            }
+            if (near_bits_j >> b & 1u) consider_near(ci, cj, ex, ey, e2, rsum);
+          }
+        }
+      } else {
+        const int nj = near_circles<kAllFull>(c, arcs, cj0, p.circle_count[j], p.cos_theta[j], p.sin_theta[j],
+                                              px[i] - ox, py[i] - oy, bound[i], near_j);
+        for (int a = 0; a < ni; ++a)
+          for (int b = 0; b < nj; ++b) consider(near_i[a], near_j[b]);
+      }
     }
     // The new slots are written in place, matched against a copy of the old ones (one
     // fixed-size copy; a copy of `touches` slots became a call to memcpy per pair, and a
@@ -547,7 +600,7 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
           carried |= 1u << s;
         }
       apply_contact<kE, kShare, kRecord>(ctx, pair, t, dx, dy, ox, oy, spring);
-      if constexpr (kWrites) pair.slots[k] = ContactSlot{t.gi, t.gj, spring};
+      if constexpr (kWrites) pair.slots[k] = ContactSlot{t.gi, t.gj, t.ci, t.cj, spring};
     }
     if constexpr (kE)
       for (int s = 0; s < old_count; ++s)
@@ -627,7 +680,7 @@ template <bool kEnergy, bool kDamped, bool kRecord, Share kShare, int kLanes, bo
     ctx.tz[i] -= ti1;
   }
   pair.slot_count = 1;
-  pair.slots[0] = ContactSlot{0, 0, spring1};
+  pair.slots[0] = ContactSlot{0, 0, 0, 0, spring1};
   if constexpr (kRecord) {
     record_contact(ctx, pair, 0, 0, rec.cx[lane], rec.cy[lane], rec.nx[lane], rec.ny[lane], rec.overlap[lane],
                    rec.dx[lane], rec.dy[lane], rec.fn[lane], rec.ft[lane], (rec.sliding >> lane & 1) != 0);

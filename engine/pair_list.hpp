@@ -13,9 +13,15 @@ namespace granbend {
 // degenerate configurations with more.
 inline constexpr int kMaxContactsPerPair = 6;
 
+inline constexpr std::uint8_t kNoCircleHint = 0xFF;
+
 struct ContactSlot {
   std::int16_t group_i = -1, group_j = -1;  // history groups (shape.hpp)
-  double tangential_spring = 0.0;           // ft along t = e3 x n, the spring part
+  // The outline circles (offsets within each body's) that made this contact at the last force
+  // evaluation: a hint for the ovals' narrow phase (collide.cpp), not part of the state (a state
+  // file does not carry it, and the step's results do not depend on it).
+  std::uint8_t circle_i = kNoCircleHint, circle_j = kNoCircleHint;
+  double tangential_spring = 0.0;  // ft along t = e3 x n, the spring part
 };
 
 struct NeighborPair {
@@ -39,6 +45,10 @@ struct PairList {
   // full circle (disks and nobbies: no arc limits its contacts); every outline
   // circle carries one arc of half-angle below 90 degrees (ovals).
   bool all_disks = false, all_full = false, all_single_arc = false;
+  // Of a world of single arcs: the bodies are convex enough (the largest ratio of two outline
+  // circles' radii within one body is small against the overlap limit, collide.cpp) that a
+  // contact well inside both arcs is the pair's only one, so last step's circles may be tried first.
+  bool single_arc_hints = false;
   // collide's split of this build among threads (collide.cpp): thread u takes the pairs
   // [first_pair[u], first_pair[u+1]) and adds the forces of the particles [own_begin[u],
   // own_begin[u+1]), also those from incoming[u], the earlier pairs that touch them (in order).

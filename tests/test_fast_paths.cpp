@@ -150,6 +150,57 @@ TEST(CollideFastPaths, SingleArcsGiveTheGeneralPathsBits) {
   expect_fast_equals_general(ShapeKind::Oval, false, false, true);
 }
 
+// The ovals' hint (last step's two circles, collide.cpp) is taken only well inside both arcs. Two
+// ovals touching at the junction of A's end and side arcs: the arc test's slack accepts both of A's
+// circles against B's end, the search keeps one of the two touches; a hint naming the other must
+// not be taken.
+TEST(CollideFastPaths, OvalHintAtAnArcJunctionIsNotTaken) {
+  World w;
+  w.cell.periodic = false;
+  ShapeSpec spec;
+  spec.kind = ShapeKind::Oval;
+  const int shape = find_or_add_shape(w, spec);
+  const ShapeTemplate& t = w.shapes[static_cast<std::size_t>(shape)];
+  // (shape.cpp's layout: circle 0 the right end, 1 the top side, 2 the left end)
+  const Vec2 end_center = t.circles[0].center, side_center = t.circles[1].center;
+  const double r1 = t.circles[0].radius, a = end_center.x() + r1;
+  const double phi = std::atan2(-side_center.y(), end_center.x());  // the junction's normal
+  const Vec2 n{std::cos(phi), std::sin(phi)};
+  const Vec2 junction = end_center + r1 * n;
+  const double overlap = 1e-4;
+  add_particle(w, shape, 1.0, Vec2::Zero(), 0.0);
+  add_particle(w, shape, 1.0, junction + (a - overlap) * n, phi);  // its left end faces A's junction
+  update_time_step(w);
+  update_pairs(w);
+  ASSERT_TRUE(w.pair_list.single_arc_hints);
+  update_geometry(w);
+  collide(w);
+  ASSERT_EQ(w.contacts.size(), 1u);
+  ASSERT_EQ(w.pair_list.pairs.size(), 1u);
+  const ContactSlot found = w.pair_list.pairs[0].slots[0];
+  ASSERT_EQ(found.circle_j, 2);
+  ASSERT_TRUE(found.circle_i == 0 || found.circle_i == 1);
+  for (std::uint8_t hint : {std::uint8_t{0}, std::uint8_t{1}, kNoCircleHint}) {
+    World hinted = w, plain = w;
+    hinted.pair_list.pairs[0].slots[0].circle_i = hint;
+    plain.pair_list.pairs[0].slots[0].circle_i = kNoCircleHint;
+    for (World* x : {&hinted, &plain}) {
+      x->particles.fx.assign(x->particles.count(), 0.0);
+      x->particles.fy.assign(x->particles.count(), 0.0);
+      x->particles.tz.assign(x->particles.count(), 0.0);
+      collide(*x);
+    }
+    ASSERT_EQ(hinted.contacts.size(), 1u);
+    const Contact& h = hinted.contacts[0];
+    const Contact& g = plain.contacts[0];
+    const double hv[] = {h.point.x(), h.point.y(), h.normal.x(), h.normal.y(), h.overlap, h.fn, h.ft};
+    const double gv[] = {g.point.x(), g.point.y(), g.normal.x(), g.normal.y(), g.overlap, g.fn, g.ft};
+    EXPECT_EQ(std::memcmp(hv, gv, sizeof hv), 0) << "hint " << int{hint};
+    EXPECT_TRUE(same_bits(hinted.particles.tz, plain.particles.tz)) << "hint " << int{hint};
+    EXPECT_EQ(hinted.pair_list.pairs[0].slots[0].circle_i, found.circle_i);
+  }
+}
+
 // The pair list's rebuild test takes the largest squared displacement since the build (four running
 // maxima, pair_displacement2): the same number as one pass over every particle of the range, wherever
 // the largest sits (each of the four lanes, the tail) and in a deforming cell.

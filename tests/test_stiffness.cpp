@@ -514,7 +514,7 @@ TEST(Stiffness, ContactTangentIsTheDerivativeOfTheContactLaw) {
       const double spring = (sliding ? 1.0 : 0.4) * mu * w.contacts[0].fn;
       NeighborPair& pair = w.pair_list.pairs[0];
       pair.slot_count = 1;
-      pair.slots[0] = ContactSlot{w.contacts[0].group_i, w.contacts[0].group_j, spring};
+      pair.slots[0] = ContactSlot{w.contacts[0].group_i, w.contacts[0].group_j, kNoCircleHint, kNoCircleHint, spring};
       evaluate_contacts(w);
       const Contact& c = w.contacts[0];
       ASSERT_NEAR(c.ft, spring, 1e-15);
