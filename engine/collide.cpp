@@ -1539,11 +1539,14 @@ void collide_then(World& world, AfterForces after, void* data, bool record) {
   const bool known = list.valid && list.x_built.size() == world.particles.count();
   const bool all_disks = known && list.all_disks, all_full = known && list.all_full;
   const bool single_arcs = known && list.all_single_arc;
-  // Only disks skip the records. The loading's servo asks for them every fifth step, and the two
-  // copies of a shaped pair loop (kRecord) run in turn made a 1024-oval member 1.11x as long and a
-  // dense 1024-oval step 1.14x (records every fifth step against every step or none); the records
-  // themselves cost the ovals' step 0-2 % (docs/benchmarks.md, "Shaped particles record every step").
-  if (!all_disks) record = true;
+  // Only disks and the hinted ovals skip the records. The loading's servo asks for them every fifth
+  // step, and the two copies of a shaped pair loop (kRecord) run in turn made a 1024-oval member 1.11x
+  // as long and a dense 1024-oval step 1.14x (records every fifth step against every step or none;
+  // docs/benchmarks.md, "Shaped particles record every step"): the branch predictor learns each copy
+  // apart. With the ovals' hint most of those branches are gone, and records every fifth step make the
+  // dense 1024-oval step 0.86 of records at every step (docs/benchmarks.md, first section).
+  const bool hinted_ovals = single_arcs && list.single_arc_hints;
+  if (!all_disks && !hinted_ovals) record = true;
   const bool e = world.energy.enabled;
   if (all_disks) {
     if (e) collide_impl<true, true, true, false>(world, after, data, record); else collide_impl<false, true, true, false>(world, after, data, record);

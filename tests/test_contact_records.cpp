@@ -156,15 +156,16 @@ TEST(ContactRecords, FlexibleRunsRecordTheirLastStepAndTheRingsRefreshes) {
 }
 
 TEST(ContactRecords, ShapedParticlesRecordEveryStep) {
-  // Disks skip the records of a step not asked for them; ovals and nobbies write them anyway (two
-  // copies of their pair loop run in turn cost more than the records: collide.cpp).
+  // Disks and ovals (with their persisting-contact hint) skip the records of a step not asked for
+  // them; nobbies write them anyway (two copies of their pair loop run in turn cost more than the
+  // records: collide.cpp).
   for (ShapeKind kind : {ShapeKind::Circle, ShapeKind::Oval, ShapeKind::Nobby}) {
     World w = small_packing(kind, true);
     w.energy.enabled = false;
     w.contacts_wanted = false;
     step(w);
     step(w);
-    EXPECT_EQ(w.contacts.current(), kind != ShapeKind::Circle) << "shape " << static_cast<int>(kind);
-    if (kind != ShapeKind::Circle) EXPECT_GT(w.contacts.size(), 200u);  // (a jammed packing of 200)
+    EXPECT_EQ(w.contacts.current(), kind == ShapeKind::Nobby) << "shape " << static_cast<int>(kind);
+    if (kind == ShapeKind::Nobby) EXPECT_GT(w.contacts.size(), 200u);  // (a jammed packing of 200)
   }
 }
