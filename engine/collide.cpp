@@ -1539,14 +1539,12 @@ void collide_then(World& world, AfterForces after, void* data, bool record) {
   const bool known = list.valid && list.x_built.size() == world.particles.count();
   const bool all_disks = known && list.all_disks, all_full = known && list.all_full;
   const bool single_arcs = known && list.all_single_arc;
-  // Only disks and the hinted ovals skip the records. The loading's servo asks for them every fifth
-  // step, and the two copies of a shaped pair loop (kRecord) run in turn made a 1024-oval member 1.11x
-  // as long and a dense 1024-oval step 1.14x (records every fifth step against every step or none;
-  // docs/benchmarks.md, "Shaped particles record every step"): the branch predictor learns each copy
-  // apart. With the ovals' hint most of those branches are gone, and records every fifth step make the
-  // dense 1024-oval step 0.86 of records at every step (docs/benchmarks.md, first section).
-  const bool hinted_ovals = single_arcs && list.single_arc_hints;
-  if (!all_disks && !hinted_ovals) record = true;
+  // Every shape records only on request (`record`: the loading's servo every fifth step, the energy
+  // checks, the last step of a stage). Shaped particles had recorded at every step because the two
+  // copies of their pair loop (kRecord) run in turn cost more than the records (1024 ovals 1.14x;
+  // docs/benchmarks.md, "Shaped particles record every step"); since the ovals' hint took most of
+  // their data-dependent branches, records every fifth step make the dense 1024-oval step 0.86 of
+  // records at every step, and the nobbies' 0.955 (docs/benchmarks.md, first section).
   const bool e = world.energy.enabled;
   if (all_disks) {
     if (e) collide_impl<true, true, true, false>(world, after, data, record); else collide_impl<false, true, true, false>(world, after, data, record);

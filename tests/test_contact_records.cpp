@@ -155,17 +155,19 @@ TEST(ContactRecords, FlexibleRunsRecordTheirLastStepAndTheRingsRefreshes) {
   EXPECT_EQ(b.chain, c.chain);
 }
 
-TEST(ContactRecords, ShapedParticlesRecordEveryStep) {
-  // Disks and ovals (with their persisting-contact hint) skip the records of a step not asked for
-  // them; nobbies write them anyway (two copies of their pair loop run in turn cost more than the
-  // records: collide.cpp).
+TEST(ContactRecords, EveryShapeRecordsOnRequest) {
+  // Every shape skips the records of a step not asked for them (collide.cpp), and writes them when
+  // asked, the same as at every step.
   for (ShapeKind kind : {ShapeKind::Circle, ShapeKind::Oval, ShapeKind::Nobby}) {
     World w = small_packing(kind, true);
     w.energy.enabled = false;
     w.contacts_wanted = false;
     step(w);
     step(w);
-    EXPECT_EQ(w.contacts.current(), kind == ShapeKind::Nobby) << "shape " << static_cast<int>(kind);
-    if (kind == ShapeKind::Nobby) EXPECT_GT(w.contacts.size(), 200u);  // (a jammed packing of 200)
+    EXPECT_FALSE(w.contacts.current()) << "shape " << static_cast<int>(kind);
+    w.contacts_wanted = true;
+    step(w);
+    EXPECT_TRUE(w.contacts.current()) << "shape " << static_cast<int>(kind);
+    EXPECT_GT(w.contacts.size(), 200u);  // (a jammed packing of 200)
   }
 }
