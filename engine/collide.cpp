@@ -512,7 +512,10 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
     // r_min / 4 and any other the search accepts without a blow-up at most overlap_limit r_min,
     // r_min <= (R / 2) rho_min with R the largest ratio of a body's circles' radii
     // (pair_list.single_arc_hints: (1/4 + overlap_limit) R / 2 < 1). The margin keeps the touch off
-    // the junctions of arcs, where the slack of the arc test accepts two neighbouring pairs.
+    // the junctions of arcs, where the slack of the arc test accepts two neighbouring pairs. (That the
+    // search finds this touch too rests on its prefilters dropping no touching circle: they test the
+    // reach of the other body's bounding circle, with margins and an exact fallback; a build that ran
+    // both for 3.4 G hinted contacts found them equal every time, docs/benchmarks.md.)
     bool persisting = false;
     if constexpr (kSingleArcs) {
       const ContactSlot& last_slot = pair.slots[0];
