@@ -186,18 +186,18 @@ std::vector<double> JsonObject::numbers(const std::string& key, const std::vecto
   return out;
 }
 
-void JsonObject::string_array_check(const std::string& key, const std::vector<std::string>& choices) {
+void JsonObject::string_array_check(const std::string& key, const std::vector<std::string>& choices, bool allow_empty) {
   const nlohmann::json* v = find(key);
-  std::string expected = "an array of strings, each one of";
+  std::string expected = allow_empty ? "an array of strings (possibly empty), each one of" : "an array of strings, each one of";
   for (const auto& c : choices) expected += " \"" + c + "\"";
   if (!v) return;
-  if (!v->is_array() || v->empty()) fail(key, expected);
+  if (!v->is_array() || (v->empty() && !allow_empty)) fail(key, expected);
   for (std::size_t k = 0; k < v->size(); ++k) {
     const auto& e = (*v)[k];
     const bool ok = e.is_string() && std::find(choices.begin(), choices.end(), e.get<std::string>()) != choices.end();
     if (!ok)
       throw InputError(file_ + ": " + path_ + "/" + key + "/" + std::to_string(k) + ": expected one of the strings" +
-                       expected.substr(std::string("an array of strings, each one of").size()) + ", got " +
+                       expected.substr(expected.find("each one of") + std::string("each one of").size()) + ", got " +
                        describe(e));
   }
 }

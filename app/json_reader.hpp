@@ -42,7 +42,7 @@ class JsonObject {
   std::vector<double> numbers(const std::string& key, const std::vector<double>& fallback, double min, double max);
   bool has(const std::string& key) const;
   // Checks that key (if present) is an array of strings from `choices`.
-  void string_array_check(const std::string& key, const std::vector<std::string>& choices);
+  void string_array_check(const std::string& key, const std::vector<std::string>& choices, bool allow_empty = false);
   // The nested object at key (an empty one when absent).
   JsonObject object(const std::string& key);
   // Throws for keys that were never read.

@@ -147,7 +147,7 @@ Preset parse_preset(const std::string& text, const std::string& source) {
     const nlohmann::json* also =
         doc.contains("probes") && doc["probes"].contains("compare_with") ? &doc["probes"]["compare_with"] : nullptr;
     if (also) {
-      pr.string_array_check("compare_with", {"relaxed", "continued"});
+      pr.string_array_check("compare_with", {"relaxed", "continued"}, true);  // ([]: no other style, the default)
       for (const auto& k : *also) {
         const ProbeStyle style = k.get<std::string>() == "continued" ? ProbeStyle::Continued : ProbeStyle::Relaxed;
         if (style == p.probe.style || std::find(p.compare_styles.begin(), p.compare_styles.end(), style) != p.compare_styles.end())

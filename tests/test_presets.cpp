@@ -64,6 +64,16 @@ TEST(Preset, ErrorsNameTheJsonPath) {
             std::string::npos);
   EXPECT_NE(preset_error(R"({"shapes": {"nobby": {"satellite_distance_ratio": 1.9}}})").find("/shapes/nobby"),
             std::string::npos);
+  // compare_with may be empty (README: "probes.compare_with: [] leaves those out"); kinds may not.
+  EXPECT_TRUE(parse_preset(R"({"probes": {"compare_with": []}})", "p.json").compare_styles.empty());
+  EXPECT_EQ(parse_preset(R"({"probes": {"style": "continued", "compare_with": ["relaxed"]}})", "p.json").compare_styles.size(), 1u);
+  EXPECT_NE(preset_error(R"({"probes": {"compare_with": "relaxed"}})").find("/probes/compare_with: expected an array"),
+            std::string::npos);
+  EXPECT_NE(preset_error(R"({"probes": {"compare_with": ["fast"]}})")
+                .find("/probes/compare_with/0: expected one of the strings \"relaxed\" \"continued\""),
+            std::string::npos);
+  EXPECT_NE(preset_error(R"({"probes": {"kinds": []}})").find("/probes/kinds: expected an array of strings, each one of"),
+            std::string::npos);
   EXPECT_NE(preset_error("{ not json").find("p.json: not valid JSON"), std::string::npos);
   EXPECT_NE(preset_error("[1, 2]").find("expected an object"), std::string::npos);
 }
