@@ -188,16 +188,17 @@ std::vector<double> JsonObject::numbers(const std::string& key, const std::vecto
 
 void JsonObject::string_array_check(const std::string& key, const std::vector<std::string>& choices, bool allow_empty) {
   const nlohmann::json* v = find(key);
-  std::string expected = allow_empty ? "an array of strings (possibly empty), each one of" : "an array of strings, each one of";
-  for (const auto& c : choices) expected += " \"" + c + "\"";
+  std::string listed;  // ' "a" "b"'
+  for (const auto& c : choices) listed += " \"" + c + "\"";
   if (!v) return;
-  if (!v->is_array() || (v->empty() && !allow_empty)) fail(key, expected);
+  if (!v->is_array() || (v->empty() && !allow_empty))
+    fail(key, std::string(allow_empty ? "an array of strings (possibly empty)" : "an array of strings") + ", each one of" + listed);
   for (std::size_t k = 0; k < v->size(); ++k) {
     const auto& e = (*v)[k];
     const bool ok = e.is_string() && std::find(choices.begin(), choices.end(), e.get<std::string>()) != choices.end();
     if (!ok)
       throw InputError(file_ + ": " + path_ + "/" + key + "/" + std::to_string(k) + ": expected one of the strings" +
-                       expected.substr(expected.find("each one of") + std::string("each one of").size()) + ", got " +
+                       listed + ", got " +
                        describe(e));
   }
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <exception>
 #include <sstream>
+#include <type_traits>
 
 #include <omp.h>
 
@@ -402,7 +403,7 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
   const double lx = cell.lx, ly = cell.ly;
   NeighborPair* const base = world.pair_list.pairs.data();  // (hoisted: a slot count's byte store may alias the vector)
   [[maybe_unused]] const bool hints = world.pair_list.single_arc_hints;
-  [[maybe_unused]] const double hint_depth = std::min(0.25, overlap_limit);  // (deeper: the search, which reports a blow-up)
+  [[maybe_unused]] const double hint_depth = 0.25;  // (collide_pairs' argument for the hint; overlap_limit is checked by `consider`)
   for (std::size_t q = first; q != last; ++q) {
     NeighborPair* at = base + (kShare == Share::Incoming ? index[q] : q);
     if constexpr (kShare == Share::Owned)
@@ -446,7 +447,10 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
     int touches = 0;
     // The contact test of outline circles ci (of i) and cj (of j) past its distance test (below, in
     // `consider`), from that test's centre-to-centre vector e and sum of radii; a touch goes into `touch`.
-    auto consider_near = [&](std::uint32_t ci, std::uint32_t cj, double ex, double ey, double e2, double rsum) {
+    // `inside` (std::true_type: the ovals' hint, below) asks for the direction inside both arcs by
+    // kHintMargin instead of within the arc test's slack.
+    auto consider_near = [&](auto inside, std::uint32_t ci, std::uint32_t cj, double ex, double ey, double e2, double rsum) {
+      constexpr bool kInside = decltype(inside)::value;
       const double dist = std::sqrt(e2);
       const double nx = ex / dist, ny = ey / dist;
       // Convex pieces touch with each one's interior on its own side of the
@@ -457,8 +461,8 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
       if constexpr (kSingleArcs) {
         // (no full circles: both pieces stand for their bodies, and X_j - X_i is (dx, dy))
         if (dx * nx + dy * ny <= 0.0) return;
-        if (!on_single_arc(arcs, c.arc_begin[ci], p.cos_theta[i], p.sin_theta[i], nx, ny)) return;
-        if (!on_single_arc(arcs, c.arc_begin[cj], p.cos_theta[j], p.sin_theta[j], -nx, -ny)) return;
+        if (!on_single_arc<kInside>(arcs, c.arc_begin[ci], p.cos_theta[i], p.sin_theta[i], nx, ny)) return;
+        if (!on_single_arc<kInside>(arcs, c.arc_begin[cj], p.cos_theta[j], p.sin_theta[j], -nx, -ny)) return;
       } else if constexpr (!kAllFull) {
         const bool full_i = arcs.cos_half[c.arc_begin[ci]] < -1.0, full_j = arcs.cos_half[c.arc_begin[cj]] < -1.0;
         if (!(full_i && full_j)) {
@@ -487,7 +491,7 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
         touch[touches++] = t;
       }
     };
-    auto consider = [&](std::uint32_t ci, std::uint32_t cj) {
+    auto consider = [&](auto inside, std::uint32_t ci, std::uint32_t cj) {
       const double ex = c.wx[cj] + ox - c.wx[ci], ey = c.wy[cj] + oy - c.wy[ci];
       const double rsum = c.radius[ci] + c.radius[cj];
       const double e2 = ex * ex + ey * ey;
@@ -497,7 +501,7 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
       // through the far sides of two neighbours with an overlap of 4b.
       const double rmax = std::max(c.radius[ci], c.radius[cj]);
       if (e2 >= rsum * rsum || e2 <= rmax * rmax) return;
-      consider_near(ci, cj, ex, ey, e2, rsum);
+      consider_near(inside, ci, cj, ex, ey, e2, rsum);
     };
     // A contact that persists between ovals: last step's two circles, when they still touch well
     // inside both arcs (kHintMargin) and by at most a quarter of the smaller radius, are the only
@@ -522,26 +526,9 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
       if (hints && pair.slot_count == 1 && last_slot.circle_i < p.circle_count[i] &&
           last_slot.circle_j < p.circle_count[j]) {
         const std::uint32_t ci = ci0 + last_slot.circle_i, cj = cj0 + last_slot.circle_j;
-        // (consider's and consider_near's expressions, in their order)
-        const double ex = c.wx[cj] + ox - c.wx[ci], ey = c.wy[cj] + oy - c.wy[ci];
-        const double rsum = c.radius[ci] + c.radius[cj];
-        const double e2 = ex * ex + ey * ey;
-        const double rmin = std::min(c.radius[ci], c.radius[cj]), rmax = std::max(c.radius[ci], c.radius[cj]);
-        if (e2 < rsum * rsum && e2 > rmax * rmax) {
-          const double dist = std::sqrt(e2);
-          const double nx = ex / dist, ny = ey / dist;
-          const double overlap = rsum - dist;
-          if (dx * nx + dy * ny > 0.0 && overlap <= hint_depth * rmin &&
-              on_single_arc<true>(arcs, c.arc_begin[ci], p.cos_theta[i], p.sin_theta[i], nx, ny) &&
-              on_single_arc<true>(arcs, c.arc_begin[cj], p.cos_theta[j], p.sin_theta[j], -nx, -ny)) {
-            const double reach_ci = c.radius[ci] - 0.5 * overlap;
-            touch[0] = Touch{static_cast<std::int16_t>(c.group[ci]), static_cast<std::int16_t>(c.group[cj]),
-                             last_slot.circle_i, last_slot.circle_j, nx, ny, overlap,
-                             c.wx[ci] + nx * reach_ci, c.wy[ci] + ny * reach_ci};
-            touches = 1;
-            persisting = true;
-          }
-        }
+        consider(std::true_type{}, ci, cj);  // (the search's own test of these two circles, inside the arcs)
+        persisting = touches == 1 && touch[0].overlap <= hint_depth * std::min(c.radius[ci], c.radius[cj]);
+        if (!persisting) touches = 0;
       }
     }
     if (!persisting) {
@@ -578,14 +565,14 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
                                                                            px[i] - ox, py[i] - oy, bound[i], &one))
                              << b;
             }
-            if (near_bits_j >> b & 1u) consider_near(ci, cj, ex, ey, e2, rsum);
+            if (near_bits_j >> b & 1u) consider_near(std::false_type{}, ci, cj, ex, ey, e2, rsum);
           }
         }
       } else {
         const int nj = near_circles<kAllFull>(c, arcs, cj0, p.circle_count[j], p.cos_theta[j], p.sin_theta[j],
                                               px[i] - ox, py[i] - oy, bound[i], near_j);
         for (int a = 0; a < ni; ++a)
-          for (int b = 0; b < nj; ++b) consider(near_i[a], near_j[b]);
+          for (int b = 0; b < nj; ++b) consider(std::false_type{}, near_i[a], near_j[b]);
       }
     }
     // The new slots are written in place, matched against a copy of the old ones (one
