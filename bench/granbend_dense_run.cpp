@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
   std::string shape = "circle", export_csv, damping = "local";
   std::size_t n = 4096;
   std::uint64_t steps = 2000, warmup = 0;
-  double dt = 0.0, skin = WorldParams{}.skin;
+  double dt = 0.0, skin = WorldParams{}.skin, circle_pair_skin = WorldParams{}.circle_pair_skin;
   bool no_profile = false, sort_spatially = false, shuffle = false, record_every_step = false;
   int threads = 1, disk_lanes = 0;
   std::uint64_t record_every = 0;
@@ -58,6 +58,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"none", "local"}));
   app.add_option("--dt", dt, "time step (default: the engine's, 0.1 sqrt(m_min / k))");
   app.add_option("--skin", skin, "Verlet skin")->check(CLI::PositiveNumber);
+  app.add_option("--circle-pair-skin", circle_pair_skin, "the nobbies' circle pairs' skin (0: search every step)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--threads", threads, "threads stepping the one assembly (WorldParams::threads)")->check(CLI::Range(1, 256));
   app.add_option("--disk-lanes", disk_lanes,
                  "disk pairs computed at once (WorldParams::disk_pair_lanes): 2 (SSE2), 4 (AVX2 where the "
@@ -107,6 +109,7 @@ int main(int argc, char** argv) {
     }
     if (dt > 0.0) w.dt = dt;
     w.params.threads = threads;
+    w.params.circle_pair_skin = circle_pair_skin;
     w.params.disk_pair_lanes = disk_lanes == 2   ? WorldParams::DiskPairLanes::Two
                                : disk_lanes == 4 ? WorldParams::DiskPairLanes::Four
                                                  : WorldParams::DiskPairLanes::Auto;
@@ -119,7 +122,7 @@ int main(int argc, char** argv) {
     const std::size_t contacts_initial = w.contacts.size();
     run(w, warmup);
     w.profile = Profile{};
-    const std::uint64_t builds0 = w.pair_list.builds;
+    const std::uint64_t builds0 = w.pair_list.builds, mask_builds0 = w.pair_list.circle_pairs.builds;
 
     const double cpu0 = cpu_seconds();
     const auto t0 = std::chrono::steady_clock::now();
@@ -165,6 +168,8 @@ int main(int argc, char** argv) {
     std::printf("granbend_coordination_final=%.6f\n", 2.0 * static_cast<double>(w.contacts.size()) / dn);
     std::printf("granbend_pairs_per_particle=%.4f\n", static_cast<double>(w.pair_list.pairs.size()) / dn);
     std::printf("granbend_pair_builds=%llu\n", static_cast<unsigned long long>(w.pair_list.builds - builds0));
+    std::printf("granbend_circle_pair_builds=%llu\n",
+                static_cast<unsigned long long>(w.pair_list.circle_pairs.builds - mask_builds0));
     std::printf("granbend_ke_final=%.10g\ngranbend_erot_final=%.10g\n", ke, erot);
     // FNV-1a over the bits of the final state (positions, velocities, forces, tangential springs and
     // the contact records): equal digests mean bit-identical runs (for checking that a faster step

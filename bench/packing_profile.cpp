@@ -49,7 +49,12 @@ int main(int argc, char** argv) {
                  "diagnostic: step this many generated packings of --n (seeds 1..) one step each in turn, "
                  "against as many copies of the first; --after-steps rounds each");
   app.add_option("--cache", cache, "folder for those packings' state files");
+  double circle_pair_skin = WorldParams{}.circle_pair_skin;
+  app.add_option("--circle-pair-skin", circle_pair_skin, "the nobbies' circle pairs' skin (0: search every step)")
+      ->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
+  WorldParams world_params;
+  world_params.circle_pair_skin = circle_pair_skin;
 
   PackingParams pp = bench::packing_params(bench::parse_bench_shape(shape), count, seed);
   pp.numbering = numbering == "spatial" ? PackingNumbering::Spatial : PackingNumbering::Placement;
@@ -62,13 +67,14 @@ int main(int argc, char** argv) {
   };
   double last_cpu = cpu_seconds();
   Profile last{};
-  std::uint64_t last_builds = 0;
-  std::printf("%10s %9s %9s %9s %9s %9s %9s %9s %8s %8s %7s %9s\n", "step", "cpu ns/ps", "ns/ps", "collide", "geometry", "pairs",
-              "integr", "pairs/p", "cont/p", "builds", "phi", "pressure");
+  std::uint64_t last_builds = 0, last_mask_builds = 0;
+  std::printf("%10s %9s %9s %9s %9s %9s %9s %9s %8s %8s %8s %7s %9s\n", "step", "cpu ns/ps", "ns/ps", "collide", "geometry", "pairs",
+              "integr", "pairs/p", "cont/p", "builds", "masks", "phi", "pressure");
   auto start_window = [&](const World& w) {
     last = w.profile;
     last_cpu = cpu_seconds();
     last_builds = w.pair_list.builds;
+    last_mask_builds = w.pair_list.circle_pairs.builds;  // (nobbies' circle pairs, engine/circle_pairs.hpp)
   };
   auto report = [&](const World& w, bool force) {
     const Profile& p = w.profile;
@@ -76,12 +82,13 @@ int main(int argc, char** argv) {
     if (ds == 0 || (!force && ds < every)) return;
     const double scale = 1e9 / (static_cast<double>(ds) * static_cast<double>(w.particles.count()));
     const double n = static_cast<double>(w.particles.count());
-    std::printf("%10llu %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f %9.2f %8.2f %8llu %7.4f %9.2e\n",
+    std::printf("%10llu %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f %9.2f %8.2f %8llu %8llu %7.4f %9.2e\n",
                 static_cast<unsigned long long>(w.step_count), (cpu_seconds() - last_cpu) * scale, (p.total() - last.total()) * scale,
                 (p.collide - last.collide) * scale, (p.update_geometry - last.update_geometry) * scale,
                 (p.update_pairs - last.update_pairs) * scale, (p.integrate - last.integrate) * scale,
                 static_cast<double>(w.pair_list.pairs.size()) / n, static_cast<double>(w.contacts.size()) / n,
-                static_cast<unsigned long long>(w.pair_list.builds - last_builds), solid_fraction(w),
+                static_cast<unsigned long long>(w.pair_list.builds - last_builds),
+                static_cast<unsigned long long>(w.pair_list.circle_pairs.builds - last_mask_builds), solid_fraction(w),
                 pressure(cell_stress(w)));
     std::fflush(stdout);
     start_window(w);
@@ -95,7 +102,7 @@ int main(int argc, char** argv) {
       if (!std::ifstream(file)) {
         PackingParams q = pp;
         q.seed = static_cast<std::uint64_t>(k + 1);
-        World w = make_isotropic_packing(q, WorldParams{});
+        World w = make_isotropic_packing(q, world_params);
         save_state(w, file);
       }
       distinct.push_back(load_state(file));
@@ -132,7 +139,7 @@ int main(int argc, char** argv) {
   }
   PackingReport rep;
   const auto t0 = std::chrono::steady_clock::now();
-  World world = make_isotropic_packing(pp, WorldParams{}, &rep, [&](const World& w) {
+  World world = make_isotropic_packing(pp, world_params, &rep, [&](const World& w) {
     report(w, false);
     return true;
   });

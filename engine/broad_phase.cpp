@@ -240,6 +240,9 @@ void rebuild_pairs(World& world) {
   // aspect 1.3: R = 1.94, overlap_limit 1/4).
   list.single_arc_hints =
       list.all_single_arc && (0.25 + world.params.overlap_limit) * radius_ratio < 2.0;
+  bool at_most_8 = true;
+  for (std::size_t i = 0; i < n; ++i) at_most_8 = at_most_8 && p.circle_count[i] <= 8;
+  list.circle_pair_masks = list.all_full && !list.all_disks && at_most_8;
   ++list.builds;
   list.valid = true;
 }

@@ -14,6 +14,7 @@
 #include <immintrin.h>
 #endif
 
+#include "circle_pairs.hpp"
 #include "world.hpp"
 
 namespace granbend {
@@ -403,6 +404,9 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
   const double lx = cell.lx, ly = cell.ly;
   NeighborPair* const base = world.pair_list.pairs.data();  // (hoisted: a slot count's byte store may alias the vector)
   [[maybe_unused]] const bool hints = world.pair_list.single_arc_hints;
+  // (the nobbies' circle pairs, circle_pairs.hpp: made for this evaluation by collide_then)
+  [[maybe_unused]] const std::uint64_t* const circle_pairs =
+      kAllFull && world.pair_list.circle_pairs.active ? world.pair_list.circle_pairs.bits.data() : nullptr;
   [[maybe_unused]] const double hint_depth = 0.25;  // (collide_pairs' argument for the hint; overlap_limit is checked by `consider`)
   for (std::size_t q = first; q != last; ++q) {
     NeighborPair* at = base + (kShare == Share::Incoming ? index[q] : q);
@@ -520,18 +524,35 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
     // search finds this touch too rests on its prefilters dropping no touching circle: they test the
     // reach of the other body's bounding circle, with margins and an exact fallback; a build that ran
     // both for 3.4 G hinted contacts found them equal every time, docs/benchmarks.md.)
-    bool persisting = false;
+    bool settled = false;  // the touches are known without the search below
+    if constexpr (kAllFull) {
+      // The circle pairs that can touch (circle_pairs.hpp), in the search's order (i's circles
+      // ascending, then j's): the search's touches in its order. Pairs the masks leave out are
+      // beyond touching, and the search's prefilter drops only circles that cannot touch.
+      if (circle_pairs) {
+        std::uint64_t bits = circle_pairs[kShare == Share::Incoming ? index[q] : q];
+        if (bits == 0) {
+          if (kWrites && pair.slot_count) forget_slots<kE>(ctx, pair);
+          continue;
+        }
+        for (; bits; bits &= bits - 1) {
+          const auto bit = static_cast<std::uint32_t>(__builtin_ctzll(bits));
+          consider(std::false_type{}, ci0 + (bit >> 3), cj0 + (bit & 7u));
+        }
+        settled = true;
+      }
+    }
     if constexpr (kSingleArcs) {
       const ContactSlot& last_slot = pair.slots[0];
       if (hints && pair.slot_count == 1 && last_slot.circle_i < p.circle_count[i] &&
           last_slot.circle_j < p.circle_count[j]) {
         const std::uint32_t ci = ci0 + last_slot.circle_i, cj = cj0 + last_slot.circle_j;
         consider(std::true_type{}, ci, cj);  // (the search's own test of these two circles, inside the arcs)
-        persisting = touches == 1 && touch[0].overlap <= hint_depth * std::min(c.radius[ci], c.radius[cj]);
-        if (!persisting) touches = 0;
+        settled = touches == 1 && touch[0].overlap <= hint_depth * std::min(c.radius[ci], c.radius[cj]);
+        if (!settled) touches = 0;
       }
     }
-    if (!persisting) {
+    if (!settled) {
       // Only the circles that can reach the other body's bounding circle.
       std::uint32_t near_i[kMaxCirclesPerShape], near_j[kMaxCirclesPerShape];
       const int ni = kSingleArcs ? near_single_arc_circles(c, arcs, ci0, p.circle_count[i], p.cos_theta[i], p.sin_theta[i],
@@ -1523,6 +1544,7 @@ void collide_impl(World& world, AfterForces after, void* data, bool record) {
 void collide(World& world) { collide_then(world, nullptr, nullptr, true); }
 
 void collide_then(World& world, AfterForces after, void* data, bool record) {
+  update_circle_pairs(world);  // (nobbies: the circle pairs that can touch; inactive for other worlds)
   // The flags of the last pair-list build hold while it is valid (adding or
   // removing particles invalidates it).
   const PairList& list = world.pair_list;

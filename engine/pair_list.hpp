@@ -31,6 +31,21 @@ struct NeighborPair {
   std::array<ContactSlot, kMaxContactsPerPair> slots{};
 };
 
+// Nobbies' circle pairs (circle_pairs.hpp): for every pair of the list, the outline circle pairs
+// (a of i, b of j: bit 8 a + b) that were within `skin` of touching when the masks were made. No
+// other circle pair of a pair can touch while every circle has moved by less than skin / 2 since,
+// so collide tests only these (the same touches, in the same order, as its search).
+struct CirclePairMasks {
+  std::vector<std::uint64_t> bits;                   // per pair, in the list's order
+  std::vector<double> x_built, y_built, theta_built;  // the particles when they were made
+  std::vector<double> lever;  // per particle: the largest distance of an outline circle's centre from its centroid
+  double lx_built = 0.0, ly_built = 0.0;
+  double skin = 0.0;
+  std::uint64_t pair_build = ~std::uint64_t{0};  // the pair-list build they were made for
+  std::uint64_t builds = 0;
+  bool active = false;  // they hold for this force evaluation (update_circle_pairs)
+};
+
 struct PairList {
   std::vector<NeighborPair> pairs;   // sorted by (i, j)
   // Reference configuration of the last build, for the rebuild criterion.
@@ -49,6 +64,10 @@ struct PairList {
   // circles' radii within one body is small against the overlap limit, collide.cpp) that a
   // contact well inside both arcs is the pair's only one, so last step's circles may be tried first.
   bool single_arc_hints = false;
+  // Of a world of full circles that is not all disks, with at most 8 circles a body: collide may
+  // keep the circle pairs below (the masks' 64 bits).
+  bool circle_pair_masks = false;
+  CirclePairMasks circle_pairs;
   // collide's split of this build among threads (collide.cpp): thread u takes the pairs
   // [first_pair[u], first_pair[u+1]) and adds the forces of the particles [own_begin[u],
   // own_begin[u+1]), also those from incoming[u], the earlier pairs that touch them (in order).

@@ -47,6 +47,7 @@ void check_params(const WorldParams& p) {
             "alpha < 1 for local damping");
   require(finite_nonnegative(p.free_drag), "free_drag", p.free_drag, "a finite value >= 0");
   require(finite_positive(p.skin), "skin", p.skin, "a finite value > 0");
+  require(finite_nonnegative(p.circle_pair_skin), "circle_pair_skin", p.circle_pair_skin, "a finite value >= 0");
   require(finite_positive(p.overlap_limit), "overlap_limit", p.overlap_limit, "a finite value > 0");
 }
 

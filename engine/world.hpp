@@ -45,6 +45,9 @@ struct WorldParams {
   // touch the quasi-static response (no contact force, no stress).
   double free_drag = 0.05;
   double skin = 0.15;                // Verlet skin [length]
+  // The nobbies' circle pairs (circle_pairs.hpp) keep the outline circles within this distance of
+  // touching [length]; 0 turns them off (collide then searches every step: the same bits).
+  double circle_pair_skin = 0.05;
   // A contact overlap beyond this fraction of the smaller circle radius is a
   // numerical blow-up (the time step or the loading is too large).
   double overlap_limit = 0.25;

@@ -65,10 +65,12 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
 
 void expect_fast_equals_general(ShapeKind kind, bool expect_disks, bool expect_full, bool expect_single_arc,
                                 std::optional<ShapeKind> other = std::nullopt, double dashpot_ratio = 0.0,
-                                WorldParams::DiskPairLanes lanes = WorldParams::DiskPairLanes::Auto) {
+                                WorldParams::DiskPairLanes lanes = WorldParams::DiskPairLanes::Auto,
+                                double circle_pair_skin = WorldParams{}.circle_pair_skin) {
   World fast = compressed_gas(kind, 5, other);
   fast.params.law.normal_damping_ratio = fast.params.law.tangential_damping_ratio = dashpot_ratio;
   fast.params.disk_pair_lanes = lanes;
+  fast.params.circle_pair_skin = circle_pair_skin;
   World general = fast;
   std::size_t contacts = 0;
   for (int k = 0; k < 8000; ++k) {
@@ -83,6 +85,12 @@ void expect_fast_equals_general(ShapeKind kind, bool expect_disks, bool expect_f
   EXPECT_EQ(fast.pair_list.all_disks, expect_disks);
   EXPECT_EQ(fast.pair_list.all_full, expect_full);
   EXPECT_EQ(fast.pair_list.all_single_arc, expect_single_arc);
+  // (nobbies' circle pairs: made again between pair-list builds, by their own criterion)
+  if (expect_full && !expect_disks && circle_pair_skin > 0.0) {
+    EXPECT_GT(fast.pair_list.circle_pairs.builds, 2 * fast.pair_list.builds);
+  } else {
+    EXPECT_EQ(fast.pair_list.circle_pairs.builds, 0u);
+  }
   if (expect_disks)  // (update_geometry copies the centres: disk i owns circle i)
     for (std::size_t i = 0; i < fast.particles.count(); ++i) EXPECT_EQ(fast.particles.circle_begin[i], i);
   EXPECT_TRUE(same_bits(fast.circles.wx, general.circles.wx));
@@ -136,14 +144,68 @@ TEST(CollideFastPaths, DisksWithContactDashpotsGiveTheGeneralPathsBits) {
     expect_fast_equals_general(ShapeKind::Circle, true, true, false, std::nullopt, 0.3, lanes);
 }
 
+// Nobbies: with their circle pairs (engine/circle_pairs.hpp; made again more often than the pair
+// list, so their own criterion was tested) and without (circle_pair_skin 0: the prefilter's search).
 TEST(CollideFastPaths, FullCirclesOnlyGiveTheGeneralPathsBits) {
   expect_fast_equals_general(ShapeKind::Nobby, false, true, false);
+  expect_fast_equals_general(ShapeKind::Nobby, false, true, false, std::nullopt, 0.0, WorldParams::DiskPairLanes::Auto, 0.0);
 }
 
 // Disks among nobbies: bodies of one circle and of six, so that the full-circle prefilter runs
 // both its pairs of circles and its odd one.
 TEST(CollideFastPaths, FullCirclesOfMixedShapesGiveTheGeneralPathsBits) {
   expect_fast_equals_general(ShapeKind::Nobby, false, true, false, ShapeKind::Circle);
+  expect_fast_equals_general(ShapeKind::Nobby, false, true, false, ShapeKind::Circle, 0.0, WorldParams::DiskPairLanes::Auto, 0.0);
+}
+
+// The nobbies' circle pairs are made again before two circles can have closed their skin: two
+// nobbies approaching satellite to satellite from 1.5 skins apart (each particle's displacement
+// counts for both, and the skin is added to the masks' reach), and one spinning in place beside
+// another until a satellite swings into it (rotation counts). Against the search at every step
+// (circle_pair_skin 0): the same bits, and the contact made.
+TEST(CollideFastPaths, NobbyCirclePairsFollowAnApproachAndASpin) {
+  for (const bool spin : {false, true}) {
+    World w;
+    w.cell.periodic = false;
+    w.params.damping = DampingStyle::None;
+    ShapeSpec spec;
+    spec.kind = ShapeKind::Nobby;
+    const int shape = add_shape(w, spec);
+    add_particle(w, shape, 1.0, Vec2::Zero(), 0.0);
+    // (shape.cpp's layout: circle 1 the satellite at angle 0)
+    const double reach = w.circles.bx[1] + w.circles.radius[1];
+    const double skin = w.params.circle_pair_skin;
+    // Spinning: A turned half a satellite's spacing away, so that its nearest satellites clear B's
+    // by far more than the skin until the spin brings one round (the satellites' tips overlap
+    // 0.02 reach when aligned); else tip to tip, 1.5 skins apart.
+    const double gap = spin ? -0.02 * reach : 1.5 * skin;
+    add_particle(w, shape, 1.0, {2.0 * reach + gap, 0.0}, kPi);
+    if (spin) {
+      w.particles.theta[0] = kPi / 5.0;
+      w.particles.w[0] = 0.02;
+    } else {
+      w.particles.vx[0] = 1e-3;
+      w.particles.vx[1] = -1e-3;
+    }
+    update_time_step(w);
+    World search = w;
+    search.params.circle_pair_skin = 0.0;
+    std::size_t contacts = 0;
+    for (int k = 0; k < 3000; ++k) {
+      step(w);
+      step(search);
+      if (k == 0) {
+        ASSERT_EQ(w.contacts.size(), 0u) << (spin ? "spin" : "approach");
+      }
+      contacts += search.contacts.size();
+    }
+    ASSERT_GT(contacts, 0u) << (spin ? "spin" : "approach");  // the satellites met
+    EXPECT_GT(w.pair_list.circle_pairs.builds, 1u);
+    EXPECT_EQ(search.pair_list.circle_pairs.builds, 0u);
+    for (const auto& [a, b] : {std::pair{&w.particles.x, &search.particles.x}, {&w.particles.vx, &search.particles.vx},
+                               {&w.particles.w, &search.particles.w}, {&w.particles.theta, &search.particles.theta}})
+      EXPECT_TRUE(same_bits(*a, *b)) << (spin ? "spin" : "approach");
+  }
 }
 
 TEST(CollideFastPaths, SingleArcsGiveTheGeneralPathsBits) {
