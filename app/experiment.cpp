@@ -631,6 +631,48 @@ struct Stat {
   }
 };
 
+// The paper's mean K_eps, 1/2 (K_load + K_unload): half the sum of its Table 1's two ensemble means
+// (Table 3's column is exactly that, e.g. circles at 15 %: (0.003 + 0.212) / 2 = 0.107), each over the
+// members whose probe of that kind is trusted, so that a member whose other probe is flagged still
+// counts. Its variance is that of a sum of two sample means sharing the n_both members trusted in both,
+// (s_l^2 / n_l + s_u^2 / n_u + 2 s_lu n_both / (n_l n_u)) / 4, s_lu their sample covariance over those
+// members (with fewer than two, the bound of perfect correlation). With the same members in both it is
+// the mean and standard error of the members' own averages.
+struct HalfSum {
+  Stat load, unload;
+  double sum_l = 0, sum_u = 0, sum_lu = 0;  // over the members trusted in both
+  std::size_t both = 0, either_flagged = 0;
+  void add(double l, bool trusted_l, double u, bool trusted_u) {
+    load.add(l, trusted_l);
+    unload.add(u, trusted_u);
+    if (!(std::isfinite(l) && std::isfinite(u))) return;
+    if (!(trusted_l && trusted_u)) {
+      ++either_flagged;
+      return;
+    }
+    sum_l += l;
+    sum_u += u;
+    sum_lu += l * u;
+    ++both;
+  }
+  json to_json() const {
+    json out{{"mean", nullptr}, {"stderr", nullptr}, {"n", std::min(load.n, unload.n)}, {"flagged", either_flagged},
+             {"n_load", load.n}, {"n_unload", unload.n}, {"n_both", both}};
+    if (load.n == 0 || unload.n == 0) return out;
+    const json l = load.to_json(), u = unload.to_json();
+    const double var_l = std::pow(l["stderr"].get<double>(), 2), var_u = std::pow(u["stderr"].get<double>(), 2);
+    double cross = 2.0 * std::sqrt(var_l * var_u);  // (perfect correlation: the bound)
+    if (both >= 2) {
+      const double nb = static_cast<double>(both);
+      const double s_lu = (sum_lu - sum_l * sum_u / nb) / (nb - 1.0);
+      cross = 2.0 * s_lu * nb / (static_cast<double>(load.n) * static_cast<double>(unload.n));
+    }
+    out["mean"] = 0.5 * (l["mean"].get<double>() + u["mean"].get<double>());
+    out["stderr"] = 0.5 * std::sqrt(std::max(0.0, var_l + var_u + cross));
+    return out;
+  }
+};
+
 // A probe record without flags (records from before the checks have none).
 bool trusted(const json& probe) { return !probe.contains("flags") || probe["flags"].empty(); }
 
@@ -663,6 +705,7 @@ json aggregate_members(const json& members) {
   // Keyed by strain; the primary figures use the paper's reported variant
   // (through the peripheral centres, Fig. 4d) and the imposed strain measures.
   std::map<double, std::map<std::string, Stat>> stats;
+  std::map<double, std::map<std::string, HalfSum>> half_sums;  // K_eps_mean...
   double worst = 0.0, worst_energy = 0.0;
   std::size_t energy_not_finite = 0;
   double seconds = 0.0;
@@ -688,6 +731,7 @@ json aggregate_members(const json& members) {
       if (f.contains("max_sum_mismatch") && f["max_sum_mismatch"].is_number())
         worst = std::max(worst, f["max_sum_mismatch"].get<double>());
       auto& st = stats[s["strain"].get<double>()];
+      auto& hs = half_sums[s["strain"].get<double>()];
       const json& probes = f["probes"];
       for (const std::string variant : {"through_centers", "encompassing"}) {
         const std::string suffix = (variant == "through_centers" ? "" : "@encompassing") + style_suffix;
@@ -700,9 +744,10 @@ json aggregate_members(const json& members) {
             st["K_eps_unload" + suffix + ms].add(num(probes["extension"]["variants"][variant]["K_eps"][measure]),
                                                  trusted(probes["extension"]));
           if (probes.contains("compression") && probes.contains("extension"))
-            st["K_eps_mean" + suffix + ms].add(0.5 * (num(probes["compression"]["variants"][variant]["K_eps"][measure]) +
-                                                      num(probes["extension"]["variants"][variant]["K_eps"][measure])),
-                                               trusted(probes["compression"]) && trusted(probes["extension"]));
+            hs["K_eps_mean" + suffix + ms].add(num(probes["compression"]["variants"][variant]["K_eps"][measure]),
+                                               trusted(probes["compression"]),
+                                               num(probes["extension"]["variants"][variant]["K_eps"][measure]),
+                                               trusted(probes["extension"]));
           if (probes.contains("bending")) {
             const bool ok = trusted(probes["bending"]);
             st["K_psi" + suffix + ms].add(num(probes["bending"]["variants"][variant]["K_psi"][measure]), ok);
@@ -722,8 +767,8 @@ json aggregate_members(const json& members) {
           if (has_contact("extension"))
             st["K_eps_unload" + suffix + cs].add(contact("extension", "K_eps"), trusted(probes["extension"]));
           if (has_contact("compression") && has_contact("extension"))
-            st["K_eps_mean" + suffix + cs].add(0.5 * (contact("compression", "K_eps") + contact("extension", "K_eps")),
-                                                trusted(probes["compression"]) && trusted(probes["extension"]));
+            hs["K_eps_mean" + suffix + cs].add(contact("compression", "K_eps"), trusted(probes["compression"]),
+                                               contact("extension", "K_eps"), trusted(probes["extension"]));
           if (has_contact("bending"))
             st["K_psi" + suffix + cs].add(contact("bending", "K_psi"), trusted(probes["bending"]));
           // The null probe's drift, as the moduli it would fake (a control, never flagged).
@@ -748,6 +793,8 @@ json aggregate_members(const json& members) {
   for (const auto& [strain, st] : stats) {
     json moduli = json::object();
     for (const auto& [name, stat] : st) moduli[name] = stat.to_json();
+    if (const auto h = half_sums.find(strain); h != half_sums.end())
+      for (const auto& [name, half] : h->second) moduli[name] = half.to_json();
     by_state.push_back({{"strain", strain}, {"moduli", moduli}});
   }
   json out{{"by_state", by_state},

@@ -83,7 +83,8 @@ TEST(Results, EnsembleStatisticsAreMeanAndStandardError) {
   };
   expect_stat("K_eps_load", {0.40, 0.50, 0.60, 0.30}, 0);
   expect_stat("K_eps_unload", {0.90, 1.00, 1.30, 0.80}, 0);
-  expect_stat("K_eps_mean", {0.65, 0.75, 0.95, 0.55}, 0);  // (load + unload) / 2 per member
+  // (load + unload) / 2: with the same members in both, the members' own averages
+  expect_stat("K_eps_mean", {0.65, 0.75, 0.95, 0.55}, 0);
   expect_stat("K_eps_load@measured", {0.90, 1.00, 1.10, 0.80}, 0);
   expect_stat("K_eps_load@encompassing", {10.40, 10.50, 10.60, 10.30}, 0);
   // Member 2's bending probe is flagged: counted, not averaged.
@@ -99,6 +100,35 @@ TEST(Results, EnsembleStatisticsAreMeanAndStandardError) {
   expect_stat("K_eps_drift", {0.001, 0.002, 0.003, 0.004}, 0);
   expect_stat("K_psi_drift", {-0.002, -0.004, -0.006, -0.008}, 0);
   EXPECT_EQ(r["members_finished"].get<int>(), 4);
+}
+
+// The mean K_eps is the paper's half sum of the loading and unloading means (its Table 3's column),
+// each over its own trusted members: a member whose extension is flagged still counts in the loading
+// mean. The standard error carries the two means' covariance over the members trusted in both.
+TEST(Results, MeanKepsIsHalfTheSumOfTheTwoMeans) {
+  json members = json::array({member(1, 0.40, 0.90, 0.70), member(2, 0.50, 1.00, 0.80), member(3, 0.60, 1.30, 1.20),
+                              member(4, 0.30, 0.80, 0.50), member(5, 0.45, 1.10, 0.90)});
+  auto flag = [&](std::size_t k, const char* kind) {
+    members[k]["states"][0]["flexible"]["probes"][kind]["flags"] = json::array({"sum_mismatch"});
+  };
+  flag(1, "compression");
+  flag(2, "extension");
+  const json m = aggregate_members(members)["moduli"]["K_eps_mean"];
+  const auto [ml, sl] = mean_stderr({0.40, 0.60, 0.30, 0.45});
+  const auto [mu, su] = mean_stderr({0.90, 1.00, 0.80, 1.10});
+  // Members 1, 4 and 5 are trusted in both: their sample covariance.
+  const double cl = (0.40 + 0.30 + 0.45) / 3.0, cu = (0.90 + 0.80 + 1.10) / 3.0;
+  const double s_lu = ((0.40 - cl) * (0.90 - cu) + (0.30 - cl) * (0.80 - cu) + (0.45 - cl) * (1.10 - cu)) / 2.0;
+  const double var = (sl * sl + su * su + 2.0 * s_lu * 3.0 / (4.0 * 4.0)) / 4.0;
+  EXPECT_NEAR(m["mean"].get<double>(), 0.5 * (ml + mu), 1e-12);
+  EXPECT_NEAR(m["stderr"].get<double>(), std::sqrt(var), 1e-12);
+  EXPECT_EQ(m["n_load"].get<int>(), 4);
+  EXPECT_EQ(m["n_unload"].get<int>(), 4);
+  EXPECT_EQ(m["n_both"].get<int>(), 3);
+  EXPECT_EQ(m["n"].get<int>(), 4);
+  EXPECT_EQ(m["flagged"].get<int>(), 2);
+  // (the mean of the three members' own averages, the former estimator, is another number)
+  EXPECT_GT(std::abs(m["mean"].get<double>() - (0.65 + 0.55 + 0.775) / 3.0), 1e-2);
 }
 
 TEST(Results, TablesHaveThePapersColumns) {

@@ -88,6 +88,9 @@ def cell(s, tally, table, label, paper):
         return f"all flagged ({s['flagged']})" if s.get("flagged") else "not run"
     flagged = s.get("flagged", 0)
     mark = tally.add(table, label, paper, s) if tally else ""
+    if "n_load" in s:  # the mean K_eps: half the sum of the loading and unloading means, each over its members
+        err = f" ± {s['stderr']:.3f}" if min(s["n_load"], s["n_unload"]) > 1 else " (one member)"
+        return f"{s['mean']:.3f}{err}{mark} ({s['n_load']} load, {s['n_unload']} unload)"
     err = f" ± {s['stderr']:.3f}" if s.get("n", 0) > 1 else " (one member)"
     return f"{s['mean']:.3f}{err}{mark} ({s['n']}{f', {flagged} flagged' if flagged else ''})"
 
