@@ -622,12 +622,16 @@ struct Stat {
     sum2 += v * v;
     ++n;
   }
+  double mean() const { return sum / static_cast<double>(n); }
+  // The squared standard error of the mean, from the sample variance (0 for one value).
+  double variance_of_mean() const {
+    if (n < 2) return 0.0;
+    const double var = std::max(0.0, (sum2 - static_cast<double>(n) * mean() * mean()) / static_cast<double>(n - 1));
+    return var / static_cast<double>(n);
+  }
   json to_json() const {
     if (n == 0) return {{"mean", nullptr}, {"stderr", nullptr}, {"n", 0}, {"flagged", flagged}};
-    const double mean = sum / static_cast<double>(n);
-    // Standard error of the mean from the sample variance.
-    const double var = n > 1 ? std::max(0.0, (sum2 - static_cast<double>(n) * mean * mean) / static_cast<double>(n - 1)) : 0.0;
-    return {{"mean", mean}, {"stderr", n > 1 ? std::sqrt(var / static_cast<double>(n)) : 0.0}, {"n", n}, {"flagged", flagged}};
+    return {{"mean", mean()}, {"stderr", std::sqrt(variance_of_mean())}, {"n", n}, {"flagged", flagged}};
   }
 };
 
@@ -659,15 +663,14 @@ struct HalfSum {
     json out{{"mean", nullptr}, {"stderr", nullptr}, {"n", std::min(load.n, unload.n)}, {"flagged", either_flagged},
              {"n_load", load.n}, {"n_unload", unload.n}, {"n_both", both}};
     if (load.n == 0 || unload.n == 0) return out;
-    const json l = load.to_json(), u = unload.to_json();
-    const double var_l = std::pow(l["stderr"].get<double>(), 2), var_u = std::pow(u["stderr"].get<double>(), 2);
+    const double var_l = load.variance_of_mean(), var_u = unload.variance_of_mean();
     double cross = 2.0 * std::sqrt(var_l * var_u);  // (perfect correlation: the bound)
     if (both >= 2) {
       const double nb = static_cast<double>(both);
       const double s_lu = (sum_lu - sum_l * sum_u / nb) / (nb - 1.0);
       cross = 2.0 * s_lu * nb / (static_cast<double>(load.n) * static_cast<double>(unload.n));
     }
-    out["mean"] = 0.5 * (l["mean"].get<double>() + u["mean"].get<double>());
+    out["mean"] = 0.5 * (load.mean() + unload.mean());
     out["stderr"] = 0.5 * std::sqrt(std::max(0.0, var_l + var_u + cross));
     return out;
   }

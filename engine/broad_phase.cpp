@@ -221,10 +221,12 @@ void rebuild_pairs(World& world) {
   list.skin = skin;
   list.range = range;
   list.all_disks = list.all_full = list.all_single_arc = true;
+  bool at_most_8 = true;  // circles a body (the circle-pair masks' 64 bits)
   double radius_ratio = 1.0;  // the largest ratio of two outline circles' radii within a body
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t k0 = p.circle_begin[i];
     if (!(p.circle_count[i] == 1 && world.circles.bx[k0] == 0.0 && world.circles.by[k0] == 0.0)) list.all_disks = false;
+    if (p.circle_count[i] > 8) at_most_8 = false;
     double r_lo = world.circles.radius[k0], r_hi = r_lo;
     for (std::uint32_t k = k0; k < k0 + p.circle_count[i]; ++k) {
       const std::uint32_t a = world.circles.arc_begin[k];
@@ -240,8 +242,6 @@ void rebuild_pairs(World& world) {
   // aspect 1.3: R = 1.94, overlap_limit 1/4).
   list.single_arc_hints =
       list.all_single_arc && (0.25 + world.params.overlap_limit) * radius_ratio < 2.0;
-  bool at_most_8 = true;
-  for (std::size_t i = 0; i < n; ++i) at_most_8 = at_most_8 && p.circle_count[i] <= 8;
   list.circle_pair_masks = list.all_full && !list.all_disks && at_most_8;
   ++list.builds;
   list.valid = true;
