@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <vector>
 
 namespace granbend {
 
@@ -13,26 +15,26 @@ namespace {
 // max(|ax - 1|, |ay - 1|) times their distance, which is below range + skin while the list holds
 // (its own criterion, broad_phase.cpp). Two circles then approach by at most twice the largest
 // particle's bound plus that; |u| <= |u_x| + |u_y| spares the square root.
-bool masks_hold(const World& world) {
+bool masks_hold_for(const World& world, double largest) {
   const PairList& list = world.pair_list;
   const CirclePairMasks& m = list.circle_pairs;
-  const Particles& p = world.particles;
-  const std::size_t n = p.count();
-  if (m.pair_build != list.builds || m.bits.size() != list.pairs.size() || m.x_built.size() != n ||
-      m.skin != world.params.circle_pair_skin)
-    return false;
   const Cell& cell = world.cell;
   const double ax = cell.periodic ? cell.lx / m.lx_built : 1.0;
   const double ay = cell.periodic ? cell.ly / m.ly_built : 1.0;
-  double largest = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double moved = std::abs(p.x[i] - m.x_built[i] * ax) + std::abs(p.y[i] - m.y_built[i] * ay) +
-                         m.lever[i] * std::abs(p.theta[i] - m.theta_built[i]);
-    if (!(moved <= largest)) largest = moved;  // (a NaN stays: the masks are made again)
-  }
   const double affine = std::max(std::abs(ax - 1.0), std::abs(ay - 1.0)) * (list.range + list.skin);
-  // (0.99: the masks' distances and these bounds carry round-off of the positions' order)
+  // (0.99: the masks' distances and these bounds carry round-off of the positions' order; a NaN
+  // fails the test, and the masks are made again)
   return 2.0 * largest + affine < 0.99 * m.skin;
+}
+
+double serial_motion(const World& world) {
+  const std::size_t n = world.particles.count();
+  const std::size_t blocks = (n + kParticleBlock - 1) / kParticleBlock;
+  static thread_local std::vector<double> block_motion;
+  block_motion.resize(blocks);
+  for (std::size_t b = 0; b < blocks; ++b)
+    block_motion[b] = circle_pair_motion(world, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock));
+  return circle_pair_motion_of_blocks(block_motion.data(), blocks);
 }
 
 void make_masks(World& world) {
@@ -72,19 +74,78 @@ void make_masks(World& world) {
     m.bits[q] = bits;
   }
   m.pair_build = list.builds;
+  m.motion_step = ~std::uint64_t{0};
   ++m.builds;
 }
 
 }  // namespace
 
+bool circle_pair_masks_current(const World& world) {
+  const PairList& list = world.pair_list;
+  const CirclePairMasks& m = list.circle_pairs;
+  const std::size_t n = world.particles.count();
+  return list.valid && list.circle_pair_masks && world.params.circle_pair_skin > 0.0 && list.x_built.size() == n &&
+         m.pair_build == list.builds && m.bits.size() == list.pairs.size() && m.x_built.size() == n &&
+         m.skin == world.params.circle_pair_skin;
+}
+
+double circle_pair_motion(const World& world, std::size_t first, std::size_t last) {
+  const CirclePairMasks& m = world.pair_list.circle_pairs;
+  const Particles& p = world.particles;
+  if (m.x_built.size() != p.count() || m.lever.size() != p.count()) return 0.0;
+  const Cell& cell = world.cell;
+  const double ax = cell.periodic ? cell.lx / m.lx_built : 1.0;
+  const double ay = cell.periodic ? cell.ly / m.ly_built : 1.0;
+  const auto moved = [&](std::size_t i) {
+    return std::abs(p.x[i] - m.x_built[i] * ax) + std::abs(p.y[i] - m.y_built[i] * ay) +
+           m.lever[i] * std::abs(p.theta[i] - m.theta_built[i]);
+  };
+  // Four running maxima (as pair_displacement2: no one chain of dependent comparisons) and a sum
+  // that carries any NaN or infinity to the result, which std::max would pass over.
+  double largest[4] = {0.0, 0.0, 0.0, 0.0};
+  double guard = 0.0;
+  std::size_t i = first;
+  for (; i + 4 <= last; i += 4)
+    for (std::size_t k = 0; k < 4; ++k) {
+      const double d = moved(i + k);
+      largest[k] = std::max(largest[k], d);
+      guard += d;
+    }
+  for (; i < last; ++i) {
+    const double d = moved(i);
+    largest[0] = std::max(largest[0], d);
+    guard += d;
+  }
+  const double result = std::max(std::max(largest[0], largest[1]), std::max(largest[2], largest[3]));
+  return std::isfinite(guard) ? result : std::numeric_limits<double>::quiet_NaN();
+}
+
+double circle_pair_motion_of_blocks(const double* block_motion, std::size_t blocks) {
+  double largest = 0.0;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    if (!std::isfinite(block_motion[b])) return std::numeric_limits<double>::quiet_NaN();
+    largest = std::max(largest, block_motion[b]);
+  }
+  return largest;
+}
+
+void set_circle_pair_motion(World& world, double motion) {
+  CirclePairMasks& m = world.pair_list.circle_pairs;
+  m.motion = motion;
+  m.motion_step = world.step_count;
+}
+
 void update_circle_pairs(World& world) {
   PairList& list = world.pair_list;
   CirclePairMasks& m = list.circle_pairs;
   m.active = false;
+  const bool measured = m.motion_step == world.step_count;
+  m.motion_step = ~std::uint64_t{0};  // (used once: positions may change before another evaluation)
   if (!(list.valid && list.circle_pair_masks && world.params.circle_pair_skin > 0.0 &&
         list.x_built.size() == world.particles.count()))
     return;
-  if (!masks_hold(world)) make_masks(world);
+  if (!circle_pair_masks_current(world) || !masks_hold_for(world, measured ? m.motion : serial_motion(world)))
+    make_masks(world);
   m.active = true;
 }
 

@@ -44,6 +44,9 @@ struct CirclePairMasks {
   std::uint64_t pair_build = ~std::uint64_t{0};  // the pair-list build they were made for
   std::uint64_t builds = 0;
   bool active = false;  // they hold for this force evaluation (update_circle_pairs)
+  // set_circle_pair_motion's measure, for the step it names (~0: none)
+  double motion = 0.0;
+  std::uint64_t motion_step = ~std::uint64_t{0};
 };
 
 struct PairList {

@@ -1,5 +1,7 @@
 #include "world.hpp"
 
+#include "circle_pairs.hpp"
+
 #include "fire.hpp"
 #include "integrate.hpp"
 
@@ -340,9 +342,13 @@ void pairs_and_geometry_on_team(World& world, int threads) {
   const bool on = world.profile_enabled;
   const std::size_t n = world.particles.count();
   const std::size_t blocks = (n + kParticleBlock - 1) / kParticleBlock;
-  static thread_local std::vector<double> displacement2;
+  static thread_local std::vector<double> displacement2, mask_motion;
   displacement2.assign(blocks, 0.0);
   double* const d2 = displacement2.data();
+  // (the nobbies' circle pairs: their check's pass over the particles on this team, circle_pairs.hpp)
+  const bool masks = circle_pair_masks_current(world);
+  if (masks) mask_motion.assign(blocks, 0.0);
+  double* const motion = mask_motion.data();
   bool rebuild = false;
   const Clock::time_point t0 = on ? Clock::now() : Clock::time_point{};
   Clock::time_point t1 = t0;
@@ -360,8 +366,13 @@ void pairs_and_geometry_on_team(World& world, int threads) {
       if (on) t1 = Clock::now();
     }
     if (!need)
-      for (std::size_t b = b0; b < b1; ++b) update_geometry_range(world, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock));
+      for (std::size_t b = b0; b < b1; ++b) {
+        const std::size_t first = b * kParticleBlock, last = std::min(n, (b + 1) * kParticleBlock);
+        update_geometry_range(world, first, last);
+        if (masks) motion[b] = circle_pair_motion(world, first, last);
+      }
   }
+  if (masks && !rebuild) set_circle_pair_motion(world, circle_pair_motion_of_blocks(motion, blocks));
   if (on) {
     prof.update_pairs += std::chrono::duration<double>(t1 - t0).count();
     prof.update_geometry += std::chrono::duration<double>(Clock::now() - t1).count();

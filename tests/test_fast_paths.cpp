@@ -5,10 +5,13 @@
 // bit for bit the state of the general path.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <limits>
 #include <optional>
 #include <vector>
 
+#include "engine/circle_pairs.hpp"
 #include "engine/random.hpp"
 #include "engine/world.hpp"
 
@@ -206,6 +209,36 @@ TEST(CollideFastPaths, NobbyCirclePairsFollowAnApproachAndASpin) {
                                {&w.particles.w, &search.particles.w}, {&w.particles.theta, &search.particles.theta}})
       EXPECT_TRUE(same_bits(*a, *b)) << (spin ? "spin" : "approach");
   }
+}
+
+// The masks' check (engine/circle_pairs.hpp): a particle's bound is |u_x| + |u_y| + lever |dtheta|
+// since the masks were made, the blocks' largest is the largest of all, and a non-finite value
+// anywhere makes the verdict NaN (the masks are made again) instead of being passed over.
+TEST(CollideFastPaths, CirclePairMotionIsEachParticlesBound) {
+  const double blocks[] = {0.1, 0.3, 0.2};
+  EXPECT_EQ(circle_pair_motion_of_blocks(blocks, 3), 0.3);
+  const double with_nan[] = {0.1, std::numeric_limits<double>::quiet_NaN(), 0.2};
+  EXPECT_TRUE(std::isnan(circle_pair_motion_of_blocks(with_nan, 3)));
+  World w;
+  w.cell.periodic = false;
+  ShapeSpec spec;
+  spec.kind = ShapeKind::Nobby;
+  const int shape = add_shape(w, spec);
+  for (int k = 0; k < 6; ++k) add_particle(w, shape, 1.0, {3.0 * k, 0.5 * k}, 0.1 * k);
+  update_time_step(w);
+  step(w);  // (the pair list and the masks are made)
+  ASSERT_TRUE(circle_pair_masks_current(w));
+  EXPECT_EQ(circle_pair_motion(w, 0, 6), 0.0);
+  const double lever = w.pair_list.circle_pairs.lever[4];
+  EXPECT_GT(lever, 0.3);
+  w.particles.x[4] += 1e-3;
+  w.particles.y[4] -= 2e-3;
+  w.particles.theta[4] += 4e-3;
+  w.particles.x[1] += 1e-4;
+  EXPECT_NEAR(circle_pair_motion(w, 0, 6), 3e-3 + lever * 4e-3, 1e-15);
+  EXPECT_NEAR(circle_pair_motion(w, 0, 4), 1e-4, 1e-15);  // (a range: particles 0-3)
+  w.particles.y[5] = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(std::isnan(circle_pair_motion(w, 0, 6)));
 }
 
 TEST(CollideFastPaths, SingleArcsGiveTheGeneralPathsBits) {

@@ -122,6 +122,10 @@ TEST(Threads, StepsAreBitIdenticalOnAnyNumberOfThreads) {
         EXPECT_TRUE(same_bits(u, v)) << u << " vs " << v << " on " << threads << " threads";
       EXPECT_GT(e.friction, 0.0);  // contacts slid: the sums are not trivially zero
       EXPECT_EQ(one.step_count, many.step_count);
+      // Nobbies: the team measures their circle pairs' motion (engine/circle_pairs.hpp) and must
+      // make the masks again at the same steps as the serial pass; in 400 steps their own criterion fires.
+      EXPECT_EQ(one.pair_list.circle_pairs.builds, many.pair_list.circle_pairs.builds) << threads << " threads";
+      if (kind == ShapeKind::Nobby) EXPECT_GT(many.pair_list.circle_pairs.builds, 2 * many.pair_list.builds);
     }
   }
 }
