@@ -123,6 +123,7 @@ Preset parse_preset(const std::string& text, const std::string& source) {
   p.biaxial.servo_max_rate = b.number("servo_max_rate", 1e-3, 0.0, 1.0, false);
   p.biaxial.servo_response_steps = b.number("servo_response_steps", 100.0, 1.0, 1e7);
   p.biaxial.record_interval = static_cast<std::uint64_t>(b.integer("record_interval", 500, 1, 100'000'000));
+  p.biaxial.time_step_factor = b.number("time_step_factor", 0.0, 0.0, 2.0);
   b.finish();
 
   JsonObject pr = root.object("probes");

@@ -17,6 +17,10 @@ struct BiaxialLoadingParams {
   double servo_max_rate = 1e-3;      // largest |d eps_22/dt| of the sigma_22 servo
   double servo_response_steps = 100; // servo time constant tau in steps (cell_control.hpp)
   std::uint64_t record_interval = 500;  // steps between points of the curve
+  // The loading's own time step, dt = factor sqrt(m_min / k) (0: the world's). The servo's time
+  // constant and the curve's interval stay the same in time (their steps are the world's), and
+  // every saved state is handed out at the world's time step.
+  double time_step_factor = 0.0;
 };
 
 // One point of the curve. Strains are compression-positive engineering strains
