@@ -103,8 +103,8 @@ def main():
           f"{'every pair starts from the same packing (first row identical)' if same_start else 'NOT the same packings'}")
     print()
     for column, label in COLUMNS:
-        print(f"| strain | {label}: reference | other | other - reference (paired) | members |")
-        print("|---|---|---|---|---|")
+        print(f"| strain | {label}: reference | other | other - reference (paired) | difference of the means | members |")
+        print("|---|---|---|---|---|---|")
         for e in STRAINS:
             va, vb, d = [], [], []
             for _, a, b in pairs:
@@ -116,7 +116,10 @@ def main():
             if len(d) < 2:
                 continue
             (ma, sa), (mb, sb), (md, sd) = mean_se(va), mean_se(vb), mean_se(d)
-            print(f"| {100 * e:g} % | {ma:.4f} ± {sa:.4f} | {mb:.4f} ± {sb:.4f} | {md:+.4f} ± {sd:.4f} | {len(d)} |")
+            # (unpaired: the two ensembles' means and their combined standard error, for ensembles whose
+            # members do not share a packing, e.g. two packing methods)
+            print(f"| {100 * e:g} % | {ma:.4f} ± {sa:.4f} | {mb:.4f} ± {sb:.4f} | {md:+.4f} ± {sd:.4f} | "
+                  f"{mb - ma:+.4f} ± {math.hypot(sa, sb):.4f} | {len(d)} |")
         print()
     # The saved states' energies (the members' records): the kinetic energy over the contacts'
     # elastic energy (how far from static the state handed to a continued probe is), the body
@@ -145,6 +148,18 @@ def main():
                 (ma_, _), (mb_, _), (mr, sr) = mean_se(va), mean_se(vb), mean_se(r)
                 print(f"| {100 * st['strain']:g} % | {label} | {ma_:.3g}, {median(va):.3g} | {mb_:.3g}, {median(vb):.3g} | "
                       f"{mr:.3f} ± {sr:.3f} | {len(r)} |")
+        print()
+    # The packings (the members' assembly records): what a packing method must reproduce.
+    if all(ma and mb for ma, mb in records):
+        print("| packing | reference | other | difference of the means | members |")
+        print("|---|---|---|---|---|")
+        for key in ("solid_fraction", "coordination", "pressure", "steps"):
+            va = [ma["assembly"][key] for ma, _ in records if key in ma.get("assembly", {})]
+            vb = [mb["assembly"][key] for _, mb in records if key in mb.get("assembly", {})]
+            if len(va) < 2 or len(vb) < 2:
+                continue
+            (ma_, sa), (mb_, sb) = mean_se(va), mean_se(vb)
+            print(f"| {key} | {ma_:.6g} ± {sa:.2g} | {mb_:.6g} ± {sb:.2g} | {mb_ - ma_:+.3g} ± {math.hypot(sa, sb):.2g} | {len(va)} |")
         print()
     steps = [(a[-1]["step"] - a[0]["step"], b[-1]["step"] - b[0]["step"]) for _, a, b in pairs]
     sa = sum(x for x, _ in steps) / len(steps)
