@@ -85,6 +85,30 @@ def seeds_of(text):
     return out
 
 
+def compare_records(args):
+    records = [(s, member(args.reference, s), member(args.other, s)) for s in seeds_of(args.seeds)]
+    records = [(s, a, b) for s, a, b in records if a and b]
+    if not records:
+        raise SystemExit("no seed has a curve or a member record in both directories")
+    print(f"{len(records)} members (seeds {records[0][0]}-{records[-1][0]}), member records only (no curves)")
+    print()
+    print("| | reference | other | difference of the means | members |")
+    print("|---|---|---|---|---|")
+    rows = [("packing: " + k, lambda m, k=k: m["assembly"][k]) for k in ("solid_fraction", "coordination", "pressure", "steps")]
+    rows += [("loading's end: " + k, lambda m, k=k: m["biaxial"]["final"][k])
+             for k in ("strain_11", "stress_ratio", "volumetric_strain", "coordination")]
+    for label, f in rows:
+        va = [f(a) for _, a, _ in records]
+        vb = [f(b) for _, _, b in records]
+        (ma, sa), (mb, sb) = mean_se(va), mean_se(vb)
+        print(f"| {label} | {ma:.6g} ± {sa:.2g} | {mb:.6g} ± {sb:.2g} | {mb - ma:+.3g} ± {math.hypot(sa, sb):.2g} | {len(va)} |")
+    ta = [a["profile"]["steps"] for _, a, _ in records]
+    tb = [b["profile"]["steps"] for _, _, b in records]
+    print()
+    print(f"steps to the loading's end, mean: reference {sum(ta) / len(ta):.0f}, other {sum(tb) / len(tb):.0f} "
+          f"({sum(tb) / sum(ta):.3f})")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("reference")
@@ -97,7 +121,9 @@ def main():
         if a and b:
             pairs.append((s, a, b))
     if not pairs:
-        raise SystemExit("no seed has a curve in both directories")
+        # Records without their curves (bench/reproduction/results/ keeps none at 4096): the loading's
+        # end from each member record, and the packings.
+        return compare_records(args)
     same_start = all(a[0] == b[0] for _, a, b in pairs)
     print(f"{len(pairs)} members paired (seeds {pairs[0][0]}-{pairs[-1][0]}); "
           f"{'every pair starts from the same packing (first row identical)' if same_start else 'NOT the same packings'}")
