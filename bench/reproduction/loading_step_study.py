@@ -92,16 +92,17 @@ def compare_records(args):
         raise SystemExit("no seed has a curve or a member record in both directories")
     print(f"{len(records)} members (seeds {records[0][0]}-{records[-1][0]}), member records only (no curves)")
     print()
-    print("| | reference | other | difference of the means | members |")
-    print("|---|---|---|---|---|")
+    print("| | reference | other | difference of the means | other - reference (paired) | members |")
+    print("|---|---|---|---|---|---|")
     rows = [("packing: " + k, lambda m, k=k: m["assembly"][k]) for k in ("solid_fraction", "coordination", "pressure", "steps")]
     rows += [("loading's end: " + k, lambda m, k=k: m["biaxial"]["final"][k])
              for k in ("strain_11", "stress_ratio", "volumetric_strain", "coordination")]
     for label, f in rows:
         va = [f(a) for _, a, _ in records]
         vb = [f(b) for _, _, b in records]
-        (ma, sa), (mb, sb) = mean_se(va), mean_se(vb)
-        print(f"| {label} | {ma:.6g} ± {sa:.2g} | {mb:.6g} ± {sb:.2g} | {mb - ma:+.3g} ± {math.hypot(sa, sb):.2g} | {len(va)} |")
+        (ma, sa), (mb, sb), (md, sd) = mean_se(va), mean_se(vb), mean_se([y - x for x, y in zip(va, vb)])
+        print(f"| {label} | {ma:.6g} ± {sa:.2g} | {mb:.6g} ± {sb:.2g} | {mb - ma:+.3g} ± {math.hypot(sa, sb):.2g} | "
+              f"{md:+.3g} ± {sd:.2g} | {len(va)} |")
     ta = [a["profile"]["steps"] for _, a, _ in records]
     tb = [b["profile"]["steps"] for _, _, b in records]
     print()
