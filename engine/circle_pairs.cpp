@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <vector>
 
 namespace granbend {
 
@@ -25,16 +24,6 @@ bool masks_hold_for(const World& world, double largest) {
   // (0.99: the masks' distances and these bounds carry round-off of the positions' order; a NaN
   // fails the test, and the masks are made again)
   return 2.0 * largest + affine < 0.99 * m.skin;
-}
-
-double serial_motion(const World& world) {
-  const std::size_t n = world.particles.count();
-  const std::size_t blocks = (n + kParticleBlock - 1) / kParticleBlock;
-  static thread_local std::vector<double> block_motion;
-  block_motion.resize(blocks);
-  for (std::size_t b = 0; b < blocks; ++b)
-    block_motion[b] = circle_pair_motion(world, b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock));
-  return circle_pair_motion_of_blocks(block_motion.data(), blocks);
 }
 
 void make_masks(World& world) {
@@ -80,13 +69,20 @@ void make_masks(World& world) {
 
 }  // namespace
 
+namespace {
+// Do masks apply to this world (its list keeps them, the skin is positive, the list is this world's)?
+bool masks_apply(const World& world) {
+  const PairList& list = world.pair_list;
+  return list.valid && list.circle_pair_masks && world.params.circle_pair_skin > 0.0 &&
+         list.x_built.size() == world.particles.count();
+}
+}  // namespace
+
 bool circle_pair_masks_current(const World& world) {
   const PairList& list = world.pair_list;
   const CirclePairMasks& m = list.circle_pairs;
-  const std::size_t n = world.particles.count();
-  return list.valid && list.circle_pair_masks && world.params.circle_pair_skin > 0.0 && list.x_built.size() == n &&
-         m.pair_build == list.builds && m.bits.size() == list.pairs.size() && m.x_built.size() == n &&
-         m.skin == world.params.circle_pair_skin;
+  return masks_apply(world) && m.pair_build == list.builds && m.bits.size() == list.pairs.size() &&
+         m.x_built.size() == world.particles.count() && m.skin == world.params.circle_pair_skin;
 }
 
 double circle_pair_motion(const World& world, std::size_t first, std::size_t last) {
@@ -136,15 +132,13 @@ void set_circle_pair_motion(World& world, double motion) {
 }
 
 void update_circle_pairs(World& world) {
-  PairList& list = world.pair_list;
-  CirclePairMasks& m = list.circle_pairs;
+  CirclePairMasks& m = world.pair_list.circle_pairs;
   m.active = false;
   const bool measured = m.motion_step == world.step_count;
   m.motion_step = ~std::uint64_t{0};  // (used once: positions may change before another evaluation)
-  if (!(list.valid && list.circle_pair_masks && world.params.circle_pair_skin > 0.0 &&
-        list.x_built.size() == world.particles.count()))
-    return;
-  if (!circle_pair_masks_current(world) || !masks_hold_for(world, measured ? m.motion : serial_motion(world)))
+  if (!masks_apply(world)) return;
+  if (!circle_pair_masks_current(world) ||
+      !masks_hold_for(world, measured ? m.motion : circle_pair_motion(world, 0, world.particles.count())))
     make_masks(world);
   m.active = true;
 }

@@ -85,29 +85,37 @@ def seeds_of(text):
     return out
 
 
-def compare_records(args):
-    records = [(s, member(args.reference, s), member(args.other, s)) for s in seeds_of(args.seeds)]
-    records = [(s, a, b) for s, a, b in records if a and b]
-    if not records:
-        raise SystemExit("no seed has a curve or a member record in both directories")
-    print(f"{len(records)} members (seeds {records[0][0]}-{records[-1][0]}), member records only (no curves)")
-    print()
+PACKING = [("packing: " + k, lambda m, k=k: m["assembly"][k]) for k in ("solid_fraction", "coordination", "pressure", "steps")]
+LOADING_END = [("loading's end: " + k, lambda m, k=k: m["biaxial"]["final"][k])
+               for k in ("strain_11", "stress_ratio", "volumetric_strain", "coordination")]
+
+
+def record_table(records, rows):
+    """One row per measure of the member records [(reference, other), ...]: each ensemble's mean, the
+    difference of the means (unpaired: for members that do not share a packing) and the paired one."""
     print("| | reference | other | difference of the means | other - reference (paired) | members |")
     print("|---|---|---|---|---|---|")
-    rows = [("packing: " + k, lambda m, k=k: m["assembly"][k]) for k in ("solid_fraction", "coordination", "pressure", "steps")]
-    rows += [("loading's end: " + k, lambda m, k=k: m["biaxial"]["final"][k])
-             for k in ("strain_11", "stress_ratio", "volumetric_strain", "coordination")]
     for label, f in rows:
-        va = [f(a) for _, a, _ in records]
-        vb = [f(b) for _, _, b in records]
+        va = [f(a) for a, _ in records]
+        vb = [f(b) for _, b in records]
         (ma, sa), (mb, sb), (md, sd) = mean_se(va), mean_se(vb), mean_se([y - x for x, y in zip(va, vb)])
         print(f"| {label} | {ma:.6g} ± {sa:.2g} | {mb:.6g} ± {sb:.2g} | {mb - ma:+.3g} ± {math.hypot(sa, sb):.2g} | "
               f"{md:+.3g} ± {sd:.2g} | {len(va)} |")
-    ta = [a["profile"]["steps"] for _, a, _ in records]
-    tb = [b["profile"]["steps"] for _, _, b in records]
     print()
-    print(f"steps to the loading's end, mean: reference {sum(ta) / len(ta):.0f}, other {sum(tb) / len(tb):.0f} "
-          f"({sum(tb) / sum(ta):.3f})")
+
+
+def compare_records(args):
+    seeds = [s for s in seeds_of(args.seeds) if member(args.reference, s) and member(args.other, s)]
+    if not seeds:
+        raise SystemExit("no seed has a curve or a member record in both directories")
+    records = [(member(args.reference, s), member(args.other, s)) for s in seeds]
+    print(f"{len(records)} members (seeds {seeds[0]}-{seeds[-1]}), member records only (no curves)")
+    print()
+    record_table(records, PACKING + LOADING_END)
+    ta = sum(a["profile"]["steps"] for a, _ in records)
+    tb = sum(b["profile"]["steps"] for _, b in records)
+    print(f"steps to the loading's end, mean: reference {ta / len(records):.0f}, other {tb / len(records):.0f} "
+          f"({tb / ta:.3f})")
 
 
 def main():
@@ -178,16 +186,7 @@ def main():
         print()
     # The packings (the members' assembly records): what a packing method must reproduce.
     if all(ma and mb for ma, mb in records):
-        print("| packing | reference | other | difference of the means | members |")
-        print("|---|---|---|---|---|")
-        for key in ("solid_fraction", "coordination", "pressure", "steps"):
-            va = [ma["assembly"][key] for ma, _ in records if key in ma.get("assembly", {})]
-            vb = [mb["assembly"][key] for _, mb in records if key in mb.get("assembly", {})]
-            if len(va) < 2 or len(vb) < 2:
-                continue
-            (ma_, sa), (mb_, sb) = mean_se(va), mean_se(vb)
-            print(f"| {key} | {ma_:.6g} ± {sa:.2g} | {mb_:.6g} ± {sb:.2g} | {mb_ - ma_:+.3g} ± {math.hypot(sa, sb):.2g} | {len(va)} |")
-        print()
+        record_table(records, PACKING)
     steps = [(a[-1]["step"] - a[0]["step"], b[-1]["step"] - b[0]["step"]) for _, a, b in pairs]
     sa = sum(x for x, _ in steps) / len(steps)
     sb = sum(y for _, y in steps) / len(steps)
