@@ -61,9 +61,9 @@ int main(int argc, char** argv) {
   app.add_option("--circle-pair-skin", circle_pair_skin, "the nobbies' circle pairs' skin (0: search every step)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--threads", threads, "threads stepping the one assembly (WorldParams::threads)")->check(CLI::Range(1, 256));
-  app.add_option("--disk-lanes", disk_lanes,
-                 "disk pairs computed at once (WorldParams::disk_pair_lanes): 2 (SSE2), 4 (AVX2 where the "
-                 "processor has it), 0 the engine's choice")
+  app.add_option("--pair-lanes,--disk-lanes", disk_lanes,
+                 "pairs computed at once (WorldParams::pair_lanes): 2 (disks in SSE2, the ovals' persisting "
+                 "contacts one by one), 4 (AVX2 where the processor has it), 0 the engine's choice")
       ->check(CLI::IsMember({0, 2, 4}));
   app.add_flag("--no-profile", no_profile, "turn the per-stage timers off (world.profile_enabled = false)");
   app.add_flag("--record-every-step", record_every_step,
@@ -110,9 +110,9 @@ int main(int argc, char** argv) {
     if (dt > 0.0) w.dt = dt;
     w.params.threads = threads;
     w.params.circle_pair_skin = circle_pair_skin;
-    w.params.disk_pair_lanes = disk_lanes == 2   ? WorldParams::DiskPairLanes::Two
-                               : disk_lanes == 4 ? WorldParams::DiskPairLanes::Four
-                                                 : WorldParams::DiskPairLanes::Auto;
+    w.params.pair_lanes = disk_lanes == 2   ? WorldParams::PairLanes::Two
+                               : disk_lanes == 4 ? WorldParams::PairLanes::Four
+                                                 : WorldParams::PairLanes::Auto;
     w.profile_enabled = !no_profile;
 
     // Setup (untimed, as in LAMMPS): build the pair list, evaluate forces once.

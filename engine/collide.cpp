@@ -858,7 +858,7 @@ __attribute__((target_clones("avx2", "default"))) void collide_disk_pairs_paired
     collide_pairs<kEnergy, true, true, false, kShare, kRecord>(world, shared_ctx, q, last);
 }
 
-// Disks, four pairs at a time in AVX2 where the processor has it (WorldParams::disk_pair_lanes): the
+// Disks, four pairs at a time in AVX2 where the processor has it (WorldParams::pair_lanes): the
 // paired loop's expressions, instruction for instruction, on four lanes instead of two (AVX2 without
 // FMA: the same roundings, the same bits); the last 0-3 pairs of a block go to the paired loop. 4096
 // disks 0.82x of two lanes, about as many instructions: the divisions and roots go four at a time
@@ -871,24 +871,89 @@ __attribute__((target_clones("avx2", "default"))) void collide_disk_pairs_paired
 [[gnu::always_inline]] inline __m256d select4(__m256d mask, __m256d a, __m256d b) {
   return _mm256_or_pd(_mm256_and_pd(mask, a), _mm256_andnot_pd(mask, b));
 }
+// apply_contact's law on four lanes (collide_disk_pairs_quad, collide_oval_pairs_quad): the
+// paired loop's expressions, instruction for instruction, from each lane's touch (normal, overlap,
+// contact point c) and the bodies' centres (i's, and j's image). The energy terms that do not apply
+// to a lane are +0.0.
+struct Law4 {
+  __m256d kn, kt, mu, dt, erx, ery, two_zeta_n, minus_two_zeta_t, half_inv_kt, zero, sign;
+  explicit Law4(const CollideContext& ctx)
+      : kn(_mm256_set1_pd(ctx.law.kn)), kt(_mm256_set1_pd(ctx.law.kt)), mu(_mm256_set1_pd(ctx.law.mu)),
+        dt(_mm256_set1_pd(ctx.dt)), erx(_mm256_set1_pd(ctx.erx)), ery(_mm256_set1_pd(ctx.ery)),
+        two_zeta_n(_mm256_set1_pd(2.0 * ctx.law.normal_damping_ratio)),
+        minus_two_zeta_t(_mm256_set1_pd(-2.0 * ctx.law.tangential_damping_ratio)),
+        half_inv_kt(_mm256_set1_pd(ctx.half_inv_kt)), zero(_mm256_setzero_pd()), sign(_mm256_set1_pd(-0.0)) {}
+};
+struct LawLanes4 {
+  __m256d fn, ft, sliding, fx, fy, torque_j, torque_i, spring, friction, fl_x, fl_y, dashpot_t, dashpot_n;
+};
+template <bool kEnergy, bool kDamped>
+[[gnu::always_inline]] inline LawLanes4 contact_law4(const Law4& k, const CollideContext& ctx, const std::uint32_t* ii,
+                                                     const std::uint32_t* jj, __m256d nx, __m256d ny, __m256d overlap,
+                                                     __m256d cx, __m256d cy, __m256d xi, __m256d yi, __m256d xjo,
+                                                     __m256d yjo, __m256d dx, __m256d dy, __m256d spring_old) {
+  LawLanes4 out;
+  const __m256d rix = _mm256_sub_pd(cx, xi), riy = _mm256_sub_pd(cy, yi);
+  const __m256d rjx = _mm256_sub_pd(cx, xjo), rjy = _mm256_sub_pd(cy, yjo);
+  const __m256d vxi = gather4(ctx.vx, ii), vxj = gather4(ctx.vx, jj), vyi = gather4(ctx.vy, ii), vyj = gather4(ctx.vy, jj);
+  const __m256d wi = gather4(ctx.w, ii), wj = gather4(ctx.w, jj);
+  const __m256d vrx = _mm256_add_pd(
+      _mm256_sub_pd(_mm256_sub_pd(vxj, _mm256_mul_pd(wj, rjy)), _mm256_sub_pd(vxi, _mm256_mul_pd(wi, riy))),
+      _mm256_mul_pd(k.erx, dx));
+  const __m256d vry = _mm256_add_pd(
+      _mm256_sub_pd(_mm256_add_pd(vyj, _mm256_mul_pd(wj, rjx)), _mm256_add_pd(vyi, _mm256_mul_pd(wi, rix))),
+      _mm256_mul_pd(k.ery, dy));
+  const __m256d tx = _mm256_xor_pd(ny, k.sign), ty = nx;
+  const __m256d vn = _mm256_add_pd(_mm256_mul_pd(vrx, nx), _mm256_mul_pd(vry, ny));
+  const __m256d vt = _mm256_add_pd(_mm256_mul_pd(vrx, tx), _mm256_mul_pd(vry, ty));
+  const __m256d fn_spring = _mm256_mul_pd(k.kn, overlap);
+  __m256d fn = fn_spring, ft_damp = k.zero;
+  if constexpr (kDamped) {
+    const __m256d mi = gather4(ctx.mass, ii), mj = gather4(ctx.mass, jj);
+    const __m256d m_eff = _mm256_div_pd(_mm256_mul_pd(mi, mj), _mm256_add_pd(mi, mj));
+    fn = _mm256_sub_pd(fn, _mm256_mul_pd(_mm256_mul_pd(k.two_zeta_n, _mm256_sqrt_pd(_mm256_mul_pd(m_eff, k.kn))), vn));
+    ft_damp = _mm256_mul_pd(_mm256_mul_pd(k.minus_two_zeta_t, _mm256_sqrt_pd(_mm256_mul_pd(m_eff, k.kt))), vt);
+  }
+  fn = _mm256_max_pd(k.zero, fn);  // std::max(fn, 0.0) = fn < 0 ? 0 : fn
+  const __m256d spring_trial = _mm256_sub_pd(spring_old, _mm256_mul_pd(_mm256_mul_pd(k.kt, vt), k.dt));
+  const __m256d ft_trial = _mm256_add_pd(spring_trial, ft_damp);
+  const __m256d limit = _mm256_mul_pd(k.mu, fn);
+  const __m256d sliding = _mm256_cmp_pd(_mm256_andnot_pd(k.sign, ft_trial), limit, _CMP_GT_OQ);  // |ft| > mu fn
+  const __m256d capped = _mm256_or_pd(_mm256_andnot_pd(k.sign, limit), _mm256_and_pd(k.sign, ft_trial));  // copysign
+  const __m256d ft = select4(sliding, capped, ft_trial);
+  const __m256d fx = _mm256_add_pd(_mm256_mul_pd(fn, nx), _mm256_mul_pd(ft, tx));
+  const __m256d fy = _mm256_add_pd(_mm256_mul_pd(fn, ny), _mm256_mul_pd(ft, ty));
+  out.fn = fn;
+  out.ft = ft;
+  out.sliding = sliding;
+  out.fx = fx;
+  out.fy = fy;
+  out.spring = select4(sliding, ft, spring_trial);
+  out.torque_j = _mm256_sub_pd(_mm256_mul_pd(rjx, fy), _mm256_mul_pd(rjy, fx));
+  out.torque_i = _mm256_sub_pd(_mm256_mul_pd(rix, fy), _mm256_mul_pd(riy, fx));
+  out.friction = out.fl_x = out.fl_y = out.dashpot_t = out.dashpot_n = k.zero;
+  if constexpr (kEnergy) {
+    out.fl_x = _mm256_mul_pd(fx, dx);
+    out.fl_y = _mm256_mul_pd(fy, dy);
+    out.friction = _mm256_and_pd(sliding, _mm256_mul_pd(_mm256_mul_pd(k.half_inv_kt, _mm256_sub_pd(spring_trial, ft)),
+                                                        _mm256_add_pd(spring_old, ft)));
+    if constexpr (kDamped) {
+      out.dashpot_t = _mm256_andnot_pd(sliding, _mm256_mul_pd(_mm256_mul_pd(ft_damp, vt), k.dt));
+      out.dashpot_n = _mm256_mul_pd(_mm256_mul_pd(_mm256_sub_pd(fn, fn_spring), vn), k.dt);
+    }
+  }
+  return out;
+}
 template <bool kEnergy, bool kDamped, bool kRecord, Share kShare>
 void collide_disk_pairs_quad(World& world, CollideContext& shared_ctx, std::size_t first, std::size_t last) {
   CollideContext ctx = shared_ctx;
-  const ContactLaw& law = ctx.law;
-  const __m256d kn = _mm256_set1_pd(law.kn), kt = _mm256_set1_pd(law.kt), mu = _mm256_set1_pd(law.mu);
-  const __m256d dt = _mm256_set1_pd(ctx.dt), erx = _mm256_set1_pd(ctx.erx), ery = _mm256_set1_pd(ctx.ery);
-  const __m256d two_zeta_n = _mm256_set1_pd(2.0 * law.normal_damping_ratio);
-  const __m256d minus_two_zeta_t = _mm256_set1_pd(-2.0 * law.tangential_damping_ratio);
-  const __m256d half_inv_kt = _mm256_set1_pd(ctx.half_inv_kt), half = _mm256_set1_pd(0.5), zero = _mm256_setzero_pd();
+  const Law4 law4(ctx);
+  const __m256d half = _mm256_set1_pd(0.5);
   const __m256d lx = _mm256_set1_pd(world.cell.lx), ly = _mm256_set1_pd(world.cell.ly);
-  const __m256d limit_factor = _mm256_set1_pd(world.params.overlap_limit), sign = _mm256_set1_pd(-0.0);
+  const __m256d limit_factor = _mm256_set1_pd(world.params.overlap_limit);
   const double* __restrict bound = world.particles.bound_radius.data();
   const double* __restrict x = ctx.x;
   const double* __restrict y = ctx.y;
-  const double* __restrict vx = ctx.vx;
-  const double* __restrict vy = ctx.vy;
-  const double* __restrict w = ctx.w;
-  const double* __restrict mass = ctx.mass;
   NeighborPair* const base = world.pair_list.pairs.data();
   // Particle i's force and torque summed in registers over its run of pairs, in the pairs' order:
   // the list is sorted by (i, j) with i < j, so no pair of the run adds to i as its j, and the sums
@@ -958,55 +1023,22 @@ void collide_disk_pairs_quad(World& world, CollideContext& shared_ctx, std::size
     const __m256d nx = _mm256_div_pd(dx, dist), ny = _mm256_div_pd(dy, dist);
     const __m256d reach_i = _mm256_sub_pd(bi, _mm256_mul_pd(half, overlap));
     const __m256d cx = _mm256_add_pd(xi, _mm256_mul_pd(nx, reach_i)), cy = _mm256_add_pd(yi, _mm256_mul_pd(ny, reach_i));
-    const __m256d rix = _mm256_sub_pd(cx, xi), riy = _mm256_sub_pd(cy, yi);
-    const __m256d rjx = _mm256_sub_pd(cx, xjo), rjy = _mm256_sub_pd(cy, yjo);
-    const __m256d vxi = gather4(vx, ii), vxj = gather4(vx, jj), vyi = gather4(vy, ii), vyj = gather4(vy, jj);
-    const __m256d wi = gather4(w, ii), wj = gather4(w, jj);
-    const __m256d vrx = _mm256_add_pd(
-        _mm256_sub_pd(_mm256_sub_pd(vxj, _mm256_mul_pd(wj, rjy)), _mm256_sub_pd(vxi, _mm256_mul_pd(wi, riy))),
-        _mm256_mul_pd(erx, dx));
-    const __m256d vry = _mm256_add_pd(
-        _mm256_sub_pd(_mm256_add_pd(vyj, _mm256_mul_pd(wj, rjx)), _mm256_add_pd(vyi, _mm256_mul_pd(wi, rix))),
-        _mm256_mul_pd(ery, dy));
-    const __m256d tx = _mm256_xor_pd(ny, sign), ty = nx;
-    const __m256d vn = _mm256_add_pd(_mm256_mul_pd(vrx, nx), _mm256_mul_pd(vry, ny));
-    const __m256d vt = _mm256_add_pd(_mm256_mul_pd(vrx, tx), _mm256_mul_pd(vry, ty));
-    const __m256d fn_spring = _mm256_mul_pd(kn, overlap);
-    __m256d fn = fn_spring, ft_damp = zero;
-    if constexpr (kDamped) {
-      const __m256d mi = gather4(mass, ii), mj = gather4(mass, jj);
-      const __m256d m_eff = _mm256_div_pd(_mm256_mul_pd(mi, mj), _mm256_add_pd(mi, mj));
-      fn = _mm256_sub_pd(fn, _mm256_mul_pd(_mm256_mul_pd(two_zeta_n, _mm256_sqrt_pd(_mm256_mul_pd(m_eff, kn))), vn));
-      ft_damp = _mm256_mul_pd(_mm256_mul_pd(minus_two_zeta_t, _mm256_sqrt_pd(_mm256_mul_pd(m_eff, kt))), vt);
-    }
-    fn = _mm256_max_pd(zero, fn);  // std::max(fn, 0.0) = fn < 0 ? 0 : fn
     const __m256d spring_old = _mm256_set_pd(spring_of(*at[3]), spring_of(*at[2]), spring_of(*at[1]), spring_of(*at[0]));
-    const __m256d spring_trial = _mm256_sub_pd(spring_old, _mm256_mul_pd(_mm256_mul_pd(kt, vt), dt));
-    const __m256d ft_trial = _mm256_add_pd(spring_trial, ft_damp);
-    const __m256d limit = _mm256_mul_pd(mu, fn);
-    const __m256d sliding = _mm256_cmp_pd(_mm256_andnot_pd(sign, ft_trial), limit, _CMP_GT_OQ);  // |ft| > mu fn
-    const __m256d capped = _mm256_or_pd(_mm256_andnot_pd(sign, limit), _mm256_and_pd(sign, ft_trial));  // copysign
-    const __m256d ft = select4(sliding, capped, ft_trial);
-    const __m256d fx = _mm256_add_pd(_mm256_mul_pd(fn, nx), _mm256_mul_pd(ft, tx));
-    const __m256d fy = _mm256_add_pd(_mm256_mul_pd(fn, ny), _mm256_mul_pd(ft, ty));
-    const __m256d spring = select4(sliding, ft, spring_trial);
-    const __m256d torque_j = _mm256_sub_pd(_mm256_mul_pd(rjx, fy), _mm256_mul_pd(rjy, fx));
-    const __m256d torque_i = _mm256_sub_pd(_mm256_mul_pd(rix, fy), _mm256_mul_pd(riy, fx));
+    const LawLanes4 f = contact_law4<kEnergy, kDamped>(law4, ctx, ii, jj, nx, ny, overlap, cx, cy, xi, yi, xjo, yjo, dx,
+                                                       dy, spring_old);
     QuadOut& out = quad.out;
-    _mm256_store_pd(out.fx, fx);
-    _mm256_store_pd(out.fy, fy);
-    _mm256_store_pd(out.tj, torque_j);
-    _mm256_store_pd(out.ti, torque_i);
-    _mm256_store_pd(out.spring, spring);
+    _mm256_store_pd(out.fx, f.fx);
+    _mm256_store_pd(out.fy, f.fy);
+    _mm256_store_pd(out.tj, f.torque_j);
+    _mm256_store_pd(out.ti, f.torque_i);
+    _mm256_store_pd(out.spring, f.spring);
     if constexpr (kEnergy) {
-      _mm256_store_pd(out.fl_x, _mm256_mul_pd(fx, dx));
-      _mm256_store_pd(out.fl_y, _mm256_mul_pd(fy, dy));
-      _mm256_store_pd(out.friction,
-                      _mm256_and_pd(sliding, _mm256_mul_pd(_mm256_mul_pd(half_inv_kt, _mm256_sub_pd(spring_trial, ft)),
-                                                           _mm256_add_pd(spring_old, ft))));
+      _mm256_store_pd(out.fl_x, f.fl_x);
+      _mm256_store_pd(out.fl_y, f.fl_y);
+      _mm256_store_pd(out.friction, f.friction);
       if constexpr (kDamped) {
-        _mm256_store_pd(out.dashpot_t, _mm256_andnot_pd(sliding, _mm256_mul_pd(_mm256_mul_pd(ft_damp, vt), dt)));
-        _mm256_store_pd(out.dashpot_n, _mm256_mul_pd(_mm256_mul_pd(_mm256_sub_pd(fn, fn_spring), vn), dt));
+        _mm256_store_pd(out.dashpot_t, f.dashpot_t);
+        _mm256_store_pd(out.dashpot_n, f.dashpot_n);
       }
     }
     DiskLaneRecord<4>& rec = quad.rec;
@@ -1018,9 +1050,9 @@ void collide_disk_pairs_quad(World& world, CollideContext& shared_ctx, std::size
       _mm256_store_pd(rec.dx, dx);
       _mm256_store_pd(rec.dy, dy);
       _mm256_store_pd(rec.overlap, overlap);
-      _mm256_store_pd(rec.fn, fn);
-      _mm256_store_pd(rec.ft, ft);
-      rec.sliding = _mm256_movemask_pd(sliding);
+      _mm256_store_pd(rec.fn, f.fn);
+      _mm256_store_pd(rec.ft, f.ft);
+      rec.sliding = _mm256_movemask_pd(f.sliding);
     }
   };
   const auto finish = [&](Quad& quad) __attribute__((always_inline)) {
@@ -1076,11 +1108,218 @@ void collide_disk_pairs_quad(World& world, CollideContext& shared_ctx, std::size
   if (q < last)  // (a block's last 1-3 pairs)
     collide_disk_pairs_paired<kEnergy, kDamped, kRecord, kShare>(world, shared_ctx, q, last);
 }
+// Ovals whose contact persists (collide_pairs' hint: last step's two circles still touch inside
+// both arcs, by at most a quarter of the smaller radius), four pairs at a time in AVX2: 92 % of a
+// dense 1024-oval packing's pairs. Each run of 64 pairs is read first for the pairs with a hint;
+// those are computed four at a time (the hint's test, then apply_contact's law), each of
+// collide_pairs' scalar expressions one packed instruction in the same order (AVX2 without FMA,
+// IEEE roots and divisions, the comparisons negated where collide_pairs returns early, so that a
+// NaN fails the hint as it fails there); then the run is finished in the pairs' order: a pair whose
+// hint held is finished from its lanes with collide_pairs' expressions, every other pair (apart,
+// no hint, a hint that failed, a blow-up to name) goes to collide_pairs itself, which decides it
+// from the beginning. The same contacts, forces, springs, records and energy terms in the same order:
+// the bits of collide_pairs<kSingleArcs>.
+template <bool kEnergy, bool kDamped, bool kRecord, Share kShare>
+void collide_oval_pairs_quad(World& world, CollideContext& shared_ctx, std::size_t first, std::size_t last) {
+  static_assert(kShare == Share::Serial || kShare == Share::Owned || kShare == Share::Recorded);
+  constexpr std::size_t kRun = 64;
+  CollideContext ctx = shared_ctx;
+  const Particles& p = world.particles;
+  const Circles& c = world.circles;
+  const Arcs& arcs = world.arcs;
+  const Law4 law4(ctx);
+  const __m256d half = _mm256_set1_pd(0.5), zero = _mm256_setzero_pd(), sign = _mm256_set1_pd(-0.0);
+  const __m256d lx = _mm256_set1_pd(world.cell.lx), ly = _mm256_set1_pd(world.cell.ly);
+  const __m256d limit_factor = _mm256_set1_pd(world.params.overlap_limit);
+  const __m256d hint_depth = _mm256_set1_pd(0.25), hint_margin = _mm256_set1_pd(kHintMargin);  // (collide_pairs' hint)
+  const double* __restrict bound = p.bound_radius.data();
+  const double* __restrict x = ctx.x;
+  const double* __restrict y = ctx.y;
+  const double* __restrict cos_theta = p.cos_theta.data();
+  const double* __restrict sin_theta = p.sin_theta.data();
+  const std::uint32_t* __restrict circle_begin = p.circle_begin.data();
+  const std::uint32_t* __restrict circle_count = p.circle_count.data();
+  const double* __restrict cwx = c.wx.data();
+  const double* __restrict cwy = c.wy.data();
+  const double* __restrict radius = c.radius.data();
+  const std::uint32_t* __restrict arc_begin = c.arc_begin.data();
+  const std::int32_t* __restrict group = c.group.data();
+  const double* __restrict mid_x = arcs.mid_x.data();
+  const double* __restrict mid_y = arcs.mid_y.data();
+  const double* __restrict cos_half = arcs.cos_half.data();
+  NeighborPair* const base = world.pair_list.pairs.data();
+  // A run's pairs with a hint (their offsets in the run, padded to a multiple of four with the
+  // last), their circles, and what the lanes computed for them.
+  struct Lanes {
+    alignas(32) double fx[kRun], fy[kRun], tj[kRun], ti[kRun], spring[kRun], friction[kRun], fl_x[kRun],
+        fl_y[kRun], dashpot_t[kRun], dashpot_n[kRun];
+    alignas(32) double cx[kRun], cy[kRun], nx[kRun], ny[kRun], dx[kRun], dy[kRun], overlap[kRun], fn[kRun],
+        ft[kRun];
+    std::uint32_t pair[kRun + 3], ci[kRun + 3], cj[kRun + 3];
+    std::uint64_t settled, sliding;
+  } lanes;
+  for (std::size_t r0 = first; r0 < last; r0 += kRun) {
+    const std::size_t r1 = std::min(last, r0 + kRun);
+    int n = 0;
+    for (std::size_t q = r0; q < r1; ++q) {
+      const NeighborPair& pair = base[q];
+      const ContactSlot& s = pair.slots[0];
+      const std::uint32_t ni = circle_count[pair.i], nj = circle_count[pair.j];
+      if (pair.slot_count == 1 && s.circle_i < ni && s.circle_j < nj && ni > 1 && nj > 1) {
+        const std::uint32_t ci = circle_begin[pair.i] + s.circle_i, cj = circle_begin[pair.j] + s.circle_j;
+        // (the slot's spring carries over when the touch's history groups are the slot's, as
+        // collide_pairs matches them; a hint that was the same circles always has them)
+        if (s.group_i != static_cast<std::int16_t>(group[ci]) || s.group_j != static_cast<std::int16_t>(group[cj])) continue;
+        lanes.pair[n] = static_cast<std::uint32_t>(q - r0);
+        lanes.ci[n] = ci;
+        lanes.cj[n] = cj;
+        ++n;
+      }
+    }
+    lanes.settled = 0;
+    lanes.sliding = 0;
+    for (int k = n; k < ((n + 3) & ~3); ++k) {  // (padding lanes repeat the last pair; never finished)
+      lanes.pair[k] = lanes.pair[n - 1];
+      lanes.ci[k] = lanes.ci[n - 1];
+      lanes.cj[k] = lanes.cj[n - 1];
+    }
+    for (int k0 = 0; k0 < n; k0 += 4) {
+      const NeighborPair* at[4];
+      std::uint32_t ii[4], jj[4], ai[4], aj[4];
+      const std::uint32_t* const ci = lanes.ci + k0;
+      const std::uint32_t* const cj = lanes.cj + k0;
+      for (int k = 0; k < 4; ++k) {
+        at[k] = base + r0 + lanes.pair[k0 + k];
+        ii[k] = at[k]->i;
+        jj[k] = at[k]->j;
+        ai[k] = arc_begin[ci[k]];
+        aj[k] = arc_begin[cj[k]];
+      }
+      // collide_pairs: the bounding circles' test.
+      const __m256d xi = gather4(x, ii), xj = gather4(x, jj), yi = gather4(y, ii), yj = gather4(y, jj);
+      const __m256d ox = _mm256_mul_pd(_mm256_set_pd(at[3]->shift_x, at[2]->shift_x, at[1]->shift_x, at[0]->shift_x), lx);
+      const __m256d oy = _mm256_mul_pd(_mm256_set_pd(at[3]->shift_y, at[2]->shift_y, at[1]->shift_y, at[0]->shift_y), ly);
+      const __m256d xjo = _mm256_add_pd(xj, ox), yjo = _mm256_add_pd(yj, oy);
+      const __m256d dx = _mm256_sub_pd(xjo, xi), dy = _mm256_sub_pd(yjo, yi);
+      const __m256d reach = _mm256_add_pd(gather4(bound, ii), gather4(bound, jj));
+      const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+      __m256d held = _mm256_cmp_pd(d2, _mm256_mul_pd(reach, reach), _CMP_NGE_UQ);  // !(d2 >= reach^2)
+      // `consider`: the circle-pair distance tests.
+      const __m256d wxi = gather4(cwx, ci), wyi = gather4(cwy, ci);
+      const __m256d ex = _mm256_sub_pd(_mm256_add_pd(gather4(cwx, cj), ox), wxi);
+      const __m256d ey = _mm256_sub_pd(_mm256_add_pd(gather4(cwy, cj), oy), wyi);
+      const __m256d ri = gather4(radius, ci), rj = gather4(radius, cj);
+      const __m256d rsum = _mm256_add_pd(ri, rj);
+      const __m256d e2 = _mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey));
+      const __m256d rmax = _mm256_max_pd(rj, ri);  // std::max(ri, rj) = ri < rj ? rj : ri
+      held = _mm256_and_pd(held, _mm256_cmp_pd(e2, _mm256_mul_pd(rsum, rsum), _CMP_NGE_UQ));
+      held = _mm256_and_pd(held, _mm256_cmp_pd(e2, _mm256_mul_pd(rmax, rmax), _CMP_NLE_UQ));
+      // `consider_near` with `inside`: the side of the bodies, then both arcs by kHintMargin.
+      const __m256d dist = _mm256_sqrt_pd(e2);
+      const __m256d nx = _mm256_div_pd(ex, dist), ny = _mm256_div_pd(ey, dist);
+      held = _mm256_and_pd(held, _mm256_cmp_pd(_mm256_add_pd(_mm256_mul_pd(dx, nx), _mm256_mul_pd(dy, ny)), zero, _CMP_NLE_UQ));
+      const auto on_arc_inside = [&](const std::uint32_t* body, const std::uint32_t* arc, __m256d ux, __m256d uy) {
+        const __m256d cs = gather4(cos_theta, body), sn = gather4(sin_theta, body);
+        const __m256d bx = _mm256_add_pd(_mm256_mul_pd(cs, ux), _mm256_mul_pd(sn, uy));
+        const __m256d by = _mm256_add_pd(_mm256_mul_pd(_mm256_xor_pd(sn, sign), ux), _mm256_mul_pd(cs, uy));
+        const __m256d v = _mm256_add_pd(_mm256_mul_pd(bx, gather4(mid_x, arc)), _mm256_mul_pd(by, gather4(mid_y, arc)));
+        return _mm256_cmp_pd(v, _mm256_add_pd(gather4(cos_half, arc), hint_margin), _CMP_GE_OQ);
+      };
+      held = _mm256_and_pd(held, on_arc_inside(ii, ai, nx, ny));
+      held = _mm256_and_pd(held, on_arc_inside(jj, aj, _mm256_xor_pd(nx, sign), _mm256_xor_pd(ny, sign)));
+      const __m256d overlap = _mm256_sub_pd(rsum, dist);
+      const __m256d rmin = _mm256_min_pd(rj, ri);  // std::min(ri, rj) = rj < ri ? rj : ri
+      // A blow-up is left to collide_pairs, which names it in the pairs' order; the hint's depth.
+      held = _mm256_andnot_pd(_mm256_cmp_pd(overlap, _mm256_mul_pd(limit_factor, rmin), _CMP_GT_OQ), held);
+      held = _mm256_and_pd(held, _mm256_cmp_pd(overlap, _mm256_mul_pd(hint_depth, rmin), _CMP_LE_OQ));
+      const int settled = _mm256_movemask_pd(held);
+      if (settled == 0) continue;
+      // The touch, then apply_contact's expressions (collide_disk_pairs_quad's, about the circles' point).
+      const __m256d reach_i = _mm256_sub_pd(ri, _mm256_mul_pd(half, overlap));
+      const __m256d cx = _mm256_add_pd(wxi, _mm256_mul_pd(nx, reach_i)), cy = _mm256_add_pd(wyi, _mm256_mul_pd(ny, reach_i));
+      const __m256d spring_old = _mm256_set_pd(at[3]->slots[0].tangential_spring, at[2]->slots[0].tangential_spring,
+                                               at[1]->slots[0].tangential_spring, at[0]->slots[0].tangential_spring);
+      const LawLanes4 f = contact_law4<kEnergy, kDamped>(law4, ctx, ii, jj, nx, ny, overlap, cx, cy, xi, yi, xjo, yjo,
+                                                         dx, dy, spring_old);
+      _mm256_store_pd(lanes.fx + k0, f.fx);
+      _mm256_store_pd(lanes.fy + k0, f.fy);
+      _mm256_store_pd(lanes.tj + k0, f.torque_j);
+      _mm256_store_pd(lanes.ti + k0, f.torque_i);
+      _mm256_store_pd(lanes.spring + k0, f.spring);
+      if constexpr (kEnergy) {
+        _mm256_store_pd(lanes.fl_x + k0, f.fl_x);
+        _mm256_store_pd(lanes.fl_y + k0, f.fl_y);
+        _mm256_store_pd(lanes.friction + k0, f.friction);
+        if constexpr (kDamped) {
+          _mm256_store_pd(lanes.dashpot_t + k0, f.dashpot_t);
+          _mm256_store_pd(lanes.dashpot_n + k0, f.dashpot_n);
+        }
+      }
+      if constexpr (kRecord) {
+        _mm256_store_pd(lanes.cx + k0, cx);
+        _mm256_store_pd(lanes.cy + k0, cy);
+        _mm256_store_pd(lanes.nx + k0, nx);
+        _mm256_store_pd(lanes.ny + k0, ny);
+        _mm256_store_pd(lanes.dx + k0, dx);
+        _mm256_store_pd(lanes.dy + k0, dy);
+        _mm256_store_pd(lanes.overlap + k0, overlap);
+        _mm256_store_pd(lanes.fn + k0, f.fn);
+        _mm256_store_pd(lanes.ft + k0, f.ft);
+        lanes.sliding |= static_cast<std::uint64_t>(_mm256_movemask_pd(f.sliding)) << k0;
+      }
+      lanes.settled |= static_cast<std::uint64_t>(settled) << k0;
+    }
+    if (n < 64) lanes.settled &= (std::uint64_t{1} << n) - 1;  // (not the padding)
+    // The run in the pairs' order.
+    std::size_t pending = r0;  // the first pair not yet finished
+    for (std::uint64_t bits = lanes.settled; bits; bits &= bits - 1) {
+      const int k = __builtin_ctzll(bits);
+      const std::size_t q = r0 + lanes.pair[k];
+      if (pending < q) collide_pairs<kEnergy, false, false, true, kShare, kRecord>(world, ctx, pending, q);
+      pending = q + 1;
+      NeighborPair* at = base + q;
+      if constexpr (kShare == Share::Owned) at = deferred_copy(ctx, at, q);
+      NeighborPair& pair = *at;
+      const std::uint32_t i = pair.i, j = pair.j;
+      if constexpr (kEnergy) {  // (apply_contact's order; a term that does not apply is +0.0)
+        ctx.energy.friction += lanes.friction[k];
+        if constexpr (kDamped) {
+          ctx.energy.dashpot -= lanes.dashpot_t[k];
+          ctx.energy.dashpot -= lanes.dashpot_n[k];
+        }
+        ctx.energy.sum_fl_x += lanes.fl_x[k];
+        ctx.energy.sum_fl_y += lanes.fl_y[k];
+      }
+      if (kShare == Share::Serial || (kShare != Share::Recorded && owns(ctx, j))) {
+        ctx.fx[j] += lanes.fx[k];
+        ctx.fy[j] += lanes.fy[k];
+        ctx.tz[j] += lanes.tj[k];
+      }
+      if (kShare == Share::Serial || (kShare != Share::Recorded && owns(ctx, i))) {
+        ctx.fx[i] -= lanes.fx[k];
+        ctx.fy[i] -= lanes.fy[k];
+        ctx.tz[i] -= lanes.ti[k];
+      }
+      const auto gi = static_cast<std::int16_t>(group[lanes.ci[k]]), gj = static_cast<std::int16_t>(group[lanes.cj[k]]);
+      if constexpr (kRecord)
+        record_contact(ctx, pair, gi, gj, lanes.cx[k], lanes.cy[k], lanes.nx[k], lanes.ny[k], lanes.overlap[k],
+                       lanes.dx[k], lanes.dy[k], lanes.fn[k], lanes.ft[k], (lanes.sliding >> k & 1) != 0);
+      pair.slots[0] = ContactSlot{gi, gj, static_cast<std::uint8_t>(lanes.ci[k] - circle_begin[i]),
+                                  static_cast<std::uint8_t>(lanes.cj[k] - circle_begin[j]), lanes.spring[k]};
+      pair.slot_count = 1;
+    }
+    if (pending < r1) collide_pairs<kEnergy, false, false, true, kShare, kRecord>(world, ctx, pending, r1);
+  }
+  shared_ctx.energy = ctx.energy;
+  shared_ctx.count = ctx.count;
+  shared_ctx.defer_done = ctx.defer_done;
+}
+
 #pragma GCC pop_options
 
-inline bool four_disk_lanes(const WorldParams& params) {
+inline bool four_pair_lanes(const WorldParams& params) {
   static const bool avx2 = __builtin_cpu_supports("avx2");
-  return avx2 && params.disk_pair_lanes != WorldParams::DiskPairLanes::Two;
+  return avx2 && params.pair_lanes != WorldParams::PairLanes::Two;
 }
 
 // Runs pair blocks [b0, b1) into ctx, one energy partial per block.
@@ -1092,7 +1331,7 @@ __attribute__((always_inline)) inline void collide_blocks_impl(World& world, Col
     ctx.energy = EnergyPartial{};
     if constexpr (kAllDisks && (kShare == Share::Serial || kShare == Share::Owned)) {
       const std::size_t first = b * kPairBlock, last = std::min(pairs, (b + 1) * kPairBlock);
-      if (four_disk_lanes(world.params)) {
+      if (four_pair_lanes(world.params)) {
         if (ctx.damped)
           collide_disk_pairs_quad<kEnergy, true, kRecord, kShare>(world, ctx, first, last);
         else
@@ -1101,6 +1340,16 @@ __attribute__((always_inline)) inline void collide_blocks_impl(World& world, Col
         collide_disk_pairs_paired<kEnergy, true, kRecord, kShare>(world, ctx, first, last);
       } else {
         collide_disk_pairs_paired<kEnergy, false, kRecord, kShare>(world, ctx, first, last);
+      }
+    } else if constexpr (kSingleArcs && kShare != Share::Incoming) {
+      const std::size_t first = b * kPairBlock, last = std::min(pairs, (b + 1) * kPairBlock);
+      if (world.pair_list.single_arc_hints && four_pair_lanes(world.params)) {
+        if (ctx.damped)
+          collide_oval_pairs_quad<kEnergy, true, kRecord, kShare>(world, ctx, first, last);
+        else
+          collide_oval_pairs_quad<kEnergy, false, kRecord, kShare>(world, ctx, first, last);
+      } else {
+        collide_pairs<kEnergy, kAllDisks, kAllFull, kSingleArcs, kShare, kRecord>(world, ctx, first, last);
       }
     } else {
       collide_pairs<kEnergy, kAllDisks, kAllFull, kSingleArcs, kShare, kRecord>(world, ctx, b * kPairBlock, std::min(pairs, (b + 1) * kPairBlock));

@@ -61,10 +61,11 @@ struct WorldParams {
   // How collide shares the pairs among threads (collide.cpp): Auto chooses by a measured cost;
   // the others force a way (tests and benchmarks; the results are the same bits every way).
   enum class ThreadSplit : std::uint8_t { Auto, Owners, Gather, Serial } thread_split = ThreadSplit::Auto;
-  // How many disk pairs collide computes at once (collide.cpp): Auto is four where the processor
-  // has AVX2, else two; Two forces the SSE2 loop, Four falls back to it without AVX2 (tests and
-  // benchmarks; the same bits every way).
-  enum class DiskPairLanes : std::uint8_t { Auto, Two, Four } disk_pair_lanes = DiskPairLanes::Auto;
+  // How many pairs collide computes at once (collide.cpp): Auto is four where the processor has
+  // AVX2, else two for disks and one for the ovals' persisting contacts; Two forces the SSE2 disk
+  // loop and the ovals' scalar one, Four falls back to them without AVX2 (tests and benchmarks;
+  // the same bits every way).
+  enum class PairLanes : std::uint8_t { Auto, Two, Four } pair_lanes = PairLanes::Auto;
 };
 
 // Thrown when the state stops being physical; names the step and particle.

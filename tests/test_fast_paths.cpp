@@ -68,11 +68,11 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
 
 void expect_fast_equals_general(ShapeKind kind, bool expect_disks, bool expect_full, bool expect_single_arc,
                                 std::optional<ShapeKind> other = std::nullopt, double dashpot_ratio = 0.0,
-                                WorldParams::DiskPairLanes lanes = WorldParams::DiskPairLanes::Auto,
+                                WorldParams::PairLanes lanes = WorldParams::PairLanes::Auto,
                                 double circle_pair_skin = WorldParams{}.circle_pair_skin) {
   World fast = compressed_gas(kind, 5, other);
   fast.params.law.normal_damping_ratio = fast.params.law.tangential_damping_ratio = dashpot_ratio;
-  fast.params.disk_pair_lanes = lanes;
+  fast.params.pair_lanes = lanes;
   fast.params.circle_pair_skin = circle_pair_skin;
   World general = fast;
   std::size_t contacts = 0;
@@ -137,13 +137,13 @@ void expect_fast_equals_general(ShapeKind kind, bool expect_disks, bool expect_f
 
 // Disks two pairs at a time (SSE2) and four (AVX2, where the processor has it; else two again).
 TEST(CollideFastPaths, DisksOnlyGiveTheGeneralPathsBits) {
-  for (auto lanes : {WorldParams::DiskPairLanes::Two, WorldParams::DiskPairLanes::Four})
+  for (auto lanes : {WorldParams::PairLanes::Two, WorldParams::PairLanes::Four})
     expect_fast_equals_general(ShapeKind::Circle, true, true, false, std::nullopt, 0.0, lanes);
 }
 
 // The dashpots' terms (the packed loops' kDamped).
 TEST(CollideFastPaths, DisksWithContactDashpotsGiveTheGeneralPathsBits) {
-  for (auto lanes : {WorldParams::DiskPairLanes::Two, WorldParams::DiskPairLanes::Four})
+  for (auto lanes : {WorldParams::PairLanes::Two, WorldParams::PairLanes::Four})
     expect_fast_equals_general(ShapeKind::Circle, true, true, false, std::nullopt, 0.3, lanes);
 }
 
@@ -151,14 +151,14 @@ TEST(CollideFastPaths, DisksWithContactDashpotsGiveTheGeneralPathsBits) {
 // list, so their own criterion was tested) and without (circle_pair_skin 0: the prefilter's search).
 TEST(CollideFastPaths, FullCirclesOnlyGiveTheGeneralPathsBits) {
   expect_fast_equals_general(ShapeKind::Nobby, false, true, false);
-  expect_fast_equals_general(ShapeKind::Nobby, false, true, false, std::nullopt, 0.0, WorldParams::DiskPairLanes::Auto, 0.0);
+  expect_fast_equals_general(ShapeKind::Nobby, false, true, false, std::nullopt, 0.0, WorldParams::PairLanes::Auto, 0.0);
 }
 
 // Disks among nobbies: bodies of one circle and of six, so that the full-circle prefilter runs
 // both its pairs of circles and its odd one.
 TEST(CollideFastPaths, FullCirclesOfMixedShapesGiveTheGeneralPathsBits) {
   expect_fast_equals_general(ShapeKind::Nobby, false, true, false, ShapeKind::Circle);
-  expect_fast_equals_general(ShapeKind::Nobby, false, true, false, ShapeKind::Circle, 0.0, WorldParams::DiskPairLanes::Auto, 0.0);
+  expect_fast_equals_general(ShapeKind::Nobby, false, true, false, ShapeKind::Circle, 0.0, WorldParams::PairLanes::Auto, 0.0);
 }
 
 // The nobbies' circle pairs are made again before two circles can have closed their skin: two
@@ -241,8 +241,15 @@ TEST(CollideFastPaths, CirclePairMotionIsEachParticlesBound) {
   EXPECT_TRUE(std::isnan(circle_pair_motion(w, 0, 6)));
 }
 
+// Ovals: their persisting contacts four at a time (AVX2, where the processor has it) and one by one.
 TEST(CollideFastPaths, SingleArcsGiveTheGeneralPathsBits) {
-  expect_fast_equals_general(ShapeKind::Oval, false, false, true);
+  for (auto lanes : {WorldParams::PairLanes::Two, WorldParams::PairLanes::Four})
+    expect_fast_equals_general(ShapeKind::Oval, false, false, true, std::nullopt, 0.0, lanes);
+}
+
+TEST(CollideFastPaths, SingleArcsWithContactDashpotsGiveTheGeneralPathsBits) {
+  for (auto lanes : {WorldParams::PairLanes::Two, WorldParams::PairLanes::Four})
+    expect_fast_equals_general(ShapeKind::Oval, false, false, true, std::nullopt, 0.3, lanes);
 }
 
 // The ovals' hint (last step's two circles, collide.cpp) is taken only well inside both arcs. Two
@@ -275,8 +282,11 @@ TEST(CollideFastPaths, OvalHintAtAnArcJunctionIsNotTaken) {
   const ContactSlot found = w.pair_list.pairs[0].slots[0];
   ASSERT_EQ(found.circle_j, 2);
   ASSERT_TRUE(found.circle_i == 0 || found.circle_i == 1);
+  // (four at a time where the processor has AVX2, and one by one)
+  for (auto lanes : {WorldParams::PairLanes::Two, WorldParams::PairLanes::Four})
   for (std::uint8_t hint : {std::uint8_t{0}, std::uint8_t{1}, kNoCircleHint}) {
     World hinted = w, plain = w;
+    hinted.params.pair_lanes = plain.params.pair_lanes = lanes;
     hinted.pair_list.pairs[0].slots[0].circle_i = hint;
     plain.pair_list.pairs[0].slots[0].circle_i = kNoCircleHint;
     for (World* x : {&hinted, &plain}) {

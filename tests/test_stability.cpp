@@ -276,12 +276,12 @@ TEST(Stability, HeadlessBlowUpExitsWithCode3AndNoNaN) {
 // pair, in every lane of the disks' packed loops (four pairs at a time, two, and the odd pair left
 // to collide_pairs), and the first in the pairs' order when two pairs are too deep.
 TEST(Stability, DiskOverlapBeyondTheLimitNamesItsPair) {
-  using Lanes = WorldParams::DiskPairLanes;
+  using Lanes = WorldParams::PairLanes;
   for (Lanes lanes : {Lanes::Two, Lanes::Four})
     for (std::uint32_t deep = 0; deep < 6; ++deep) {
       World w;
       w.params.damping = DampingStyle::None;
-      w.params.disk_pair_lanes = lanes;
+      w.params.pair_lanes = lanes;
       w.cell.periodic = true;
       w.cell.lx = w.cell.ly = 16.0;
       ShapeSpec disk;

@@ -40,10 +40,10 @@ World packed(ShapeKind kind, PackingNumbering numbering = PackingNumbering::Plac
 // 400 steps of a biaxial compression (contacts form, slide and open), energy on; with every_record
 // false the contact records of the last step only (and of the energy checks'), as advance() asks.
 World run_on(World w, int threads, WorldParams::ThreadSplit split = WorldParams::ThreadSplit::Auto,
-             bool every_record = true, WorldParams::DiskPairLanes lanes = WorldParams::DiskPairLanes::Auto) {
+             bool every_record = true, WorldParams::PairLanes lanes = WorldParams::PairLanes::Auto) {
   w.params.threads = threads;
   w.params.thread_split = split;
-  w.params.disk_pair_lanes = lanes;
+  w.params.pair_lanes = lanes;
   w.params.threads_from_particles = 1024;  // (1200 particles: threads would not pay, but must agree)
   w.energy.enabled = true;
   w.cell.lx_rate = -1e-4 * w.cell.lx;
@@ -66,7 +66,7 @@ TEST(Threads, StepsAreBitIdenticalOnAnyNumberOfThreads) {
   // incoming pairs, also of a thread's first particle with later threads' ones). Disks run four
   // pairs at a time where the processor has AVX2, and two at a time in two more cases.
   using Split = WorldParams::ThreadSplit;
-  using Lanes = WorldParams::DiskPairLanes;
+  using Lanes = WorldParams::PairLanes;
   struct Case {
     ShapeKind kind;
     PackingNumbering numbering;
