@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
   std::uint64_t steps = 2000, warmup = 0;
   double dt = 0.0, skin = WorldParams{}.skin, circle_pair_skin = WorldParams{}.circle_pair_skin;
   bool no_profile = false, sort_spatially = false, shuffle = false, record_every_step = false;
-  int threads = 1, disk_lanes = 0;
+  int threads = 1, pair_lanes_flag = 0;
   std::uint64_t record_every = 0;
   app.add_option("--shape", shape, "circle, oval or nobby")->check(CLI::IsMember({"circle", "oval", "nobby"}));
   app.add_option("--n", n, "particle count, 1024 k^2 (1024, 4096, 16384, ...)");
@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
   app.add_option("--circle-pair-skin", circle_pair_skin, "the nobbies' circle pairs' skin (0: search every step)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--threads", threads, "threads stepping the one assembly (WorldParams::threads)")->check(CLI::Range(1, 256));
-  app.add_option("--pair-lanes,--disk-lanes", disk_lanes,
+  app.add_option("--pair-lanes,--disk-lanes", pair_lanes_flag,
                  "pairs computed at once (WorldParams::pair_lanes): 2 (disks in SSE2, the ovals' persisting "
                  "contacts one by one), 4 (AVX2 where the processor has it), 0 the engine's choice")
       ->check(CLI::IsMember({0, 2, 4}));
@@ -110,8 +110,8 @@ int main(int argc, char** argv) {
     if (dt > 0.0) w.dt = dt;
     w.params.threads = threads;
     w.params.circle_pair_skin = circle_pair_skin;
-    w.params.pair_lanes = disk_lanes == 2   ? WorldParams::PairLanes::Two
-                               : disk_lanes == 4 ? WorldParams::PairLanes::Four
+    w.params.pair_lanes = pair_lanes_flag == 2   ? WorldParams::PairLanes::Two
+                               : pair_lanes_flag == 4 ? WorldParams::PairLanes::Four
                                                  : WorldParams::PairLanes::Auto;
     w.profile_enabled = !no_profile;
 

@@ -661,16 +661,13 @@ struct DiskLaneRecord {
   int sliding;
 };
 
-template <bool kEnergy, bool kDamped, bool kRecord, Share kShare, int kLanes, bool kAddI = true>
-[[gnu::always_inline]] inline void finish_disk_pair(CollideContext& ctx, NeighborPair& pair, bool touches,
-                                                    const DiskLaneRecord<kLanes>& rec, int lane, double fx1, double fy1,
-                                                    double tj1, double ti1, double spring1, double friction1,
-                                                    double fl_x1, double fl_y1, double dashpot_t1, double dashpot_n1) {
-  const std::uint32_t i = pair.i, j = pair.j;
-  if (!touches) {
-    if (pair.slot_count) forget_slots<kEnergy>(ctx, pair);
-    return;
-  }
+// A contact computed on lanes, added as apply_contact adds it: its energy terms in apply_contact's
+// order (a term that does not apply is +0.0), then the forces on j and on i (kAddI false: the caller
+// sums i's itself; Recorded: none, the gather adds them).
+template <bool kEnergy, bool kDamped, Share kShare, bool kAddI = true>
+[[gnu::always_inline]] inline void add_lane_contact(CollideContext& ctx, std::uint32_t i, std::uint32_t j, double fx1,
+                                                    double fy1, double tj1, double ti1, double friction1, double fl_x1,
+                                                    double fl_y1, double dashpot_t1, double dashpot_n1) {
   if constexpr (kEnergy) {
     ctx.energy.friction += friction1;
     if constexpr (kDamped) {
@@ -680,16 +677,30 @@ template <bool kEnergy, bool kDamped, bool kRecord, Share kShare, int kLanes, bo
     ctx.energy.sum_fl_x += fl_x1;
     ctx.energy.sum_fl_y += fl_y1;
   }
-  if (kShare == Share::Serial || owns(ctx, j)) {
+  const bool adds_j = kShare == Share::Serial || (kShare != Share::Recorded && owns(ctx, j));  // (a thread its own only)
+  if (adds_j) {
     ctx.fx[j] += fx1;
     ctx.fy[j] += fy1;
     ctx.tz[j] += tj1;
   }
-  if (kAddI && (kShare == Share::Serial || owns(ctx, i))) {
+  if (kAddI && (kShare == Share::Serial || (kShare != Share::Recorded && owns(ctx, i)))) {
     ctx.fx[i] -= fx1;
     ctx.fy[i] -= fy1;
     ctx.tz[i] -= ti1;
   }
+}
+
+template <bool kEnergy, bool kDamped, bool kRecord, Share kShare, int kLanes, bool kAddI = true>
+[[gnu::always_inline]] inline void finish_disk_pair(CollideContext& ctx, NeighborPair& pair, bool touches,
+                                                    const DiskLaneRecord<kLanes>& rec, int lane, double fx1, double fy1,
+                                                    double tj1, double ti1, double spring1, double friction1,
+                                                    double fl_x1, double fl_y1, double dashpot_t1, double dashpot_n1) {
+  if (!touches) {
+    if (pair.slot_count) forget_slots<kEnergy>(ctx, pair);
+    return;
+  }
+  add_lane_contact<kEnergy, kDamped, kShare, kAddI>(ctx, pair.i, pair.j, fx1, fy1, tj1, ti1, friction1, fl_x1, fl_y1,
+                                                    dashpot_t1, dashpot_n1);
   pair.slot_count = 1;
   pair.slots[0] = ContactSlot{0, 0, 0, 0, spring1};
   if constexpr (kRecord) {
@@ -1128,7 +1139,7 @@ void collide_oval_pairs_quad(World& world, CollideContext& shared_ctx, std::size
   const Circles& c = world.circles;
   const Arcs& arcs = world.arcs;
   const Law4 law4(ctx);
-  const __m256d half = _mm256_set1_pd(0.5), zero = _mm256_setzero_pd(), sign = _mm256_set1_pd(-0.0);
+  const __m256d half = _mm256_set1_pd(0.5), zero = law4.zero, sign = law4.sign;
   const __m256d lx = _mm256_set1_pd(world.cell.lx), ly = _mm256_set1_pd(world.cell.ly);
   const __m256d limit_factor = _mm256_set1_pd(world.params.overlap_limit);
   const __m256d hint_depth = _mm256_set1_pd(0.25), hint_margin = _mm256_set1_pd(kHintMargin);  // (collide_pairs' hint)
@@ -1281,25 +1292,10 @@ void collide_oval_pairs_quad(World& world, CollideContext& shared_ctx, std::size
       if constexpr (kShare == Share::Owned) at = deferred_copy(ctx, at, q);
       NeighborPair& pair = *at;
       const std::uint32_t i = pair.i, j = pair.j;
-      if constexpr (kEnergy) {  // (apply_contact's order; a term that does not apply is +0.0)
-        ctx.energy.friction += lanes.friction[k];
-        if constexpr (kDamped) {
-          ctx.energy.dashpot -= lanes.dashpot_t[k];
-          ctx.energy.dashpot -= lanes.dashpot_n[k];
-        }
-        ctx.energy.sum_fl_x += lanes.fl_x[k];
-        ctx.energy.sum_fl_y += lanes.fl_y[k];
-      }
-      if (kShare == Share::Serial || (kShare != Share::Recorded && owns(ctx, j))) {
-        ctx.fx[j] += lanes.fx[k];
-        ctx.fy[j] += lanes.fy[k];
-        ctx.tz[j] += lanes.tj[k];
-      }
-      if (kShare == Share::Serial || (kShare != Share::Recorded && owns(ctx, i))) {
-        ctx.fx[i] -= lanes.fx[k];
-        ctx.fy[i] -= lanes.fy[k];
-        ctx.tz[i] -= lanes.ti[k];
-      }
+      add_lane_contact<kEnergy, kDamped, kShare>(ctx, i, j, lanes.fx[k], lanes.fy[k], lanes.tj[k], lanes.ti[k],
+                                                 kEnergy ? lanes.friction[k] : 0.0, kEnergy ? lanes.fl_x[k] : 0.0,
+                                                 kEnergy ? lanes.fl_y[k] : 0.0, kEnergy && kDamped ? lanes.dashpot_t[k] : 0.0,
+                                                 kEnergy && kDamped ? lanes.dashpot_n[k] : 0.0);
       const auto gi = static_cast<std::int16_t>(group[lanes.ci[k]]), gj = static_cast<std::int16_t>(group[lanes.cj[k]]);
       if constexpr (kRecord)
         record_contact(ctx, pair, gi, gj, lanes.cx[k], lanes.cy[k], lanes.nx[k], lanes.ny[k], lanes.overlap[k],
