@@ -220,7 +220,7 @@ void rebuild_pairs(World& world) {
   list.ly_built = cell.ly;
   list.skin = skin;
   list.range = range;
-  list.all_disks = list.all_full = list.all_single_arc = true;
+  list.all_disks = list.all_full = list.all_single_arc = list.one_history_group = true;
   bool at_most_8 = true;  // circles a body (the circle-pair masks' 64 bits)
   double radius_ratio = 1.0;  // the largest ratio of two outline circles' radii within a body
   for (std::size_t i = 0; i < n; ++i) {
@@ -233,6 +233,7 @@ void rebuild_pairs(World& world) {
       if (!(world.arcs.cos_half[a] < -1.0)) list.all_full = false;
       // (collide's cone prefilter needs cos_half well above its 1e-9 slack)
       if (!(world.circles.arc_count[k] == 1 && world.arcs.cos_half[a] >= 1e-6)) list.all_single_arc = false;
+      if (world.circles.group[k] != 0) list.one_history_group = false;
       r_lo = std::min(r_lo, world.circles.radius[k]);
       r_hi = std::max(r_hi, world.circles.radius[k]);
     }

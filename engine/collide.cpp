@@ -1159,6 +1159,7 @@ void collide_oval_pairs_quad(World& world, CollideContext& shared_ctx, std::size
   const double* __restrict mid_y = arcs.mid_y.data();
   const double* __restrict cos_half = arcs.cos_half.data();
   NeighborPair* const base = world.pair_list.pairs.data();
+  const bool one_group = world.pair_list.one_history_group;
   // A run's pairs with a hint (their offsets in the run, padded to a multiple of four with the
   // last), their circles, and what the lanes computed for them.
   struct Lanes {
@@ -1179,8 +1180,12 @@ void collide_oval_pairs_quad(World& world, CollideContext& shared_ctx, std::size
       if (pair.slot_count == 1 && s.circle_i < ni && s.circle_j < nj && ni > 1 && nj > 1) {
         const std::uint32_t ci = circle_begin[pair.i] + s.circle_i, cj = circle_begin[pair.j] + s.circle_j;
         // (the slot's spring carries over when the touch's history groups are the slot's, as
-        // collide_pairs matches them; a hint that was the same circles always has them)
-        if (s.group_i != static_cast<std::int16_t>(group[ci]) || s.group_j != static_cast<std::int16_t>(group[cj])) continue;
+        // collide_pairs matches them; a hint that was the same circles always has them. With one
+        // group, every circle's is 0: group[cj], a load of j's circle at random, was 2.5 % of a
+        // 4096-oval step)
+        if (one_group ? (s.group_i != 0 || s.group_j != 0)
+                      : (s.group_i != static_cast<std::int16_t>(group[ci]) || s.group_j != static_cast<std::int16_t>(group[cj])))
+          continue;
         lanes.pair[n] = static_cast<std::uint32_t>(q - r0);
         lanes.ci[n] = ci;
         lanes.cj[n] = cj;
@@ -1296,13 +1301,13 @@ void collide_oval_pairs_quad(World& world, CollideContext& shared_ctx, std::size
                                                  kEnergy ? lanes.friction[k] : 0.0, kEnergy ? lanes.fl_x[k] : 0.0,
                                                  kEnergy ? lanes.fl_y[k] : 0.0, kEnergy && kDamped ? lanes.dashpot_t[k] : 0.0,
                                                  kEnergy && kDamped ? lanes.dashpot_n[k] : 0.0);
-      const auto gi = static_cast<std::int16_t>(group[lanes.ci[k]]), gj = static_cast<std::int16_t>(group[lanes.cj[k]]);
+      // The slot keeps its circles and history groups (the hint's, which the run's reading matched
+      // with the circles'), and the pair its one slot: only the spring is new.
+      ContactSlot& slot = pair.slots[0];
       if constexpr (kRecord)
-        record_contact(ctx, pair, gi, gj, lanes.cx[k], lanes.cy[k], lanes.nx[k], lanes.ny[k], lanes.overlap[k],
-                       lanes.dx[k], lanes.dy[k], lanes.fn[k], lanes.ft[k], (lanes.sliding >> k & 1) != 0);
-      pair.slots[0] = ContactSlot{gi, gj, static_cast<std::uint8_t>(lanes.ci[k] - circle_begin[i]),
-                                  static_cast<std::uint8_t>(lanes.cj[k] - circle_begin[j]), lanes.spring[k]};
-      pair.slot_count = 1;
+        record_contact(ctx, pair, slot.group_i, slot.group_j, lanes.cx[k], lanes.cy[k], lanes.nx[k], lanes.ny[k],
+                       lanes.overlap[k], lanes.dx[k], lanes.dy[k], lanes.fn[k], lanes.ft[k], (lanes.sliding >> k & 1) != 0);
+      slot.tangential_spring = lanes.spring[k];
     }
     if (pending < r1) collide_pairs<kEnergy, false, false, true, kShare, kRecord>(world, ctx, pending, r1);
   }

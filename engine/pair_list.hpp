@@ -67,6 +67,10 @@ struct PairList {
   // circles' radii within one body is small against the overlap limit, collide.cpp) that a
   // contact well inside both arcs is the pair's only one, so last step's circles may be tried first.
   bool single_arc_hints = false;
+  // Every outline circle is in history group 0 (disks, ovals: one convex piece a body), so that a
+  // slot's groups are the circles' when they are 0 (collide's ovals' lanes compare them with 0
+  // instead of loading each circle's group).
+  bool one_history_group = false;
   // Of a world of full circles that is not all disks, with at most 8 circles a body: collide may
   // keep the circle pairs below (the masks' 64 bits).
   bool circle_pair_masks = false;

@@ -306,6 +306,66 @@ TEST(CollideFastPaths, OvalHintAtAnArcJunctionIsNotTaken) {
   }
 }
 
+// A slot whose history groups are not its circles' (stale: an oval's circles are all in group 0)
+// is no hint: the contact starts again with a new spring, as the search gives it, on both widths,
+// and whether the lanes compare the slot's groups with 0 (one_history_group) or with the circles'.
+TEST(CollideFastPaths, OvalSlotOfAnotherHistoryGroupStartsAgain) {
+  World w;
+  w.cell.periodic = false;
+  w.params.damping = DampingStyle::None;
+  ShapeSpec spec;
+  spec.kind = ShapeKind::Oval;
+  const int shape = find_or_add_shape(w, spec);
+  const ShapeTemplate& t = w.shapes[static_cast<std::size_t>(shape)];
+  // (shape.cpp's layout: circle 1 the top side) B on A's top, side to side, B sliding to the right
+  const double top = t.circles[1].center.y() + t.circles[1].radius;
+  add_particle(w, shape, 1.0, Vec2::Zero(), 0.0);
+  add_particle(w, shape, 1.0, {0.01, 2.0 * top - 3e-4}, 0.0);
+  w.particles.vx[1] = 1e-5;
+  update_time_step(w);
+  update_pairs(w);
+  ASSERT_TRUE(w.pair_list.single_arc_hints);
+  ASSERT_TRUE(w.pair_list.one_history_group);
+  update_geometry(w);
+  collide(w);
+  ASSERT_EQ(w.contacts.size(), 1u);
+  ASSERT_EQ(w.pair_list.pairs[0].slot_count, 1);
+  ASSERT_NE(w.pair_list.pairs[0].slots[0].circle_i, kNoCircleHint);
+  const auto evaluate = [](World x) {
+    x.particles.fx.assign(x.particles.count(), 0.0);
+    x.particles.fy.assign(x.particles.count(), 0.0);
+    x.particles.tz.assign(x.particles.count(), 0.0);
+    collide(x);
+    return x;
+  };
+  World carried = w, fresh = w;
+  carried.pair_list.pairs[0].slots[0].tangential_spring = 2e-5;  // (below mu fn, about 1e-4: no slip)
+  fresh.pair_list.pairs[0].slot_count = 0;
+  const World c = evaluate(carried), f = evaluate(fresh);
+  ASSERT_EQ(c.contacts.size(), 1u);
+  ASSERT_EQ(f.contacts.size(), 1u);
+  ASSERT_GT(c.contacts[0].ft * f.contacts[0].ft, -1.0);  // (finite)
+  ASSERT_NE(c.contacts[0].ft, f.contacts[0].ft);  // the test can tell a carried spring from a new one
+  for (auto lanes : {WorldParams::PairLanes::Two, WorldParams::PairLanes::Four})
+    for (const bool one_group : {true, false}) {
+      World stale = carried;
+      stale.params.pair_lanes = lanes;
+      stale.pair_list.one_history_group = one_group;
+      stale.pair_list.pairs[0].slots[0].group_i = 1;
+      const World s = evaluate(stale);
+      ASSERT_EQ(s.contacts.size(), 1u);
+      const double sv[] = {s.contacts[0].fn, s.contacts[0].ft, s.pair_list.pairs[0].slots[0].tangential_spring};
+      const double fv[] = {f.contacts[0].fn, f.contacts[0].ft, f.pair_list.pairs[0].slots[0].tangential_spring};
+      EXPECT_EQ(std::memcmp(sv, fv, sizeof sv), 0) << "one_group " << one_group << " lanes " << static_cast<int>(lanes);
+      EXPECT_EQ(s.pair_list.pairs[0].slots[0].group_i, 0);
+      EXPECT_TRUE(same_bits(s.particles.tz, f.particles.tz));
+    }
+  // (a nobby's circles are groups of their own)
+  World nobbies = compressed_gas(ShapeKind::Nobby, 3);
+  update_pairs(nobbies);
+  EXPECT_FALSE(nobbies.pair_list.one_history_group);
+}
+
 // The pair list's rebuild test takes the largest squared displacement since the build (four running
 // maxima, pair_displacement2): the same number as one pass over every particle of the range, wherever
 // the largest sits (each of the four lanes, the tail) and in a deforming cell.
