@@ -1418,9 +1418,13 @@ inline CollideContext thread_context(World& world, ThreadShare& mine, int team, 
 template <bool kEnergy, bool kAllDisks, bool kAllFull, bool kSingleArcs, Share kShare, bool kRecord>
 void thread_blocks(World& world, CollideContext& ctx, ThreadShare& mine, std::size_t b0, std::size_t b1,
                    EnergyPartial* partials) {
+  const std::uint8_t* const interior = world.pair_list.split.interior.data();
   for (std::size_t b = b0; b < b1 && !mine.error; ++b) {
     try {
-      collide_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, kShare, kRecord>(world, ctx, b, b + 1, partials);
+      if (kShare == Share::Owned && interior[b])  // (make_split: the serial step's operations)
+        collide_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, Share::Serial, kRecord>(world, ctx, b, b + 1, partials);
+      else
+        collide_blocks<kEnergy, kAllDisks, kAllFull, kSingleArcs, kShare, kRecord>(world, ctx, b, b + 1, partials);
     } catch (...) {
       mine.error = std::current_exception();
       mine.error_block = b;
@@ -1563,6 +1567,22 @@ void make_split(PairList& list, std::size_t n, int threads, std::size_t blocks, 
   for (std::vector<std::uint32_t>& d : split.deferred) {
     std::sort(d.begin(), d.end());
     d.erase(std::unique(d.begin(), d.end()), d.end());
+  }
+  // Interior blocks, whose every pair has both particles of the block's thread: Share::Owned would
+  // add all their forces and write all their springs in place (no other thread reads such a pair as
+  // incoming, so none is deferred), as Share::Serial does; they run the serial code, without the
+  // owners' checks and the deferral test per pair. (A share's pairs have i >= own_begin[u], the
+  // list being sorted, and j > i: j owned makes i owned.)
+  split.interior.assign(blocks, 0);
+  for (std::size_t u = 0; u < team; ++u) {
+    const std::uint32_t lo = split.own_begin[u], span = split.own_begin[u + 1] - lo;
+    for (std::size_t b = (split.first_pair[u] + kPairBlock - 1) / kPairBlock;
+         b < (split.first_pair[u + 1] + kPairBlock - 1) / kPairBlock; ++b) {
+      bool own = true;
+      for (std::size_t k = b * kPairBlock; k < std::min(pairs, (b + 1) * kPairBlock) && own; ++k)
+        own = list.pairs[k].j - lo < span;
+      split.interior[b] = own;
+    }
   }
   using Style = WorldParams::ThreadSplit;
   split.pays = style == Style::Owners || (style == Style::Auto && even <= kThreadsPayBelow * static_cast<double>(pairs));

@@ -87,6 +87,9 @@ struct PairList {
     std::vector<std::uint32_t> own_begin;
     std::vector<std::vector<std::uint32_t>> incoming;
     std::vector<std::vector<std::uint32_t>> deferred;  // thread u's pairs in a later thread's incoming
+    // Per pair block: 1 when its thread owns both particles of every pair and defers none of them
+    // (the block then runs as the serial step runs it, without the owners' checks).
+    std::vector<std::uint8_t> interior;
     bool pays = true;     // threads are faster than one (else the step runs serially)
     bool gather = false;  // ... by the gather over every contact, not by this split (ovals)
     int used = 0;         // the way the last collide took: 0 serial, 1 this split, 2 the gather
