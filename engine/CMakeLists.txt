@@ -12,3 +12,6 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/integrate.cpp PROPERTIES
 # The membrane's strips (flexible_boundary.cpp, reach_strips) likewise, and their square root vectorises
 # only without errno (the argument is never negative; no value changes).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/flexible_boundary.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno;-ffp-contract=off")
+# The orientations' cosine and sine: the same bits on every vector width (no fused multiply-adds),
+# the quadrant's selects vectorised (orientation_trig.cpp).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/orientation_trig.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-ffp-contract=off")

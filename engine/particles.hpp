@@ -36,7 +36,7 @@ struct Particles {
   std::vector<double> fx, fy, tz;    // net force and torque of the last force evaluation
   std::vector<double> fx_ext, fy_ext, tz_ext;  // external loads (membrane pressure, etc.)
   std::vector<std::uint8_t> dof;     // DofFlags
-  std::vector<double> cos_theta, sin_theta;  // cached per step for non-circles
+  std::vector<double> cos_theta, sin_theta;  // cached per step (orientation_trig.hpp; a world of disks only: as added)
 
   std::size_t count() const { return x.size(); }
 };

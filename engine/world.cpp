@@ -4,6 +4,7 @@
 
 #include "fire.hpp"
 #include "integrate.hpp"
+#include "orientation_trig.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -110,8 +111,10 @@ std::uint32_t add_particle(World& world, int shape_index, double size, Vec2 posi
   p.theta.push_back(angle);
   for (auto* v : {&p.vx, &p.vy, &p.w, &p.fx, &p.fy, &p.tz, &p.fx_ext, &p.fy_ext, &p.tz_ext}) v->push_back(0.0);
   p.dof.push_back(kDofFree);
-  p.cos_theta.push_back(std::cos(angle));
-  p.sin_theta.push_back(std::sin(angle));
+  double cs, sn;
+  orientation_cos_sin(1, &angle, &cs, &sn);  // (the function update_geometry caches them with)
+  p.cos_theta.push_back(cs);
+  p.sin_theta.push_back(sn);
   for (std::size_t k = 0; k < shape.circles.size(); ++k) {
     const OutlineCircle& oc = shape.circles[k];
     c.owner.push_back(index);
@@ -258,6 +261,9 @@ void place_circles(std::size_t first, std::size_t last, const double* __restrict
                    const std::uint32_t* __restrict circle_count, const double* __restrict bx,
                    const double* __restrict by, double* __restrict cos_theta, double* __restrict sin_theta,
                    double* __restrict wx, double* __restrict wy) {
+  // The range's orientations in one vectorised loop first (a disk's too, unused: its circle is at
+  // its centre); std::sin and std::cos per particle had been 13 % of a 4096-oval step.
+  orientation_cos_sin(last - first, theta + first, cos_theta + first, sin_theta + first);
   for (std::size_t i = first; i < last; ++i) {
     const std::uint32_t k0 = circle_begin[i], end = k0 + circle_count[i];
     // Circles have one circle at their centre: no rotation-dependent geometry.
@@ -266,9 +272,7 @@ void place_circles(std::size_t first, std::size_t last, const double* __restrict
       wy[k0] = y[i];
       continue;
     }
-    const double cs = std::cos(theta[i]), sn = std::sin(theta[i]);
-    cos_theta[i] = cs;
-    sin_theta[i] = sn;
+    const double cs = cos_theta[i], sn = sin_theta[i];
     const double xi = x[i], yi = y[i];
     for (std::uint32_t k = k0; k < end; ++k) {
       wx[k] = xi + cs * bx[k] - sn * by[k];
