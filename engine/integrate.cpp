@@ -18,6 +18,10 @@ namespace {
 struct BlockScratch {
   alignas(64) double kin[kParticleBlock], bnd_old[kParticleBlock], bnd_new[kParticleBlock];
   alignas(64) double dmp_old[kParticleBlock], dmp_new[kParticleBlock], state[kParticleBlock];
+  // The block's DOF flags widened to the doubles' width: with one-byte flags GCC vectorises the
+  // kernel 32 particles at a time and spills most of its registers (a 4096-disk step's integration
+  // 1.6x as long); with 64-bit flags it takes four, as the doubles.
+  alignas(64) std::uint64_t dof[kParticleBlock];
 };
 
 // First pass over particles [first, last): the leapfrog update, v(t+dt/2) = v(t-dt/2) + a(t) dt,
@@ -27,13 +31,14 @@ struct BlockScratch {
 // (selects): vectorised, with AVX2 where the processor has it (no FMA: the same roundings).
 // (The columns are parameters: GCC honours __restrict on a function's parameters, not on local
 // pointers, and without it would have to test 84 pairs of columns for overlap before vectorising.)
+// kAllFree: no DOF of the block is prescribed, so its flags are not read (dofs may be null).
 template <DampingStyle kStyle, bool kReference, bool kEnergy, bool kAllFree>
 __attribute__((target_clones("avx2", "default"))) void leapfrog_kernel(std::size_t count, double dt, double sx, double sy, double alpha, double free_drag,
                      const DampingReference& ref, const double* __restrict fx_c, const double* __restrict fy_c,
                      const double* __restrict tz_c, const double* __restrict fx_e, const double* __restrict fy_e,
                      const double* __restrict tz_e, const double* __restrict mass, const double* __restrict inertia,
                      const double* __restrict inv_mass, const double* __restrict inv_inertia,
-                     const std::uint8_t* __restrict dofs, double* __restrict x, double* __restrict y,
+                     const std::uint64_t* __restrict dofs, double* __restrict x, double* __restrict y,
                      double* __restrict theta, double* __restrict vx, double* __restrict vy, double* __restrict w,
                      double* __restrict t_kin, double* __restrict t_bnd_old, double* __restrict t_bnd_new,
                      double* __restrict t_dmp_old, double* __restrict t_dmp_new, double* __restrict t_state) {
@@ -67,7 +72,7 @@ __attribute__((target_clones("avx2", "default"))) void leapfrog_kernel(std::size
       dy = -alpha * m * uy;
       dz = -alpha * mi * uw;
     }
-    const unsigned dof = dofs[k];
+    const std::uint64_t dof = kAllFree ? std::uint64_t{kDofFree} : dofs[k];
     const double vx1 = (dof & kPrescribedX) ? vx0 : vx0 + (fx + dx) * im * dt;
     const double vy1 = (dof & kPrescribedY) ? vy0 : vy0 + (fy + dy) * im * dt;
     const double w1 = (dof & kPrescribedRotation) ? w0 : w0 + (tz + dz) * ii * dt;
@@ -119,11 +124,12 @@ template <DampingStyle kStyle, bool kReference, bool kEnergy, bool kAllFree>
 void leapfrog_block(World& world, double sx, double sy, std::size_t first, std::size_t last, BlockScratch& s) {
   Particles& p = world.particles;
   const DampingReference ref = world.damping_reference;
+  if constexpr (!kAllFree) std::copy(p.dof.data() + first, p.dof.data() + last, s.dof);
   leapfrog_kernel<kStyle, kReference, kEnergy, kAllFree>(
       last - first, world.dt, sx, sy, world.params.damping_coefficient, world.params.free_drag, ref,
       p.fx.data() + first, p.fy.data() + first, p.tz.data() + first, p.fx_ext.data() + first,
       p.fy_ext.data() + first, p.tz_ext.data() + first, p.mass.data() + first, p.inertia.data() + first,
-      p.inv_mass.data() + first, p.inv_inertia.data() + first, p.dof.data() + first, p.x.data() + first,
+      p.inv_mass.data() + first, p.inv_inertia.data() + first, kAllFree ? nullptr : s.dof, p.x.data() + first,
       p.y.data() + first, p.theta.data() + first, p.vx.data() + first, p.vy.data() + first, p.w.data() + first,
       s.kin, s.bnd_old, s.bnd_new, s.dmp_old, s.dmp_new, s.state);
 }
@@ -150,15 +156,19 @@ void leapfrog(World& world, const IntegrateJob& job, std::size_t b0, std::size_t
   BlockScratch s;
   for (std::size_t b = b0; b < b1; ++b) {
     const std::size_t first = b * kParticleBlock, last = std::min(job.n, (b + 1) * kParticleBlock);
+    const std::uint8_t* dof = world.particles.dof.data();
+    const bool all_free = std::all_of(dof + first, dof + last, [](std::uint8_t d) { return d == kDofFree; });
     if (world.energy.enabled) {
-      const std::uint8_t* dof = world.particles.dof.data();
-      if (std::all_of(dof + first, dof + last, [](std::uint8_t d) { return d == kDofFree; }))
+      if (all_free)
         leapfrog_block<kStyle, kReference, true, true>(world, job.sx, job.sy, first, last, s);
       else
         leapfrog_block<kStyle, kReference, true, false>(world, job.sx, job.sy, first, last, s);
       job.partial[b] = block_sums<true>(last - first, s);
     } else {
-      leapfrog_block<kStyle, kReference, false, false>(world, job.sx, job.sy, first, last, s);
+      if (all_free)
+        leapfrog_block<kStyle, kReference, false, true>(world, job.sx, job.sy, first, last, s);
+      else
+        leapfrog_block<kStyle, kReference, false, false>(world, job.sx, job.sy, first, last, s);
       job.partial[b] = block_sums<false>(last - first, s);
     }
   }
