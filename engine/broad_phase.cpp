@@ -5,6 +5,7 @@
 #include <omp.h>
 #include <stdexcept>
 
+#include "separation.hpp"
 #include "world.hpp"
 
 namespace granbend {
@@ -243,6 +244,12 @@ void rebuild_pairs(World& world) {
   // aspect 1.3: R = 1.94, overlap_limit 1/4).
   list.single_arc_hints =
       list.all_single_arc && (0.25 + world.params.overlap_limit) * radius_ratio < 2.0;
+  // separation.hpp's argument: convex outlines of arcs with common tangents, radii within a factor 2
+  // (the ovals of aspect 1.3: R = 1.94).
+  list.separation_certificates = list.all_single_arc && radius_ratio < 2.0;
+  for (std::size_t i = 0; i < n && list.separation_certificates; ++i)
+    list.separation_certificates =
+        single_arcs_join_convexly(p, world.circles, world.arcs, static_cast<std::uint32_t>(i));
   list.circle_pair_masks = list.all_full && !list.all_disks && at_most_8;
   ++list.builds;
   list.valid = true;

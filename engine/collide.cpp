@@ -15,6 +15,7 @@
 #endif
 
 #include "circle_pairs.hpp"
+#include "separation.hpp"
 #include "world.hpp"
 
 namespace granbend {
@@ -404,6 +405,7 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
   const double lx = cell.lx, ly = cell.ly;
   NeighborPair* const base = world.pair_list.pairs.data();  // (hoisted: a slot count's byte store may alias the vector)
   [[maybe_unused]] const bool hints = world.pair_list.single_arc_hints;
+  [[maybe_unused]] const bool certificates = world.pair_list.separation_certificates;
   // (the nobbies' circle pairs, circle_pairs.hpp: made for this evaluation by collide_then)
   [[maybe_unused]] const std::uint64_t* const circle_pairs =
       kAllFull && world.pair_list.circle_pairs.active ? world.pair_list.circle_pairs.bits.data() : nullptr;
@@ -426,6 +428,10 @@ void collide_pairs(World& world, CollideContext& shared_ctx, std::size_t first, 
       if (kWrites && pair.slot_count) forget_slots<kE>(ctx, pair);
       continue;
     }
+    // A pair that had no contact and whose outlines are apart along its centres cannot touch: its
+    // search would find nothing and write nothing (separation.hpp).
+    if constexpr (kSingleArcs)
+      if (certificates && pair.slot_count == 0 && single_arc_bodies_apart(p, c, arcs, i, j, ox, oy, dx, dy)) continue;
     if (kAllDisks || (p.circle_count[i] == 1 && p.circle_count[j] == 1 && c.bx[p.circle_begin[i]] == 0.0 &&
                       c.by[p.circle_begin[i]] == 0.0 && c.bx[p.circle_begin[j]] == 0.0 &&
                       c.by[p.circle_begin[j]] == 0.0)) {

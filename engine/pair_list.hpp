@@ -67,6 +67,11 @@ struct PairList {
   // circles' radii within one body is small against the overlap limit, collide.cpp) that a
   // contact well inside both arcs is the pair's only one, so last step's circles may be tried first.
   bool single_arc_hints = false;
+  // Of a world of single arcs: every body is one convex outline of its circles' arcs joined with
+  // common tangents, and no body's circles' radii differ by a factor of 2: a pair without a contact
+  // whose support functions leave a gap along its centres cannot touch (separation.hpp), and
+  // collide skips its search.
+  bool separation_certificates = false;
   // Every outline circle is in history group 0 (disks, ovals: one convex piece a body), so that a
   // slot's groups are the circles' when they are 0 (collide's ovals' lanes compare them with 0
   // instead of loading each circle's group).

@@ -88,6 +88,8 @@ void expect_fast_equals_general(ShapeKind kind, bool expect_disks, bool expect_f
   EXPECT_EQ(fast.pair_list.all_disks, expect_disks);
   EXPECT_EQ(fast.pair_list.all_full, expect_full);
   EXPECT_EQ(fast.pair_list.all_single_arc, expect_single_arc);
+  // (the ovals' pairs apart skip their search, separation.hpp: the same bits as the general path's)
+  EXPECT_EQ(fast.pair_list.separation_certificates, expect_single_arc);
   // (nobbies' circle pairs: made again between pair-list builds, by their own criterion)
   if (expect_full && !expect_disks && circle_pair_skin > 0.0) {
     EXPECT_GT(fast.pair_list.circle_pairs.builds, 2 * fast.pair_list.builds);
