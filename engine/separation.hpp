@@ -23,9 +23,8 @@
 // positive gap. A positive gap (beyond a margin of 1e-9 of the bodies' reach, far above the slack's
 // and the roundings' part) therefore means the search finds no touch: not a contact, nor a blow-up
 // to name. Skipping it gives the same bits.
-#include <cmath>
+#include <cstddef>
 #include <cstdint>
-#include <limits>
 
 #include "particles.hpp"
 
@@ -33,35 +32,6 @@ namespace granbend {
 
 // The margin a certified gap must exceed, relative to the sum of the bounding radii.
 inline constexpr double kSeparationMargin = 1e-9;
-
-// h(u) of particle `body` in the world direction (ux, uy), its circles seen through the offset
-// (ox, oy): the largest w_k . u + r_k over its circles whose arc's span holds u (one arc each), or
-// -infinity when no span holds u (or u is not finite).
-inline double single_arc_support(const Particles& p, const Circles& c, const Arcs& arcs, std::uint32_t body, double ux,
-                                 double uy, double ox, double oy) {
-  const double cs = p.cos_theta[body], sn = p.sin_theta[body];
-  const double bx = cs * ux + sn * uy, by = -sn * ux + cs * uy;  // u in the body's frame
-  double h = -std::numeric_limits<double>::infinity();
-  const std::uint32_t k0 = p.circle_begin[body], k1 = k0 + p.circle_count[body];
-  for (std::uint32_t k = k0; k < k1; ++k) {
-    const std::uint32_t a = c.arc_begin[k];
-    if (bx * arcs.mid_x[a] + by * arcs.mid_y[a] >= arcs.cos_half[a])
-      h = std::max(h, (c.wx[k] + ox) * ux + (c.wy[k] + oy) * uy + c.radius[k]);
-  }
-  return h;
-}
-
-// gap(u) for u along the centres, (dx, dy) = j's image centre minus i's (j's circles at
-// w + (ox, oy)); -infinity when a support function is not known there, NaN for non-finite input.
-// (The reference form, with the root: single_arc_bodies_apart decides without it.)
-inline double single_arc_gap_along_centres(const Particles& p, const Circles& c, const Arcs& arcs, std::uint32_t i,
-                                           std::uint32_t j, double ox, double oy, double dx, double dy) {
-  const double d = std::sqrt(dx * dx + dy * dy);
-  const double ux = dx / d, uy = dy / d;
-  const double h_i = single_arc_support(p, c, arcs, i, ux, uy, 0.0, 0.0);
-  const double h_j = single_arc_support(p, c, arcs, j, -ux, -uy, ox, oy);
-  return -h_j - h_i;
-}
 
 // The circle of `body` whose arc's span holds the direction (dx, dy) (not normalised; d2 its squared
 // length): u . mid >= cos_half as (D . mid >= 0 and (D . mid)^2 >= cos_half^2 |D|^2), without a root

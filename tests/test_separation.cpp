@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "engine/random.hpp"
 #include "engine/separation.hpp"
@@ -12,6 +13,36 @@
 using namespace granbend;
 
 namespace {
+
+// h(u) of particle `body` in the world direction (ux, uy), its circles seen through the offset
+// (ox, oy): the largest w_k . u + r_k over its circles whose arc's span holds u (one arc each), or
+// -infinity when no span holds u (or u is not finite).
+double single_arc_support(const Particles& p, const Circles& c, const Arcs& arcs, std::uint32_t body, double ux,
+                          double uy, double ox, double oy) {
+  const double cs = p.cos_theta[body], sn = p.sin_theta[body];
+  const double bx = cs * ux + sn * uy, by = -sn * ux + cs * uy;  // u in the body's frame
+  double h = -std::numeric_limits<double>::infinity();
+  const std::uint32_t k0 = p.circle_begin[body], k1 = k0 + p.circle_count[body];
+  for (std::uint32_t k = k0; k < k1; ++k) {
+    const std::uint32_t a = c.arc_begin[k];
+    if (bx * arcs.mid_x[a] + by * arcs.mid_y[a] >= arcs.cos_half[a])
+      h = std::max(h, (c.wx[k] + ox) * ux + (c.wy[k] + oy) * uy + c.radius[k]);
+  }
+  return h;
+}
+
+// gap(u) for u along the centres, (dx, dy) = j's image centre minus i's (j's circles at
+// w + (ox, oy)); -infinity when a support function is not known there, NaN for non-finite input.
+// (The reference form, with the root and the largest over the spans: single_arc_bodies_apart, in the
+// engine, decides without the root, from the first arc found.)
+double single_arc_gap_along_centres(const Particles& p, const Circles& c, const Arcs& arcs, std::uint32_t i,
+                                    std::uint32_t j, double ox, double oy, double dx, double dy) {
+  const double d = std::sqrt(dx * dx + dy * dy);
+  const double ux = dx / d, uy = dy / d;
+  const double h_i = single_arc_support(p, c, arcs, i, ux, uy, 0.0, 0.0);
+  const double h_j = single_arc_support(p, c, arcs, j, -ux, -uy, ox, oy);
+  return -h_j - h_i;
+}
 
 // Two particles of one oval shape in an open plane, the pair list and the geometry made.
 World two_ovals(double aspect, double size_a, double size_b, Vec2 at_b, double theta_a, double theta_b) {
